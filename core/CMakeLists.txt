@@ -1,0 +1,12 @@
+# The Qt-free core: Eigen + std + Bullet (behind the plant interface).
+file(GLOB_RECURSE FIVEBAR_CORE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB_RECURSE FIVEBAR_CORE_FUZZ CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*fuzz*.cpp)
+if(FIVEBAR_CORE_FUZZ)
+  list(REMOVE_ITEM FIVEBAR_CORE_SOURCES ${FIVEBAR_CORE_FUZZ})
+endif()
+add_library(fivebar_core STATIC ${FIVEBAR_CORE_SOURCES})
+target_include_directories(fivebar_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(fivebar_core
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PkgConfig::BULLET Threads::Threads
+  PRIVATE fivebar_warnings)
