@@ -1,0 +1,162 @@
+// fivebar params | run | compare
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "app/cli/command.hpp"
+#include "core/common/error.hpp"
+#include "core/io/param_json.hpp"
+#include "core/sim/simulator.hpp"
+
+namespace fivebar::cli {
+namespace {
+
+struct RunOpts {
+  std::string params, mode, plant, scenario, trace, metrics;
+};
+struct CompareOpts {
+  std::string params, scenario, plant, json, normalize = "saturated", modes;
+};
+
+void applyScenario(ParamSet& p, const std::string& s) {
+  if (s.empty()) return;
+  if (s == "paper" || s == "mild" || s == "severe") {
+    p.scenario.builtin = s;
+    p.scenario.file.clear();
+  } else {
+    p.scenario.file = s;  // a scenario file
+  }
+}
+
+std::string cell(double v, const std::string& name) {
+  std::ostringstream s;
+  if (!std::isfinite(v)) return "not reached";
+  if (name == "d_max" || name == "d_lat_max") s << std::fixed << std::setprecision(3) << v * 1e3;
+  else if (name == "area") s << std::fixed << std::setprecision(2) << v * 1e6;
+  else s << std::fixed << std::setprecision(3) << v;
+  return s.str();
+}
+
+int doParams() {
+  std::cout << toJson(ParamSet{}).dump(2) << "\n";
+  return kExitOk;
+}
+
+int doRun(const RunOpts& o) {
+  ParamSet p = loadParams(o.params);
+  applyScenario(p, o.scenario);
+  RunResult r = simulate(p, o.mode, o.plant);
+  if (!o.trace.empty()) r.trace.writeCsv(o.trace);
+  const nlohmann::json mj = {{"mode", r.mode}, {"plant", r.plant}, {"params_hash", paramsHash(p)},
+                             {"metrics", toJson(r.metrics)}};
+  if (!o.metrics.empty()) writeFileAtomic(o.metrics, mj.dump(2) + "\n");
+  std::cout << "mode " << r.mode << ", plant " << r.plant << ", " << r.trace.size() << " samples\n";
+  if (r.metrics.diverged) {
+    std::cout << "DIVERGED: " << r.metrics.reason << "\n";
+  } else {
+    for (const auto& n : metricNames())
+      std::cout << "  " << std::left << std::setw(20) << metricLabel(n) << std::right << std::setw(12)
+                << cell(metricValue(r.metrics, n), n) << " " << metricUnit(n) << "\n";
+  }
+  return kExitOk;
+}
+
+int doCompare(const CompareOpts& o) {
+  ParamSet p = loadParams(o.params);
+  applyScenario(p, o.scenario);
+  std::vector<std::string> modes;
+  if (o.modes.empty()) modes = allModes();
+  else {
+    std::stringstream ss(o.modes);
+    for (std::string m; std::getline(ss, m, ',');) modes.push_back(m);
+  }
+  const auto runs = simulateModes(p, modes, o.plant);
+  // Normalization reference (the paper's Fig. 14 normalizes to the saturated linear case (b)).
+  int ref = -1;
+  for (size_t i = 0; i < runs.size(); ++i)
+    if (runs[i].mode == o.normalize) ref = static_cast<int>(i);
+  if (ref < 0) throw ParamError("--normalize", "one of the compared modes", "\"" + o.normalize + "\"");
+  std::string note;
+  if (runs[ref].metrics.diverged) {
+    note = "(" + o.normalize + " diverged: normalized to linear instead)";
+    for (size_t i = 0; i < runs.size(); ++i)
+      if (runs[i].mode == "linear" && !runs[i].metrics.diverged) ref = static_cast<int>(i);
+  }
+  const std::string plant = runs.front().plant;
+  std::cout << "FIVEBAR comparison (paper Fig. 14): scenario "
+            << (p.scenario.file.empty() ? p.scenario.builtin : p.scenario.file) << ", plant " << plant
+            << ", normalized to " << runs[ref].mode << " " << note << "\n\n";
+  std::cout << std::left << std::setw(24) << "metric [unit]";
+  for (const auto& r : runs) std::cout << std::right << std::setw(19) << r.mode;
+  std::cout << "\n";
+  nlohmann::json jr = nlohmann::json::array();
+  for (const auto& n : metricNames()) {
+    std::cout << std::left << std::setw(24) << (metricLabel(n) + " [" + metricUnit(n) + "]");
+    const double base = runs[ref].metrics.diverged ? NAN : metricValue(runs[ref].metrics, n);
+    for (const auto& r : runs) {
+      std::string c;
+      if (r.metrics.diverged) {
+        std::ostringstream s;
+        s << "diverged@" << std::fixed << std::setprecision(3) << r.metrics.t_diverged << "s";
+        c = s.str();
+      } else {
+        const double v = metricValue(r.metrics, n);
+        c = cell(v, n);
+        if (std::isfinite(v) && std::isfinite(base) && base > 0) {
+          std::ostringstream s;
+          s << std::fixed << std::setprecision(2) << v / base;
+          c += " (" + s.str() + ")";
+        }
+      }
+      std::cout << std::right << std::setw(19) << c;
+    }
+    std::cout << "\n";
+  }
+  for (const auto& r : runs) {
+    nlohmann::json m = toJson(r.metrics);
+    jr.push_back({{"mode", r.mode}, {"metrics", m}});
+    if (r.metrics.diverged) std::cout << "\n" << r.mode << ": " << r.metrics.reason;
+  }
+  std::cout << "\n";
+  if (!o.json.empty()) {
+    nlohmann::json j{{"plant", plant},
+                     {"scenario", p.scenario.file.empty() ? p.scenario.builtin : p.scenario.file},
+                     {"normalized_to", runs[ref].mode},
+                     {"params_hash", paramsHash(p)},
+                     {"runs", jr}};
+    writeFileAtomic(o.json, j.dump(2) + "\n");
+  }
+  return kExitOk;
+}
+
+const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>& actions) {
+  static Action params = doParams;
+  actions.emplace_back(app.add_subcommand("params", "print the default parameter set (JSON)"), &params);
+
+  static RunOpts ro;
+  static Action run = [] { return doRun(ro); };
+  CLI::App* r = app.add_subcommand("run", "simulate one anti-windup mode on a scenario");
+  r->add_option("--params", ro.params, "parameter set (JSON); defaults if omitted");
+  r->add_option("--mode", ro.mode, "linear|saturated|awcs|awca|clamping|backcalc|vector (default: the set's)");
+  r->add_option("--plant", ro.plant, "ideal|model|bullet (default: the set's)");
+  r->add_option("--scenario", ro.scenario, "paper|mild|severe or a scenario JSON file");
+  r->add_option("--trace", ro.trace, "write the trace CSV (one row per controller sample)");
+  r->add_option("--metrics", ro.metrics, "write the metrics JSON");
+  actions.emplace_back(r, &run);
+
+  static CompareOpts co;
+  static Action cmp = [] { return doCompare(co); };
+  CLI::App* c = app.add_subcommand("compare", "run every mode and print the paper's Fig. 14 table");
+  c->add_option("--params", co.params, "parameter set (JSON); defaults if omitted");
+  c->add_option("--scenario", co.scenario, "paper|mild|severe or a scenario JSON file");
+  c->add_option("--plant", co.plant, "ideal|model|bullet (default: the set's)");
+  c->add_option("--json", co.json, "write the table as JSON");
+  c->add_option("--normalize", co.normalize, "mode to normalize to (default saturated, as Fig. 14)");
+  c->add_option("--modes", co.modes, "comma-separated modes (default: all)");
+  actions.emplace_back(c, &cmp);
+});
+
+}  // namespace
+}  // namespace fivebar::cli

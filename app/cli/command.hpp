@@ -1,0 +1,33 @@
+#pragma once
+// Sub-commands of `fivebar` register themselves (one file per command group), so that a new
+// command is a new file. Exit codes: 0 success, 2 bad input (with the message), 1 failure.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "core/io/param_set.hpp"
+
+namespace fivebar::cli {
+
+inline constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2;
+
+/// A sub-command's body; throws ParamError (exit 2) or anything else (exit 1).
+using Action = std::function<int()>;
+
+struct Registry {
+  static std::vector<std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Action*>>&)>>& all();
+};
+
+struct Registrar {
+  explicit Registrar(std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Action*>>&)> f) {
+    Registry::all().push_back(std::move(f));
+  }
+};
+
+/// The parameter set of --params (or the defaults when the path is empty).
+ParamSet loadParams(const std::string& path);
+
+}  // namespace fivebar::cli

@@ -1,0 +1,51 @@
+// fivebar: the command line tool of the FIVEBAR Anti-Windup Studio.
+#include <iostream>
+#include <memory>
+
+#include "app/cli/command.hpp"
+#include "core/common/error.hpp"
+#include "core/io/param_json.hpp"
+
+namespace fivebar::cli {
+
+std::vector<std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Action*>>&)>>& Registry::all() {
+  static std::vector<std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Action*>>&)>> r;
+  return r;
+}
+
+ParamSet loadParams(const std::string& path) { return path.empty() ? ParamSet{} : readParamsFile(path); }
+
+}  // namespace fivebar::cli
+
+int main(int argc, char** argv) {
+  using namespace fivebar;
+  CLI::App app{"fivebar: simulate, compare, analyze and export anti-windup control of the FIVEBAR "
+               "parallel robot (Wobbe, Nguyen, Schumacher)"};
+  app.require_subcommand(1);
+  std::vector<std::pair<CLI::App*, cli::Action*>> actions;
+  for (auto& reg : cli::Registry::all()) reg(app, actions);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return cli::kExitBadInput;
+  }
+  try {
+    for (auto& [sub, action] : actions)
+      if (sub->parsed()) return (*action)();
+  } catch (const ParamError& e) {
+    std::cerr << "fivebar: bad input: " << e.what() << "\n";
+    return cli::kExitBadInput;
+  } catch (const KinematicsError& e) {
+    std::cerr << "fivebar: bad input: " << e.what() << "\n";
+    return cli::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "fivebar: failed: " << e.what() << "\n";
+    return cli::kExitFailure;
+  }
+  return cli::kExitFailure;
+}

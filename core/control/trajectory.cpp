@@ -1,0 +1,252 @@
+#include "core/control/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "core/common/error.hpp"
+#include "core/io/param_json.hpp"
+
+namespace fivebar {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Normalized motion profiles s(tau), tau in [0, 1], with s, s', s'' zero-acceleration at both
+// ends (C^2 against rests).
+struct Profile {
+  double s, ds, dds;
+};
+Profile profileAt(bool cycloidal, double tau) {
+  tau = std::clamp(tau, 0.0, 1.0);
+  if (cycloidal) {
+    const double w = 2 * kPi;
+    return {tau - std::sin(w * tau) / w, 1 - std::cos(w * tau), w * std::sin(w * tau)};
+  }
+  const double t2 = tau * tau, t3 = t2 * tau;  // quintic (minimum jerk)
+  return {t3 * (10 - 15 * tau + 6 * t2), 30 * t2 * (1 - 2 * tau + t2), 60 * tau * (1 - 3 * tau + 2 * t2)};
+}
+double profilePeak(const std::string& name) {
+  return name == "cycloidal" ? 2 * kPi : 10 / std::sqrt(3.0);
+}
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+double wrapAngle(double a) {
+  while (a > kPi) a -= 2 * kPi;
+  while (a < -kPi) a += 2 * kPi;
+  return a;
+}
+
+}  // namespace
+
+const std::vector<BuiltinScenario>& builtinScenarios() {
+  static const std::vector<BuiltinScenario> b{
+      {"paper", "the paper's experiment: part 1 along x (0.7 u_max), part 2 diagonal (0.3, 0.15) m "
+                "at 1.1x the saturation limit of the dominant axis"},
+      {"mild", "as paper, part 2 at 0.8x the saturation limit: nothing saturates"},
+      {"severe", "as paper, part 2 at 1.6x the saturation limit"},
+  };
+  return b;
+}
+
+std::vector<SegmentSpec> builtinScenario(const std::string& name, Vec2* start) {
+  // Accelerations are relative to the paper's saturation limit of 25 m/s^2 (defaults.md).
+  double overload = 0;
+  if (name == "paper") overload = 1.1;
+  else if (name == "mild") overload = 0.8;
+  else if (name == "severe") overload = 1.6;
+  else
+    throw ParamError("scenario.builtin", "one of paper, mild, severe, custom", "\"" + name + "\"");
+  const double umax = 25.0;
+  if (start) *start = Vec2(0.10, 0.25);
+  std::vector<SegmentSpec> s(5);
+  s[0] = {"rest", {}, {}, 0, 0.05, 0, "quintic"};
+  s[1] = {"line", Vec2(-0.15, 0.25), {}, 0, 0, 0.7 * umax, "quintic"};
+  s[2] = {"rest", {}, {}, 0, 0.10, 0, "quintic"};
+  s[3] = {"line", Vec2(0.15, 0.40), {}, 0, 0, overload * umax, "quintic"};
+  s[4] = {"rest", {}, {}, 0, 0.60, 0, "quintic"};
+  return s;
+}
+
+Trajectory Trajectory::build(const Vec2& start, const std::vector<SegmentSpec>& specs,
+                             double speed_factor) {
+  if (!(speed_factor > 0) || !std::isfinite(speed_factor))
+    throw ParamError("scenario.speed_factor", "> 0", num(speed_factor));
+  if (specs.empty()) throw ParamError("scenario.segments", "at least one segment", "none");
+  Trajectory tr;
+  Vec2 p = start;
+  double t = 0;
+  int part = -1;
+  for (size_t i = 0; i < specs.size(); ++i) {
+    const SegmentSpec& sp = specs[i];
+    const std::string f = "scenario.segments[" + std::to_string(i) + "]";
+    Segment g;
+    g.type = sp.type;
+    g.kind = sp.type == "line" ? Segment::Kind::Line
+             : sp.type == "arc" ? Segment::Kind::Arc : Segment::Kind::Rest;
+    g.profile = sp.profile;
+    g.cycloidal = sp.profile == "cycloidal";
+    g.t0 = t;
+    g.p0 = p;
+    if (sp.profile != "quintic" && sp.profile != "cycloidal")
+      throw ParamError(f + ".profile", "quintic or cycloidal", "\"" + sp.profile + "\"");
+    if (sp.type == "rest") {
+      if (!(sp.duration > 0) || !std::isfinite(sp.duration))
+        throw ParamError(f + ".duration", "> 0 s", num(sp.duration));
+      g.T = sp.duration;
+      g.p1 = p;
+    } else if (sp.type == "line" || sp.type == "arc") {
+      double peakUnit = 0;  // peak |xddot| component for T = 1
+      if (sp.type == "line") {
+        g.p1 = sp.to;
+        const Vec2 d = g.p1 - p;
+        if (!(d.norm() > 1e-9)) throw ParamError(f + ".to", "a point other than the start", "the start point");
+        peakUnit = d.cwiseAbs().maxCoeff() * profilePeak(sp.profile);
+      } else {
+        g.center = sp.center;
+        g.radius = (p - sp.center).norm();
+        if (!(g.radius > 1e-6)) throw ParamError(f + ".center", "away from the start point", "the start point");
+        if (!(std::abs(sp.angle) > 1e-9) || !std::isfinite(sp.angle))
+          throw ParamError(f + ".angle", "nonzero (rad)", num(sp.angle));
+        g.theta0 = std::atan2(p.y() - sp.center.y(), p.x() - sp.center.x());
+        g.dtheta = sp.angle;
+        g.p1 = g.center + g.radius * Vec2(std::cos(g.theta0 + g.dtheta), std::sin(g.theta0 + g.dtheta));
+        for (int k = 0; k <= 2000; ++k) {
+          const Profile pr = profileAt(sp.profile == "cycloidal", k / 2000.0);
+          const double th = g.theta0 + g.dtheta * pr.s, w = g.dtheta * pr.ds, al = g.dtheta * pr.dds;
+          const Vec2 a = g.radius * (al * Vec2(-std::sin(th), std::cos(th)) - w * w * Vec2(std::cos(th), std::sin(th)));
+          peakUnit = std::max(peakUnit, a.cwiseAbs().maxCoeff());
+        }
+      }
+      if (sp.duration > 0 && std::isfinite(sp.duration)) {
+        g.T = sp.duration / std::sqrt(speed_factor);
+      } else if (sp.peak_accel > 0 && std::isfinite(sp.peak_accel)) {
+        g.T = std::sqrt(peakUnit / (sp.peak_accel * speed_factor));
+      } else {
+        throw ParamError(f + ".duration", "> 0 s, or peak_accel > 0 m/s^2",
+                         "duration " + num(sp.duration) + ", peak_accel " + num(sp.peak_accel));
+      }
+      ++part;
+      tr.partMotion_.push_back(static_cast<int>(i));
+    } else {
+      throw ParamError(f + ".type", "line, arc or rest", "\"" + sp.type + "\"");
+    }
+    g.part = std::max(part, 0);
+    tr.segs_.push_back(g);
+    t += g.T;
+    p = g.p1;
+  }
+  if (tr.partMotion_.empty())
+    throw ParamError("scenario.segments", "at least one line or arc", "only rests");
+  tr.parts_ = static_cast<int>(tr.partMotion_.size());
+  tr.duration_ = t;
+  return tr;
+}
+
+Trajectory Trajectory::fromScenario(const ScenarioParams& s) {
+  if (!s.file.empty()) {
+    const ScenarioParams fs = readScenarioFile(s.file);
+    return build(fs.start, fs.segments, s.speed_factor * fs.speed_factor);
+  }
+  if (s.builtin == "custom") return build(s.start, s.segments, s.speed_factor);
+  Vec2 start;
+  const auto segs = builtinScenario(s.builtin, &start);
+  return build(start, segs, s.speed_factor);
+}
+
+Reference Trajectory::eval(double t) const {
+  Reference r;
+  // Segments are few: a linear scan from the back is fast enough and branch-predictable.
+  int i = static_cast<int>(segs_.size()) - 1;
+  while (i > 0 && t < segs_[i].t0) --i;
+  const Segment& g = segs_[i];
+  r.segment = i;
+  r.part = g.part;
+  if (g.kind == Segment::Kind::Rest) {
+    r.x = g.p1;
+    return r;
+  }
+  const double tau = (t - g.t0) / g.T;
+  if (tau >= 1.0) {
+    r.x = g.p1;
+    return r;
+  }
+  const Profile pr = profileAt(g.cycloidal, tau);
+  if (g.kind == Segment::Kind::Line) {
+    const Vec2 d = g.p1 - g.p0;
+    r.x = g.p0 + d * pr.s;
+    r.xd = d * (pr.ds / g.T);
+    r.xdd = d * (pr.dds / (g.T * g.T));
+  } else {
+    const double th = g.theta0 + g.dtheta * pr.s;
+    const double w = g.dtheta * pr.ds / g.T, al = g.dtheta * pr.dds / (g.T * g.T);
+    const Vec2 radial(std::cos(th), std::sin(th)), tang(-std::sin(th), std::cos(th));
+    r.x = g.center + g.radius * radial;
+    r.xd = g.radius * w * tang;
+    r.xdd = g.radius * (al * tang - w * w * radial);
+  }
+  return r;
+}
+
+PathProjection Trajectory::project(int part, const Vec2& x) const {
+  const Segment& g = partPath(part);
+  PathProjection pp;
+  if (g.kind == Segment::Kind::Line) {
+    const Vec2 d = g.p1 - g.p0;
+    const double L2 = d.squaredNorm();
+    const double s = (x - g.p0).dot(d) / L2;
+    pp.tangent = d / std::sqrt(L2);
+    pp.dist_extended = (x - (g.p0 + s * d)).norm();
+    pp.dist = (x - (g.p0 + std::clamp(s, 0.0, 1.0) * d)).norm();
+  } else {
+    const Vec2 rel = x - g.center;
+    const double rho = rel.norm();
+    const double th = std::atan2(rel.y(), rel.x());
+    pp.dist_extended = std::abs(rho - g.radius);
+    pp.tangent = Vec2(-std::sin(th), std::cos(th)) * (g.dtheta >= 0 ? 1.0 : -1.0);
+    // Inside the swept angle: radial distance; outside: the nearer end point.
+    const double off = wrapAngle(th - g.theta0) * (g.dtheta >= 0 ? 1.0 : -1.0);
+    const double offPos = off < 0 ? off + 2 * kPi : off;
+    if (offPos <= std::abs(g.dtheta) || std::abs(g.dtheta) >= 2 * kPi)
+      pp.dist = pp.dist_extended;
+    else
+      pp.dist = std::min((x - g.p0).norm(), (x - g.p1).norm());
+  }
+  return pp;
+}
+
+void Trajectory::check(const FiveBar& robot) const {
+  for (size_t i = 0; i < segs_.size(); ++i) {
+    const Segment& g = segs_[i];
+    const int n = g.type == "rest" ? 1 : 400;
+    for (int k = 0; k <= n; ++k) {
+      const Reference r = eval(g.t0 + g.T * k / n);
+      std::string why;
+      if (!robot.poseOk(r.x, &why)) {
+        std::ostringstream s;
+        s << "scenario.segments[" << i << "] (" << g.type << ")";
+        throw ParamError(s.str(), "a path inside the workspace, clear of singular poses",
+                         "the point (" + num(r.x.x()) + ", " + num(r.x.y()) + ") m", why);
+      }
+    }
+  }
+}
+
+double Trajectory::peakAcceleration() const {
+  double peak = 0;
+  for (const Segment& g : segs_) {
+    if (g.type == "rest") continue;
+    for (int k = 0; k <= 500; ++k) peak = std::max(peak, eval(g.t0 + g.T * k / 500.0).xdd.cwiseAbs().maxCoeff());
+  }
+  return peak;
+}
+
+}  // namespace fivebar

@@ -1,0 +1,78 @@
+#pragma once
+// C^2-continuous reference trajectories (paper section IV-B: {x_ref, xdot_ref, xddot_ref}),
+// built from straight lines, circular arcs and rests with smooth profiles, and the path
+// geometry that the distortion metrics need (eq. 23 and Delta_A of section V).
+
+#include <string>
+#include <vector>
+
+#include "core/io/param_set.hpp"
+#include "core/model/fivebar.hpp"
+
+namespace fivebar {
+
+struct Reference {
+  Vec2 x = Vec2::Zero(), xd = Vec2::Zero(), xdd = Vec2::Zero();
+  int segment = 0;  ///< index of the active segment
+  int part = 0;     ///< index of the trajectory part (a motion and the rest after it)
+};
+
+/// Projection of a point onto a part's path.
+struct PathProjection {
+  double dist = 0;          ///< distance to the path itself (the bounded set x_traj, eq. 23)
+  double dist_extended = 0; ///< distance to the extrapolated path x*_traj (line / full circle)
+  Vec2 tangent = Vec2::UnitX();  ///< unit tangent of the extrapolated path at the projection
+};
+
+class Trajectory {
+ public:
+  struct Segment {
+    enum class Kind { Line, Arc, Rest };
+    Kind kind = Kind::Rest;
+    std::string type;  ///< line | arc | rest (as kind)
+    std::string profile;
+    bool cycloidal = false;
+    double t0 = 0, T = 0;
+    Vec2 p0 = Vec2::Zero(), p1 = Vec2::Zero();  ///< start and end point
+    Vec2 center = Vec2::Zero();
+    double radius = 0, theta0 = 0, dtheta = 0;  ///< arc
+    int part = 0;
+  };
+
+  /// Builds the trajectory; throws ParamError naming the segment ("scenario.segments[2]...").
+  static Trajectory build(const Vec2& start, const std::vector<SegmentSpec>& specs,
+                          double speed_factor = 1.0);
+  /// The scenario of a parameter set (built-in, file or inline segments).
+  static Trajectory fromScenario(const ScenarioParams& s);
+
+  Reference eval(double t) const;
+  double duration() const { return duration_; }
+  const std::vector<Segment>& segments() const { return segs_; }
+  int parts() const { return parts_; }
+  /// The motion segment that defines part p's path.
+  const Segment& partPath(int p) const { return segs_[partMotion_[p]]; }
+  /// Start time of part p's motion, and the end point of the whole part.
+  double partStart(int p) const { return partPath(p).t0; }
+  PathProjection project(int part, const Vec2& x) const;
+  /// Checks every segment against the workspace and the singularity margins; throws
+  /// ParamError naming the segment and the offending point.
+  void check(const FiveBar& robot) const;
+  /// The largest |xddot_ref| component over the whole trajectory (m/s^2).
+  double peakAcceleration() const;
+
+ private:
+  std::vector<Segment> segs_;
+  std::vector<int> partMotion_;
+  int parts_ = 0;
+  double duration_ = 0;
+};
+
+/// Names and descriptions of the built-in scenarios.
+struct BuiltinScenario {
+  std::string name, description;
+};
+const std::vector<BuiltinScenario>& builtinScenarios();
+/// The built-in scenario as segments (start point in *start).
+std::vector<SegmentSpec> builtinScenario(const std::string& name, Vec2* start);
+
+}  // namespace fivebar

@@ -1,0 +1,118 @@
+#pragma once
+// The parameter set: everything one run needs (robot, controller, anti-windup, saturation,
+// scenario, plant, simulation). One versioned JSON format (core/io/param_json), documented
+// field by field in docs/parameters.md.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/model/robot_params.hpp"
+
+namespace fivebar {
+
+inline constexpr int kParamFormatVersion = 1;
+
+struct ControllerParams {
+  double D = 0.70710678118654752;  ///< damping of the cascade (eq. 12)
+  double T_el = 1e-3;              ///< inverter delay assumed by the design (s), eq. (10)
+  double Ts = 2.5e-4;              ///< controller sample time (s)
+  std::string discretization = "tustin";  ///< "tustin" | "backward_euler"
+  bool velocity_feedforward = true;       ///< xdot_ref into the velocity loop
+  bool acceleration_feedforward = true;   ///< xddot_ref into u
+};
+
+/// Anti-windup strategies (selected by name, core/control/anti_windup).
+struct AntiWindupParams {
+  std::string mode = "awca";  ///< linear | saturated | awcs | awca | clamping | backcalc | vector
+  double T1 = 7e-3;           ///< eq. (14)
+  double T2 = 1.75e-3;        ///< eq. (14), 0 < T2 < T1
+  /// gamma while the reference rests (eq. 18 footnote): "zero" (the paper) or "last"
+  /// (the last direction of motion).
+  std::string gamma_rest = "last";
+  /// Which axis is k when both saturate: "overload" (largest |u_i|/u_max,i) or "dominant"
+  /// (largest |xdot_ref,i|).
+  std::string k_select = "overload";
+  double gamma_max = 10.0;  ///< |gamma(i,k)| is clipped to this (eq. 18 blows up as xdot_k,ref -> 0)
+  double T_t = 7e-3;        ///< tracking time constant of back-calculation (s)
+};
+
+struct SaturationParams {
+  std::array<double, 2> u_max{25.0, 25.0};  ///< per-axis bound in the linear framework (m/s^2)
+  /// "static": u_max as given; "torque": eq. (24), the largest box s * u_max that keeps every
+  /// torque within tau_max at the current state (u_max then only gives the box's shape).
+  std::string mode = "static";
+};
+
+/// One segment of a scenario (C^2-continuous references).
+struct SegmentSpec {
+  std::string type = "line";  ///< line | arc | rest
+  Vec2 to = Vec2::Zero();     ///< line: end point (m)
+  Vec2 center = Vec2::Zero(); ///< arc: centre (m); the arc starts at the current point
+  double angle = 0;           ///< arc: signed swept angle (rad), positive counter-clockwise
+  double duration = 0;        ///< s (for motions: if 0, derived from peak_accel)
+  double peak_accel = 0;      ///< m/s^2: peak |xddot_ref| of the dominant axis, if duration = 0
+  std::string profile = "quintic";  ///< quintic | cycloidal
+};
+
+struct ScenarioParams {
+  std::string builtin = "paper";  ///< paper | mild | severe | custom (then `segments`)
+  std::string file;               ///< a scenario JSON file (overrides builtin when set)
+  Vec2 start{0.10, 0.25};         ///< custom: start point (m)
+  std::vector<SegmentSpec> segments;  ///< custom
+  /// Multiplies every motion's peak acceleration (the overload) by this factor: durations
+  /// scale by 1/sqrt(speed_factor).
+  double speed_factor = 1.0;
+};
+
+/// Plant differences from the controller's model (the controller keeps the nominal model).
+struct MismatchParams {
+  double payload = 0;          ///< extra mass at E (kg)
+  double crank_mass_scale = 1; ///< factor on the crank point masses
+  double rod_mass_scale = 1;   ///< factor on the rod point masses
+  double rotor_inertia_scale = 1;
+  double viscous_active = 0;   ///< N m s/rad on the motors (bullet)
+  double coulomb_active = 0;   ///< N m on the motors (bullet)
+  double viscous_passive = 0;  ///< N m s/rad on the elbows (bullet)
+  double coulomb_passive = 0;  ///< N m on the elbows (bullet)
+};
+
+struct PlantParams {
+  std::string type = "model";  ///< ideal | model | bullet
+  double T_el = 1e-3;          ///< the drives' real inverter delay (s)
+  int substeps = 1;            ///< integrator sub-steps per controller sample
+  MismatchParams mismatch;
+};
+
+struct SimulationParams {
+  double diverge_error = 0.25;  ///< |x - x_ref| beyond this (m) is divergence
+  double settle_tolerance = 1e-4;  ///< cycle time: within this distance of the end point (m)
+  double t_end = 0;             ///< 0: the scenario's own duration
+};
+
+struct ParamSet {
+  int version = kParamFormatVersion;
+  RobotParams robot;
+  ControllerParams controller;
+  AntiWindupParams anti_windup;
+  SaturationParams saturation;
+  ScenarioParams scenario;
+  PlantParams plant;
+  SimulationParams simulation;
+};
+
+/// The modes of the paper's Fig. 14 and the classical alternatives.
+inline const std::vector<std::string>& allModes() {
+  static const std::vector<std::string> m{"linear", "saturated", "awcs", "awca",
+                                          "clamping", "backcalc", "vector"};
+  return m;
+}
+
+/// Validates every field (throws ParamError naming the field, the bound and the value).
+void validate(const ParamSet& p);
+
+/// The robot the plant really is: nominal robot with the mismatch applied.
+RobotParams plantRobot(const ParamSet& p);
+
+}  // namespace fivebar

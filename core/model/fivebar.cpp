@@ -1,0 +1,411 @@
+#include "core/model/fivebar.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/LU>  // Matrix::determinant, Matrix::inverse
+
+namespace fivebar {
+namespace {
+
+inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+inline Vec2 perp(const Vec2& a) { return Vec2(-a.y(), a.x()); }
+inline Vec2 unitE(int i) { return i == 0 ? Vec2(1, 0) : Vec2(0, 1); }
+
+std::string fmtPose(const Vec2& v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "(" << v.x() << ", " << v.y() << ")";
+  return s.str();
+}
+
+}  // namespace
+
+FiveBar::FiveBar(RobotParams params) : p_(std::move(params)) {
+  for (const PointMass& pm : p_.masses) {
+    switch (pm.body) {
+      case Body::Crank:
+        a_[pm.leg] += pm.m * pm.s * pm.s;
+        gl_[pm.leg] += pm.m * pm.s;
+        break;
+      case Body::Rod:
+        a_[pm.leg] += pm.m * (1 - pm.s) * (1 - pm.s);
+        b_[pm.leg] += pm.m * pm.s * (1 - pm.s);
+        c_ += pm.m * pm.s * pm.s;
+        gl_[pm.leg] += pm.m * (1 - pm.s);
+        gE_ += pm.m * pm.s;
+        break;
+      case Body::EndEffector:
+        c_ += pm.m;
+        gE_ += pm.m;
+        break;
+    }
+  }
+}
+
+// ---- kinematics ------------------------------------------------------------------------------
+
+std::array<Vec2, 2> FiveBar::elbows(const Vec2& q) const {
+  return {p_.A[0] + p_.crank[0] * Vec2(std::cos(q[0]), std::sin(q[0])),
+          p_.A[1] + p_.crank[1] * Vec2(std::cos(q[1]), std::sin(q[1]))};
+}
+
+bool FiveBar::tryForward(const Vec2& q, Vec2& E) const noexcept {
+  const auto B = elbows(q);
+  const Vec2 d = B[1] - B[0];
+  const double D2 = d.squaredNorm();
+  if (!(D2 > 1e-24)) return false;
+  const double D = std::sqrt(D2);
+  const double r0 = p_.rod[0], r1 = p_.rod[1];
+  const double a = (r0 * r0 - r1 * r1 + D2) / (2 * D);  // distance from B_0 along d
+  const double h2 = r0 * r0 - a * a;
+  if (!(h2 >= 0)) return false;
+  E = B[0] + (a / D) * d + (p_.assembly_mode * std::sqrt(h2) / D) * perp(d);
+  return true;
+}
+
+Vec2 FiveBar::forward(const Vec2& q) const {
+  Vec2 E;
+  if (!tryForward(q, E))
+    throw KinematicsError(KinematicsError::Kind::OutOfReach,
+                          "direct kinematics: the rods cannot meet at q = " + fmtPose(q) + " rad");
+  return E;
+}
+
+bool FiveBar::tryInverse(const Vec2& E, Vec2& q) const noexcept {
+  for (int i = 0; i < 2; ++i) {
+    const Vec2 d = E - p_.A[i];
+    const double rho = d.norm();
+    const double l1 = p_.crank[i], l2 = p_.rod[i];
+    if (!(rho > 1e-12)) return false;
+    const double c = (rho * rho + l1 * l1 - l2 * l2) / (2 * l1 * rho);
+    if (!(c >= -1.0 && c <= 1.0)) return false;
+    q[i] = std::atan2(d.y(), d.x()) + p_.working_mode[i] * std::acos(c);
+  }
+  return true;
+}
+
+Vec2 FiveBar::inverse(const Vec2& E) const {
+  Vec2 q;
+  if (!tryInverse(E, q))
+    throw KinematicsError(KinematicsError::Kind::OutOfReach,
+                          "inverse kinematics: E = " + fmtPose(E) + " m is out of reach of a leg");
+  return q;
+}
+
+Vec2 FiveBar::passiveAngles(const Vec2& q) const {
+  const Vec2 E = forward(q);
+  const auto B = elbows(q);
+  return Vec2(std::atan2(E.y() - B[0].y(), E.x() - B[0].x()),
+              std::atan2(E.y() - B[1].y(), E.x() - B[1].x()));
+}
+
+bool FiveBar::kinematics(const Vec2& q, Kinematics& k) const noexcept {
+  // Hot path (four calls per plant sub-step): written out in scalars, same operations and order
+  // as the vector form in the comments.
+  k.q = q;
+  for (int i = 0; i < 2; ++i) {
+    const double c = std::cos(q[i]), s = std::sin(q[i]), l1 = p_.crank[i];
+    k.B[i] = Vec2(p_.A[i].x() + l1 * c, p_.A[i].y() + l1 * s);  // A_i + l1_i (cos, sin)(q_i)
+    k.Bq[i] = Vec2(-(l1 * s), l1 * c);                           // l1_i (-sin, cos)(q_i)
+  }
+  // Direct kinematics, as in tryForward but reusing the elbows:
+  // E = B_0 + (a/D) d + (sigma sqrt(h2)/D) perp(d), d = B_1 - B_0.
+  const double dx = k.B[1].x() - k.B[0].x(), dy = k.B[1].y() - k.B[0].y();
+  const double D2 = dx * dx + dy * dy;
+  if (!(D2 > 1e-24)) return false;
+  const double D = std::sqrt(D2);
+  const double r0 = p_.rod[0], r1 = p_.rod[1];
+  const double a = (r0 * r0 - r1 * r1 + D2) / (2 * D);
+  const double h2 = r0 * r0 - a * a;
+  if (!(h2 >= 0)) return false;
+  const double fa = a / D, fh = p_.assembly_mode * std::sqrt(h2) / D;
+  k.E = Vec2(k.B[0].x() + fa * dx + fh * (-dy), k.B[0].y() + fa * dy + fh * dx);
+  // Jacobian (eq. 1-2): the constraints |E - B_i| = l2_i give r_i . (Edot - Bq_i qdot_i) = 0,
+  // i.e. A Edot = diag(r_i . Bq_i) qdot with A = [r_0^T; r_1^T]; J = A^-1 diag(...).
+  // The rows of A are the link-force directions S_i of eq. (1); J^T = G^+ of eq. (2).
+  for (int i = 0; i < 2; ++i)
+    k.r[i] = Vec2((k.E.x() - k.B[i].x()) / p_.rod[i], (k.E.y() - k.B[i].y()) / p_.rod[i]);
+  const double r0x = k.r[0].x(), r0y = k.r[0].y(), r1x = k.r[1].x(), r1y = k.r[1].y();
+  k.A << r0x, r0y, r1x, r1y;
+  const double detA = r0x * r1y - r1x * r0y;
+  const double b0 = r0x * k.Bq[0].x() + r0y * k.Bq[0].y();
+  const double b1 = r1x * k.Bq[1].x() + r1y * k.Bq[1].y();
+  k.sing.rod_sin = std::abs(detA);
+  k.sing.leg_sin = {std::abs(b0) / p_.crank[0], std::abs(b1) / p_.crank[1]};
+  // J^-1 = diag(1/b) A  (finite away from leg singularities); J = A^-1 diag(b) with
+  // A^-1 = [r1y, -r0y; -r1x, r0x] / det A.
+  k.Jinv << r0x / b0, r0y / b0, r1x / b1, r1y / b1;
+  k.J << (r1y / detA) * b0, -(r0y / detA) * b1, -(r1x / detA) * b0, (r0x / detA) * b1;
+  return std::isfinite(k.J(0, 0) + k.J(0, 1) + k.J(1, 0) + k.J(1, 1)) &&
+         std::isfinite(k.Jinv(0, 0) + k.Jinv(0, 1) + k.Jinv(1, 0) + k.Jinv(1, 1));
+}
+
+Kinematics FiveBar::checkedKinematics(const Vec2& q) const {
+  Kinematics k;
+  if (!kinematics(q, k) && !std::isfinite(k.E.sum()))
+    throw KinematicsError(KinematicsError::Kind::OutOfReach,
+                          "direct kinematics: the rods cannot meet at q = " + fmtPose(q) + " rad");
+  for (int i = 0; i < 2; ++i)
+    if (!(k.sing.leg_sin[i] >= p_.min_leg_sin)) {
+      std::ostringstream s;
+      s << "pose E = " << fmtPose(k.E) << " m is too close to a leg singularity (leg " << i
+        << " stretched or folded): |sin(crank, rod)| = " << k.sing.leg_sin[i] << ", expected >= "
+        << p_.min_leg_sin;
+      throw KinematicsError(KinematicsError::Kind::LegSingular, s.str());
+    }
+  if (!(k.sing.rod_sin >= p_.min_rod_sin)) {
+    std::ostringstream s;
+    s << "pose E = " << fmtPose(k.E) << " m is too close to a rod singularity (the two rods "
+      << "aligned): |sin(rod0, rod1)| = " << k.sing.rod_sin << ", expected >= " << p_.min_rod_sin;
+    throw KinematicsError(KinematicsError::Kind::RodsAligned, s.str());
+  }
+  return k;
+}
+
+SingularityMeasure FiveBar::singularity(const Vec2& q) const {
+  Kinematics k;
+  if (!kinematics(q, k) && !std::isfinite(k.E.sum()))
+    throw KinematicsError(KinematicsError::Kind::OutOfReach,
+                          "direct kinematics: the rods cannot meet at q = " + fmtPose(q) + " rad");
+  return k.sing;
+}
+
+bool FiveBar::poseOk(const Vec2& E, std::string* why) const {
+  try {
+    checkPose(E);
+    return true;
+  } catch (const KinematicsError& e) {
+    if (why) *why = e.what();
+    return false;
+  }
+}
+
+void FiveBar::checkPose(const Vec2& E, const std::string& context) const {
+  try {
+    const Vec2 q = inverse(E);
+    const Kinematics k = checkedKinematics(q);
+    // The direct kinematics must return the same pose (same assembly mode).
+    if ((k.E - E).norm() > 1e-9)
+      throw KinematicsError(KinematicsError::Kind::RodsAligned,
+                            "pose E = " + fmtPose(E) +
+                                " m is not reachable in the configured assembly mode");
+  } catch (const KinematicsError& e) {
+    if (context.empty()) throw;
+    throw KinematicsError(e.kind(), context + ": " + e.what());
+  }
+}
+
+// ---- Jacobians -----------------------------------------------------------------------------
+
+Eigen::RowVector2d FiveBar::passiveJacobian(const Kinematics& k, int leg) const {
+  // E = B_i + l2_i (cos, sin)(theta_i)  =>  thetadot_i = n_i . (Edot - Bq_i qdot_i) / l2_i.
+  const Vec2 n = perp(k.r[leg]);
+  Mat2 JB = Mat2::Zero();
+  JB.col(leg) = k.Bq[leg];
+  return n.transpose() * (k.J - JB) / p_.rod[leg];
+}
+
+Vec2 FiveBar::pointPosition(const Kinematics& k, const PointMass& pm) const {
+  switch (pm.body) {
+    case Body::Crank: return p_.A[pm.leg] + pm.s * (k.B[pm.leg] - p_.A[pm.leg]);
+    case Body::Rod: return k.B[pm.leg] + pm.s * (k.E - k.B[pm.leg]);
+    case Body::EndEffector: break;
+  }
+  return k.E;
+}
+
+Mat2 FiveBar::pointJacobian(const Kinematics& k, const PointMass& pm) const {
+  Mat2 JB = Mat2::Zero();
+  if (pm.body != Body::EndEffector) JB.col(pm.leg) = k.Bq[pm.leg];
+  switch (pm.body) {
+    case Body::Crank: return pm.s * JB;
+    case Body::Rod: return (1 - pm.s) * JB + pm.s * k.J;
+    case Body::EndEffector: break;
+  }
+  return k.J;
+}
+
+std::array<Mat2, 2> FiveBar::jacobianDerivative(const Kinematics& k) const {
+  // J = A^-1 Bd  =>  dJ/dq_k = A^-1 (dBd/dq_k - dA/dq_k J), with
+  // dr_i/dq_k = (J e_k - Bq_i delta_ik)/l2_i and d(r_i . Bq_i)/dq_k = dr_i/dq_k . Bq_i +
+  // r_i . Bqq_i delta_ik, Bqq_i = d^2 B_i/dq_i^2 = -(B_i - A_i).
+  const Mat2 Ainv = k.A.inverse();
+  std::array<Mat2, 2> dJ;
+  for (int kk = 0; kk < 2; ++kk) {
+    Mat2 dA, dBd = Mat2::Zero();
+    for (int i = 0; i < 2; ++i) {
+      Vec2 dr = k.J.col(kk);
+      if (i == kk) dr -= k.Bq[i];
+      dr /= p_.rod[i];
+      dA.row(i) = dr.transpose();
+      dBd(i, i) = dr.dot(k.Bq[i]);
+      if (i == kk) dBd(i, i) += k.r[i].dot(-(k.B[i] - p_.A[i]));
+    }
+    dJ[kk] = Ainv * (dBd - dA * k.J);
+  }
+  return dJ;
+}
+
+std::array<Mat2, 2> FiveBar::pointJacobianDerivative(const Kinematics& k,
+                                                     const std::array<Mat2, 2>& dJ,
+                                                     const PointMass& pm) const {
+  std::array<Mat2, 2> d;
+  for (int kk = 0; kk < 2; ++kk) {
+    Mat2 dJB = Mat2::Zero();
+    if (pm.body != Body::EndEffector && pm.leg == kk)
+      dJB.col(kk) = -(k.B[kk] - p_.A[kk]);  // d(Bq_i)/dq_i = Bqq_i
+    switch (pm.body) {
+      case Body::Crank: d[kk] = pm.s * dJB; break;
+      case Body::Rod: d[kk] = (1 - pm.s) * dJB + pm.s * dJ[kk]; break;
+      case Body::EndEffector: d[kk] = dJ[kk]; break;
+    }
+  }
+  return d;
+}
+
+Vec2 FiveBar::accelerationBias(const Kinematics& k, const Vec2& qd) const {
+  // Twice differentiated constraint at qddot = 0:
+  //   r_i . Eddot = r_i . Bqq_i qdot_i^2 - |Edot - Bq_i qdot_i|^2 / l2_i,  Bqq_i = -(B_i - A_i).
+  const Mat2& J = k.J;
+  const double Edx = J(0, 0) * qd[0] + J(0, 1) * qd[1], Edy = J(1, 0) * qd[0] + J(1, 1) * qd[1];
+  double rhs[2];
+  for (int i = 0; i < 2; ++i) {
+    const double w = qd[i] * qd[i];
+    const double betax = -(k.B[i].x() - p_.A[i].x()) * w, betay = -(k.B[i].y() - p_.A[i].y()) * w;
+    const double ux = Edx - k.Bq[i].x() * qd[i], uy = Edy - k.Bq[i].y() * qd[i];
+    rhs[i] = (k.r[i].x() * betax + k.r[i].y() * betay) - (ux * ux + uy * uy) / p_.rod[i];
+  }
+  const Mat2& A = k.A;
+  const double det = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
+  return Vec2((A(1, 1) * rhs[0] - A(0, 1) * rhs[1]) / det,
+              (-A(1, 0) * rhs[0] + A(0, 0) * rhs[1]) / det);
+}
+
+Mat2 FiveBar::jacobianRate(const Kinematics& k, const Vec2& qd) const {
+  const auto dJ = jacobianDerivative(k);
+  return dJ[0] * qd[0] + dJ[1] * qd[1];
+}
+
+// ---- dynamics --------------------------------------------------------------------------------
+
+Mat2 FiveBar::massMatrix(const Kinematics& k) const {
+  // eq. (5b) with the point-mass Jacobians expanded:
+  //   M_q = diag(I_m + a_i l1_i^2) + c J^T J + sum_i b_i (e_i Bq_i^T J + J^T Bq_i e_i^T).
+  // Hot path: written out in scalars (M is symmetric; m01 is both off-diagonal entries).
+  const Mat2& J = k.J;
+  double m00 = c_ * (J(0, 0) * J(0, 0) + J(1, 0) * J(1, 0));
+  double m01 = c_ * (J(0, 0) * J(0, 1) + J(1, 0) * J(1, 1));
+  double m11 = c_ * (J(0, 1) * J(0, 1) + J(1, 1) * J(1, 1));
+  m00 += p_.I_m + a_[0] * p_.crank[0] * p_.crank[0];
+  m11 += p_.I_m + a_[1] * p_.crank[1] * p_.crank[1];
+  // b_i Bq_i^T J added to row i and column i.
+  const Vec2& t0 = k.Bq[0];
+  const Vec2& t1 = k.Bq[1];
+  const double w00 = b_[0] * (t0.x() * J(0, 0) + t0.y() * J(1, 0));
+  const double w01 = b_[0] * (t0.x() * J(0, 1) + t0.y() * J(1, 1));
+  const double w10 = b_[1] * (t1.x() * J(0, 0) + t1.y() * J(1, 0));
+  const double w11 = b_[1] * (t1.x() * J(0, 1) + t1.y() * J(1, 1));
+  m00 += w00;
+  m00 += w00;
+  m01 += w01;
+  m01 += w10;
+  m11 += w11;
+  m11 += w11;
+  Mat2 M;
+  M << m00, m01, m01, m11;
+  return M;
+}
+
+Mat2 FiveBar::massMatrixByPointMasses(const Kinematics& k) const {
+  Mat2 M = p_.I_m * Mat2::Identity();
+  for (const PointMass& pm : p_.masses) {
+    const Mat2 Jj = pointJacobian(k, pm);
+    M += pm.m * Jj.transpose() * Jj;
+  }
+  return M;
+}
+
+std::array<Mat2, 2> FiveBar::massMatrixDerivative(const Kinematics& k) const {
+  const auto dJ = jacobianDerivative(k);
+  std::array<Mat2, 2> dM{Mat2::Zero(), Mat2::Zero()};
+  for (const PointMass& pm : p_.masses) {
+    const Mat2 Jj = pointJacobian(k, pm);
+    const auto dJj = pointJacobianDerivative(k, dJ, pm);
+    for (int kk = 0; kk < 2; ++kk) {
+      const Mat2 t = Jj.transpose() * dJj[kk];
+      dM[kk] += pm.m * (t + t.transpose());
+    }
+  }
+  return dM;
+}
+
+Mat2 FiveBar::coriolisMatrix(const Kinematics& k, const Vec2& qd) const {
+  // eq. (6): C = 1/2 {(qd^T (x) I) - (I (x) qd^T)} dM/dq + 1/2 {(I (x) qd^T) dM/dq}^T, with
+  // dM/dq the (n^2 x n) stack [dM/dq_0; dM/dq_1]. Then (qd^T (x) I) dM/dq = Mdot and
+  // Y := (I (x) qd^T) dM/dq has rows Y_i = qd^T dM/dq_i.
+  const auto dM = massMatrixDerivative(k);
+  const Mat2 Mdot = dM[0] * qd[0] + dM[1] * qd[1];
+  Mat2 Y;
+  for (int i = 0; i < 2; ++i) Y.row(i) = qd.transpose() * dM[i];
+  return 0.5 * (Mdot - Y) + 0.5 * Y.transpose();
+}
+
+Vec2 FiveBar::coriolisVector(const Kinematics& k, const Vec2& qd) const {
+  // C_q qdot = sum_j m_j J_j^T Jdot_j qdot. With the aggregated coefficients (the crank terms
+  // vanish since Bq_i is orthogonal to the centripetal acceleration beta_i = Bqq_i qdot_i^2):
+  //   sum_i b_i [e_i (Bq_i . a_E) + J^T beta_i] + c J^T a_E,  a_E = Jdot qdot.
+  const Vec2 aE = accelerationBias(k, qd);
+  double sx = c_ * aE.x(), sy = c_ * aE.y();  // the vector J^T multiplies
+  double out[2];
+  for (int i = 0; i < 2; ++i) {
+    const double w = qd[i] * qd[i];
+    const double betax = -(k.B[i].x() - p_.A[i].x()) * w, betay = -(k.B[i].y() - p_.A[i].y()) * w;
+    out[i] = b_[i] * (k.Bq[i].x() * aE.x() + k.Bq[i].y() * aE.y());
+    sx += b_[i] * betax;
+    sy += b_[i] * betay;
+  }
+  const Mat2& J = k.J;
+  return Vec2(out[0] + (J(0, 0) * sx + J(1, 0) * sy), out[1] + (J(0, 1) * sx + J(1, 1) * sy));
+}
+
+Vec2 FiveBar::gravityVector(const Kinematics& k) const {
+  // V = -sum_j m_j g . p_j, so eta_q = dV/dq = -sum_j m_j J_j^T g (eq. 4, 5b).
+  const Vec2& g = p_.gravity;
+  if (g.x() == 0 && g.y() == 0) return Vec2::Zero();  // the default horizontal plane
+  const Mat2& J = k.J;
+  return Vec2(-gE_ * (J(0, 0) * g.x() + J(1, 0) * g.y()) - gl_[0] * k.Bq[0].dot(g),
+              -gE_ * (J(0, 1) * g.x() + J(1, 1) * g.y()) - gl_[1] * k.Bq[1].dot(g));
+}
+
+double FiveBar::kineticEnergy(const Kinematics& k, const Vec2& qd) const {
+  return 0.5 * qd.dot(massMatrix(k) * qd);
+}
+
+double FiveBar::potentialEnergy(const Kinematics& k) const {
+  double V = 0;
+  for (const PointMass& pm : p_.masses) V -= pm.m * p_.gravity.dot(pointPosition(k, pm));
+  return V;
+}
+
+Vec2 FiveBar::forwardDynamics(const Kinematics& k, const Vec2& qd, const Vec2& tau) const {
+  const Mat2 M = massMatrix(k);
+  const Vec2 rhs = tau - coriolisVector(k, qd) - gravityVector(k);
+  const double det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
+  return Vec2(M(1, 1) * rhs[0] - M(0, 1) * rhs[1], -M(1, 0) * rhs[0] + M(0, 0) * rhs[1]) / det;
+}
+
+FiveBar::Operational FiveBar::operational(const Kinematics& k, const Vec2& qd) const {
+  Operational o;
+  const Mat2 G = k.Jinv.transpose();
+  const Mat2 M = massMatrix(k);
+  const Mat2 C = coriolisMatrix(k, qd);
+  const Mat2 Jdot = jacobianRate(k, qd);
+  o.Gdot = -G * Jdot.transpose() * G;  // d(J^-T)/dt = -J^-T Jdot^T J^-T
+  o.M_x = G * M * G.transpose();
+  o.C_x = G * (C * G.transpose() + M * o.Gdot.transpose());
+  o.eta_x = G * gravityVector(k);
+  return o;
+}
+
+}  // namespace fivebar

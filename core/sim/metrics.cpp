@@ -1,0 +1,115 @@
+#include "core/sim/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fivebar {
+
+const std::vector<std::string>& metricNames() {
+  static const std::vector<std::string> n{"d_max", "area", "d_lat_max", "dxd_max", "delta_max",
+                                          "cycle_time", "t_sat"};
+  return n;
+}
+
+double metricValue(const Metrics& m, const std::string& n) {
+  if (n == "d_max") return m.d_max;
+  if (n == "area") return m.area;
+  if (n == "d_lat_max") return m.d_lat_max;
+  if (n == "dxd_max") return m.dxd_max;
+  if (n == "delta_max") return m.delta_max;
+  if (n == "cycle_time") return m.cycle_time;
+  if (n == "t_sat") return m.t_sat;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+std::string metricUnit(const std::string& n) {
+  if (n == "d_max" || n == "d_lat_max") return "mm";
+  if (n == "area") return "mm^2";
+  if (n == "dxd_max") return "m/s";
+  if (n == "delta_max") return "m/s^2";
+  return "s";
+}
+
+std::string metricLabel(const std::string& n) {
+  if (n == "d_max") return "d_max";
+  if (n == "area") return "Delta_A";
+  if (n == "d_lat_max") return "lateral d_max";
+  if (n == "dxd_max") return "|dxdot|_max";
+  if (n == "delta_max") return "|delta|_max";
+  if (n == "cycle_time") return "cycle time";
+  return "time in saturation";
+}
+
+Metrics computeMetrics(const Trace& tr, const Trajectory& traj, double tol) {
+  Metrics m;
+  m.parts.resize(traj.parts());
+  if (tr.rows.empty()) return m;
+  const double Ts = tr.rows.size() > 1 ? tr.rows[1][kT] - tr.rows[0][kT] : 0.0;
+  const Vec2 finalPoint = traj.segments().back().p1;
+  double lastOutside = -1;  // last time outside the final tolerance
+  std::vector<double> partLastOutside(traj.parts(), -1.0);
+  std::vector<double> partAreaSigned(traj.parts(), 0.0);
+  double prevIntegrand = 0;
+  int prevPart = -1;
+  for (size_t n = 0; n < tr.rows.size(); ++n) {
+    const Trace::Row& r = tr.rows[n];
+    const int part = static_cast<int>(r[kPart]);
+    const Vec2 x(r[kX], r[kY]), xd(r[kVx], r[kVy]);
+    const PathProjection pp = traj.project(part, x);
+    PartMetrics& pm = m.parts[part];
+    pm.d_max = std::max(pm.d_max, pp.dist);
+    pm.d_lat_max = std::max(pm.d_lat_max, pp.dist_extended);
+    // Delta_A (section V): |integral of dist(x, x*_traj) xdot^T xdot_proj/|xdot_proj| dt| per
+    // part; xdot_proj is along the tangent, so the integrand is dist* |xdot . t|.
+    const double integrand = pp.dist_extended * std::abs(xd.dot(pp.tangent));
+    if (part == prevPart) partAreaSigned[part] += 0.5 * (integrand + prevIntegrand) * Ts;
+    prevIntegrand = integrand;
+    prevPart = part;
+    m.dxd_max = std::max(m.dxd_max, std::hypot(r[kVxRef] - r[kVx], r[kVyRef] - r[kVy]));
+    m.delta_max = std::max(m.delta_max, std::hypot(r[kVxSat] - r[kUx], r[kVySat] - r[kUy]));
+    m.u_max_abs = std::max({m.u_max_abs, std::abs(r[kUx]), std::abs(r[kUy])});
+    if (std::abs(r[kUx]) > r[kUmaxX] || std::abs(r[kUy]) > r[kUmaxY]) m.t_sat += Ts;
+    if ((x - finalPoint).norm() > tol) lastOutside = r[kT];
+    if ((x - traj.partPath(part).p1).norm() > tol) partLastOutside[part] = r[kT];
+  }
+  for (int p = 0; p < traj.parts(); ++p) {
+    PartMetrics& pm = m.parts[p];
+    pm.area = std::abs(partAreaSigned[p]);
+    m.d_max = std::max(m.d_max, pm.d_max);
+    m.d_lat_max = std::max(m.d_lat_max, pm.d_lat_max);
+    m.area += pm.area;
+    // Settled within the part: the last sample outside the tolerance is before the part ends.
+    const double partEnd = p + 1 < traj.parts() ? traj.partStart(p + 1) : tr.rows.back()[kT];
+    if (partLastOutside[p] + Ts < partEnd - 0.5 * Ts) pm.settle_time = partLastOutside[p] + Ts - traj.partStart(p);
+  }
+  const double tEnd = tr.rows.back()[kT];
+  if (lastOutside + Ts < tEnd - 0.5 * Ts) m.cycle_time = lastOutside + Ts;
+  return m;
+}
+
+nlohmann::json toJson(const Metrics& m) {
+  const auto val = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::json parts = nlohmann::json::array();
+  for (const PartMetrics& p : m.parts)
+    parts.push_back({{"d_max", p.d_max}, {"area", p.area}, {"d_lat_max", p.d_lat_max},
+                     {"settle_time", val(p.settle_time)}});
+  nlohmann::json j{{"diverged", m.diverged},
+                   {"d_max", m.d_max},
+                   {"area", m.area},
+                   {"d_lat_max", m.d_lat_max},
+                   {"dxd_max", m.dxd_max},
+                   {"delta_max", m.delta_max},
+                   {"u_peak", m.u_max_abs},
+                   {"cycle_time", val(m.cycle_time)},
+                   {"t_sat", m.t_sat},
+                   {"parts", parts},
+                   {"units", {{"d_max", "m"}, {"area", "m^2"}, {"d_lat_max", "m"}, {"dxd_max", "m/s"},
+                              {"delta_max", "m/s^2"}, {"u_peak", "m/s^2"}, {"cycle_time", "s"}, {"t_sat", "s"}}}};
+  if (m.diverged) {
+    // A diverged run is reported as diverged at time t, never as numbers.
+    return {{"diverged", true}, {"t_diverged", m.t_diverged}, {"reason", m.reason}};
+  }
+  return j;
+}
+
+}  // namespace fivebar

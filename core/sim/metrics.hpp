@@ -1,0 +1,49 @@
+#pragma once
+// The paper's benchmarks (section V), computed from a trace:
+//   d(t) = dist(x_act(t), x_traj) (eq. 23) against the current part's reference path,
+//   d_max, the distortion area Delta_A against the extrapolated path x*_traj,
+//   the lateral part of the distortion (distance to x*_traj), |Delta xdot|_max, |delta|_max,
+//   the cycle time and the time in saturation.
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/control/trajectory.hpp"
+#include "core/sim/trace.hpp"
+
+namespace fivebar {
+
+struct PartMetrics {
+  double d_max = 0, area = 0, d_lat_max = 0;
+  double settle_time = std::numeric_limits<double>::quiet_NaN();  ///< from the part's start
+};
+
+struct Metrics {
+  double d_max = 0;       ///< m
+  double area = 0;        ///< Delta_A, m^2
+  double d_lat_max = 0;   ///< m
+  double dxd_max = 0;     ///< |xdot_ref - xdot_act|_max, m/s
+  double delta_max = 0;   ///< |v - u|_max, m/s^2
+  double u_max_abs = 0;   ///< max |u_i| reached (for the describing-function marker), m/s^2
+  double cycle_time = std::numeric_limits<double>::quiet_NaN();  ///< s; NaN: end not reached
+  double t_sat = 0;       ///< time with some axis saturated, s
+  std::vector<PartMetrics> parts;
+  bool diverged = false;
+  double t_diverged = std::numeric_limits<double>::quiet_NaN();
+  std::string reason;
+};
+
+/// Metric names, as in the tables and JSON: d_max, area, d_lat_max, dxd_max, delta_max,
+/// cycle_time, t_sat.
+const std::vector<std::string>& metricNames();
+double metricValue(const Metrics& m, const std::string& name);
+std::string metricUnit(const std::string& name);
+std::string metricLabel(const std::string& name);
+
+Metrics computeMetrics(const Trace& tr, const Trajectory& traj, double settle_tolerance);
+nlohmann::json toJson(const Metrics& m);
+
+}  // namespace fivebar

@@ -1,0 +1,158 @@
+#include "core/sim/simulator.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+#include "core/common/error.hpp"
+#include "core/sim/model_plant.hpp"
+#include "core/sim/plant_factory.hpp"
+
+namespace fivebar {
+
+Simulation::Simulation(const ParamSet& p, std::string mode, std::string plant)
+    : p_(p), mode_(mode.empty() ? p.anti_windup.mode : std::move(mode)) {
+  if (!plant.empty()) p_.plant.type = plant;
+  p_.anti_windup.mode = mode_;
+  validate(p_);
+  traj_ = Trajectory::fromScenario(p_.scenario);
+  const FiveBar robot(p_.robot);
+  traj_.check(robot);
+  ctrl_ = std::make_unique<Controller>(p_, mode_);
+  plant_ = makePlant(p_, p_.plant.type);
+  const Reference r0 = traj_.eval(0);
+  plant_->reset(r0.x);
+  Ts_ = p_.controller.Ts;
+  tEnd_ = p_.simulation.t_end > 0 ? p_.simulation.t_end : traj_.duration();
+  nEnd_ = static_cast<long>(std::floor(tEnd_ / Ts_ + 1e-9));
+  trace_.rows.reserve(static_cast<size_t>(nEnd_) + 1);
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::fail(const std::string& why) {
+  diverged_ = true;
+  done_ = true;
+  tDiverged_ = time();
+  std::ostringstream s;
+  s.precision(4);
+  s << "diverged at t = " << std::fixed << tDiverged_ << " s: " << why;
+  reason_ = s.str();
+}
+
+bool Simulation::step() {
+  if (done_) return false;
+  const double t = time();
+  const Reference ref = traj_.eval(t);
+  const PlantOutput& po = plant_->output();
+  if (!po.ok) {
+    fail(po.error);
+    return false;
+  }
+  const ControllerOutput co = plant_->takesTorque()
+                                  ? ctrl_->step(ref, po.q, po.qd)
+                                  : ctrl_->stepCartesian(ref, po.x, po.xd, po.q, po.qd);
+  const double err = (po.x - ref.x).norm();
+  const PathProjection pp = traj_.project(ref.part, po.x);
+  Trace::Row row;
+  row[kT] = t;
+  row[kXref] = ref.x.x(); row[kYref] = ref.x.y();
+  row[kVxRef] = ref.xd.x(); row[kVyRef] = ref.xd.y();
+  row[kAxRef] = ref.xdd.x(); row[kAyRef] = ref.xdd.y();
+  row[kX] = po.x.x(); row[kY] = po.x.y();
+  row[kVx] = po.xd.x(); row[kVy] = po.xd.y();
+  row[kUx] = co.u.x(); row[kUy] = co.u.y();
+  row[kVxSat] = co.v.x(); row[kVySat] = co.v.y();
+  row[kD] = pp.dist;
+  row[kQ1] = po.q.x(); row[kQ2] = po.q.y();
+  row[kTau1] = co.tau.x(); row[kTau2] = co.tau.y();
+  row[kK] = co.k;
+  row[kUmaxX] = co.u_max.x(); row[kUmaxY] = co.u_max.y();
+  row[kDLat] = pp.dist_extended;
+  row[kGammaX] = co.gamma.x(); row[kGammaY] = co.gamma.y();
+  row[kLoopGap] = po.loop_gap;
+  row[kSegment] = ref.segment;
+  row[kPart] = ref.part;
+  trace_.rows.push_back(row);
+
+  if (!co.ok || !std::isfinite(err)) {
+    fail("the controller's output is not finite");
+    return false;
+  }
+  if (err > p_.simulation.diverge_error) {
+    std::ostringstream s;
+    s << "position error " << err << " m exceeds simulation.diverge_error = "
+      << p_.simulation.diverge_error << " m";
+    fail(s.str());
+    return false;
+  }
+  const RobotParams& rp = ctrl_->model().params();
+  const SingularityMeasure& sm = co.kin.sing;
+  if (sm.leg_sin[0] < rp.min_leg_sin || sm.leg_sin[1] < rp.min_leg_sin || sm.rod_sin < rp.min_rod_sin) {
+    std::ostringstream s;
+    s << "the robot reached a singularity margin at E = (" << po.x.x() << ", " << po.x.y() << ") m";
+    fail(s.str());
+    return false;
+  }
+  plant_->step({co.v, co.tau}, Ts_);
+  ++n_;
+  if (n_ > nEnd_) {
+    done_ = true;
+    return false;
+  }
+  return true;
+}
+
+void Simulation::run(const std::function<bool()>& cancel) {
+  long k = 0;
+  while (step()) {
+    if (cancel && (++k & 255) == 0 && cancel()) return;
+  }
+}
+
+Metrics Simulation::metrics() const {
+  Metrics m = computeMetrics(trace_, traj_, p_.simulation.settle_tolerance);
+  if (diverged_) {
+    m.diverged = true;
+    m.t_diverged = tDiverged_;
+    m.reason = reason_;
+  }
+  return m;
+}
+
+RunResult simulate(const ParamSet& p, const std::string& mode, const std::string& plant) {
+  Simulation sim(p, mode, plant);
+  sim.run();
+  return {sim.mode(), sim.params().plant.type, sim.trace(), sim.metrics()};
+}
+
+std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<std::string>& modes,
+                                     const std::string& plant, int threads) {
+  // Validate once up front so that errors surface on the caller's thread.
+  { Simulation probe(p, modes.empty() ? std::string{} : modes.front(), plant); }
+  std::vector<RunResult> out(modes.size());
+  const int n = threads > 0 ? threads
+                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  std::atomic<size_t> next{0};
+  std::vector<std::string> errors(modes.size());
+  const auto worker = [&] {
+    for (size_t i; (i = next++) < modes.size();) {
+      try {
+        out[i] = simulate(p, modes[i], plant);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min<int>(n, static_cast<int>(modes.size())); ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  for (size_t i = 0; i < modes.size(); ++i)
+    if (!errors[i].empty()) throw Error("mode " + modes[i] + ": " + errors[i]);
+  return out;
+}
+
+}  // namespace fivebar

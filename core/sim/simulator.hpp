@@ -1,0 +1,76 @@
+#pragma once
+// The closed loop: reference -> controller (eq. 9-25) -> plant, sampled at Ts with the
+// command held; the trace (one row per sample) and the metrics of section V.
+// A run that diverges (NaN, position error beyond simulation.diverge_error, leaving the
+// workspace or a singularity margin) stops and is reported as diverged at time t.
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "core/control/controller.hpp"
+#include "core/control/trajectory.hpp"
+#include "core/io/param_set.hpp"
+#include "core/sim/metrics.hpp"
+#include "core/sim/plant.hpp"
+#include "core/sim/trace.hpp"
+
+namespace fivebar {
+
+/// Builds the plant of a parameter set ("ideal", "model", "bullet"); the plant's robot is the
+/// nominal one with plant.mismatch applied.
+std::unique_ptr<Plant> makePlant(const ParamSet& p, const std::string& type);
+
+/// A closed-loop simulation that can be stepped (the studio's real-time mode) or run whole.
+class Simulation {
+ public:
+  /// Validates p, checks the scenario against the workspace (throws ParamError naming the
+  /// segment), builds controller and plant. mode/plant empty: those of p.
+  explicit Simulation(const ParamSet& p, std::string mode = {}, std::string plant = {});
+  ~Simulation();
+  /// One controller sample. Returns false when the run is over (done or diverged).
+  bool step();
+  /// Runs to the end; `cancel` (if given) is polled every 256 samples.
+  void run(const std::function<bool()>& cancel = {});
+  bool done() const { return done_; }
+  bool diverged() const { return diverged_; }
+  double time() const { return n_ * Ts_; }
+  double endTime() const { return tEnd_; }
+  const Trace& trace() const { return trace_; }
+  const Trajectory& trajectory() const { return traj_; }
+  const Controller& controller() const { return *ctrl_; }
+  const Plant& plant() const { return *plant_; }
+  const ParamSet& params() const { return p_; }
+  const std::string& mode() const { return mode_; }
+  /// Metrics of what has run so far (diverged runs carry only the time and the reason).
+  Metrics metrics() const;
+  const std::string& divergeReason() const { return reason_; }
+
+ private:
+  void fail(const std::string& why);
+  ParamSet p_;
+  std::string mode_;
+  Trajectory traj_;
+  std::unique_ptr<Controller> ctrl_;
+  std::unique_ptr<Plant> plant_;
+  Trace trace_;
+  double Ts_ = 0, tEnd_ = 0;
+  long n_ = 0, nEnd_ = 0;
+  bool done_ = false, diverged_ = false;
+  double tDiverged_ = 0;
+  std::string reason_;
+};
+
+struct RunResult {
+  std::string mode, plant;
+  Trace trace;
+  Metrics metrics;
+};
+
+/// Runs one mode whole.
+RunResult simulate(const ParamSet& p, const std::string& mode = {}, const std::string& plant = {});
+/// Runs several modes, in parallel on the machine's cores (std::thread).
+std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<std::string>& modes,
+                                     const std::string& plant = {}, int threads = 0);
+
+}  // namespace fivebar
