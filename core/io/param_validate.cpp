@@ -101,9 +101,9 @@ void validate(const ParamSet& p) {
     throw ParamError("plant.substeps", "in [1, 1000]", std::to_string(pl.substeps));
   const MismatchParams& m = pl.mismatch;
   range("plant.mismatch.payload", m.payload, 0, 100, " kg");
-  range("plant.mismatch.crank_mass_scale", m.crank_mass_scale, 0, 10);
-  range("plant.mismatch.rod_mass_scale", m.rod_mass_scale, 0, 10);
-  range("plant.mismatch.rotor_inertia_scale", m.rotor_inertia_scale, 0, 10);
+  range("plant.mismatch.crank_mass_scale", m.crank_mass_scale, 0.01, 10);
+  range("plant.mismatch.rod_mass_scale", m.rod_mass_scale, 0.01, 10);
+  range("plant.mismatch.rotor_inertia_scale", m.rotor_inertia_scale, 0.01, 10);
   range("plant.mismatch.viscous_active", m.viscous_active, 0, 100, " N m s/rad");
   range("plant.mismatch.coulomb_active", m.coulomb_active, 0, 100, " N m");
   range("plant.mismatch.viscous_passive", m.viscous_passive, 0, 100, " N m s/rad");

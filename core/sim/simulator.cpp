@@ -12,14 +12,13 @@
 
 namespace fivebar {
 
-Simulation::Simulation(const ParamSet& p, std::string mode, std::string plant)
+Simulation::Simulation(const ParamSet& p, std::string mode, std::string plant, bool check_scenario)
     : p_(p), mode_(mode.empty() ? p.anti_windup.mode : std::move(mode)) {
   if (!plant.empty()) p_.plant.type = plant;
   p_.anti_windup.mode = mode_;
   validate(p_);
   traj_ = Trajectory::fromScenario(p_.scenario);
-  const FiveBar robot(p_.robot);
-  traj_.check(robot);
+  if (check_scenario) traj_.check(FiveBar(p_.robot));
   ctrl_ = std::make_unique<Controller>(p_, mode_);
   plant_ = makePlant(p_, p_.plant.type);
   const Reference r0 = traj_.eval(0);
@@ -122,8 +121,9 @@ Metrics Simulation::metrics() const {
   return m;
 }
 
-RunResult simulate(const ParamSet& p, const std::string& mode, const std::string& plant) {
-  Simulation sim(p, mode, plant);
+RunResult simulate(const ParamSet& p, const std::string& mode, const std::string& plant,
+                   bool check_scenario) {
+  Simulation sim(p, mode, plant, check_scenario);
   sim.run();
   return {sim.mode(), sim.params().plant.type, sim.trace(), sim.metrics()};
 }
@@ -140,7 +140,7 @@ std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<std::s
   const auto worker = [&] {
     for (size_t i; (i = next++) < modes.size();) {
       try {
-        out[i] = simulate(p, modes[i], plant);
+        out[i] = simulate(p, modes[i], plant, false);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }

@@ -26,7 +26,9 @@ class Simulation {
  public:
   /// Validates p, checks the scenario against the workspace (throws ParamError naming the
   /// segment), builds controller and plant. mode/plant empty: those of p.
-  explicit Simulation(const ParamSet& p, std::string mode = {}, std::string plant = {});
+  /// check_scenario = false skips the workspace check (for runs of a set already checked).
+  explicit Simulation(const ParamSet& p, std::string mode = {}, std::string plant = {},
+                      bool check_scenario = true);
   ~Simulation();
   /// One controller sample. Returns false when the run is over (done or diverged).
   bool step();
@@ -68,7 +70,8 @@ struct RunResult {
 };
 
 /// Runs one mode whole.
-RunResult simulate(const ParamSet& p, const std::string& mode = {}, const std::string& plant = {});
+RunResult simulate(const ParamSet& p, const std::string& mode = {}, const std::string& plant = {},
+                   bool check_scenario = true);
 /// Runs several modes, in parallel on the machine's cores (std::thread).
 std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<std::string>& modes,
                                      const std::string& plant = {}, int threads = 0);

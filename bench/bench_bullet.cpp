@@ -1,0 +1,49 @@
+// Benchmark of the Bullet plant (fivebar-bench).
+//
+// PlantStep/bullet: one controller sample (Ts = 0.25 ms, default PlantSettings: one Bullet step
+// per sample, default BulletSettings) of the Bullet plant, kept moving by a joint PD law that
+// tracks a 2 Hz sinusoid around a central pose, as PlantStep/model in bench_model.cpp. The PD law
+// costs a few flops; the rest is Bullet (articulated-body dynamics, the loop-closure solve) and the
+// inverter lag.
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "core/sim/bullet_plant.hpp"
+
+namespace {
+
+using fivebar::FiveBar;
+using fivebar::Vec2;
+
+constexpr double kTs = 0.25e-3;  // controller sample time (4 kHz)
+constexpr int kRing = 4000;      // one second of samples: the reference period divides it
+
+void plantStepBullet(benchmark::State& state) {
+  const FiveBar robot;
+  std::vector<Vec2> qref(kRing);
+  for (int i = 0; i < kRing; ++i) {
+    const double ph = 2 * std::numbers::pi * 2.0 * i * kTs;
+    qref[i] = robot.inverse(Vec2(0.0, 0.32) + Vec2(0.08 * std::sin(ph), 0.05 * std::sin(2 * ph)));
+  }
+  fivebar::BulletPlant plant(robot, fivebar::PlantSettings{});
+  plant.setState(qref[0], Vec2(1.5, -1.0), Vec2(0.2, -0.1));
+  const double Kp = 20.0, Kd = 0.8;  // N m/rad, N m s/rad: ~30 rad/s closed loop
+  fivebar::PlantCommand cmd;
+  int i = 0;
+  for (auto _ : state) {
+    const fivebar::PlantOutput& out = plant.output();
+    cmd.tau = Kp * (qref[i] - out.q) - Kd * out.qd;
+    plant.step(cmd, kTs);
+    benchmark::DoNotOptimize(plant.output().x);
+    if (++i == kRing) i = 0;
+  }
+  if (!plant.output().ok) state.SkipWithError(plant.output().error.c_str());
+}
+
+}  // namespace
+
+BENCHMARK(plantStepBullet)->Name("PlantStep/bullet");
