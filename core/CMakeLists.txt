@@ -10,3 +10,5 @@ target_include_directories(fivebar_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(fivebar_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PkgConfig::BULLET Threads::Threads
   PRIVATE fivebar_warnings)
+find_package(OpenSSL REQUIRED)
+target_link_libraries(fivebar_core PUBLIC OpenSSL::Crypto)
