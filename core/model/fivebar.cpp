@@ -1,6 +1,7 @@
 #include "core/model/fivebar.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include <Eigen/LU>  // Matrix::determinant, Matrix::inverse
@@ -101,44 +102,64 @@ Vec2 FiveBar::passiveAngles(const Vec2& q) const {
 }
 
 bool FiveBar::kinematics(const Vec2& q, Kinematics& k) const noexcept {
-  // Hot path (four calls per plant sub-step): written out in scalars, same operations and order
-  // as the vector form in the comments.
+  // Hot path (four calls per plant sub-step): written out in scalars held in locals (k is only
+  // written, so the compiler need not reload through a possible alias), the vector form in the
+  // comments.
+  const double A0x = p_.A[0].x(), A0y = p_.A[0].y(), A1x = p_.A[1].x(), A1y = p_.A[1].y();
+  const double l10 = p_.crank[0], l11 = p_.crank[1], r0 = p_.rod[0], r1 = p_.rod[1];
+  const double c0 = std::cos(q[0]), s0 = std::sin(q[0]), c1 = std::cos(q[1]), s1 = std::sin(q[1]);
+  // B_i = A_i + l1_i (cos, sin)(q_i),  Bq_i = dB_i/dq_i = l1_i (-sin, cos)(q_i).
+  const double B0x = A0x + l10 * c0, B0y = A0y + l10 * s0, B1x = A1x + l11 * c1, B1y = A1y + l11 * s1;
+  const double t0x = -(l10 * s0), t0y = l10 * c0, t1x = -(l11 * s1), t1y = l11 * c1;
   k.q = q;
-  for (int i = 0; i < 2; ++i) {
-    const double c = std::cos(q[i]), s = std::sin(q[i]), l1 = p_.crank[i];
-    k.B[i] = Vec2(p_.A[i].x() + l1 * c, p_.A[i].y() + l1 * s);  // A_i + l1_i (cos, sin)(q_i)
-    k.Bq[i] = Vec2(-(l1 * s), l1 * c);                           // l1_i (-sin, cos)(q_i)
-  }
+  k.B[0] = Vec2(B0x, B0y);
+  k.B[1] = Vec2(B1x, B1y);
+  k.Bq[0] = Vec2(t0x, t0y);
+  k.Bq[1] = Vec2(t1x, t1y);
   // Direct kinematics, as in tryForward but reusing the elbows:
   // E = B_0 + (a/D) d + (sigma sqrt(h2)/D) perp(d), d = B_1 - B_0.
-  const double dx = k.B[1].x() - k.B[0].x(), dy = k.B[1].y() - k.B[0].y();
+  const double dx = B1x - B0x, dy = B1y - B0y;
   const double D2 = dx * dx + dy * dy;
-  if (!(D2 > 1e-24)) return false;
-  const double D = std::sqrt(D2);
-  const double r0 = p_.rod[0], r1 = p_.rod[1];
-  const double a = (r0 * r0 - r1 * r1 + D2) / (2 * D);
+  // On failure E is NaN: checkedKinematics and singularity tell "out of reach" (no E) from
+  // "singular Jacobian" (E exists) by it, and a reused k must not keep the previous E.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!(D2 > 1e-24)) {
+    k.E = Vec2(nan, nan);
+    return false;
+  }
+  // Divisions are the slow operations here: each divisor is inverted once.
+  const double invD = 1 / std::sqrt(D2);
+  const double a = (r0 * r0 - r1 * r1 + D2) * (0.5 * invD);
   const double h2 = r0 * r0 - a * a;
-  if (!(h2 >= 0)) return false;
-  const double fa = a / D, fh = p_.assembly_mode * std::sqrt(h2) / D;
-  k.E = Vec2(k.B[0].x() + fa * dx + fh * (-dy), k.B[0].y() + fa * dy + fh * dx);
+  if (!(h2 >= 0)) {
+    k.E = Vec2(nan, nan);
+    return false;
+  }
+  const double fa = a * invD, fh = p_.assembly_mode * std::sqrt(h2) * invD;
+  const double Ex = B0x + fa * dx + fh * (-dy), Ey = B0y + fa * dy + fh * dx;
+  k.E = Vec2(Ex, Ey);
   // Jacobian (eq. 1-2): the constraints |E - B_i| = l2_i give r_i . (Edot - Bq_i qdot_i) = 0,
   // i.e. A Edot = diag(r_i . Bq_i) qdot with A = [r_0^T; r_1^T]; J = A^-1 diag(...).
   // The rows of A are the link-force directions S_i of eq. (1); J^T = G^+ of eq. (2).
-  for (int i = 0; i < 2; ++i)
-    k.r[i] = Vec2((k.E.x() - k.B[i].x()) / p_.rod[i], (k.E.y() - k.B[i].y()) / p_.rod[i]);
-  const double r0x = k.r[0].x(), r0y = k.r[0].y(), r1x = k.r[1].x(), r1y = k.r[1].y();
+  const double ir0 = 1 / r0, ir1 = 1 / r1;
+  const double r0x = (Ex - B0x) * ir0, r0y = (Ey - B0y) * ir0;
+  const double r1x = (Ex - B1x) * ir1, r1y = (Ey - B1y) * ir1;
+  k.r[0] = Vec2(r0x, r0y);
+  k.r[1] = Vec2(r1x, r1y);
   k.A << r0x, r0y, r1x, r1y;
   const double detA = r0x * r1y - r1x * r0y;
-  const double b0 = r0x * k.Bq[0].x() + r0y * k.Bq[0].y();
-  const double b1 = r1x * k.Bq[1].x() + r1y * k.Bq[1].y();
+  const double b0 = r0x * t0x + r0y * t0y, b1 = r1x * t1x + r1y * t1y;  // r_i . Bq_i
   k.sing.rod_sin = std::abs(detA);
-  k.sing.leg_sin = {std::abs(b0) / p_.crank[0], std::abs(b1) / p_.crank[1]};
+  k.sing.leg_sin = {std::abs(b0) / l10, std::abs(b1) / l11};
   // J^-1 = diag(1/b) A  (finite away from leg singularities); J = A^-1 diag(b) with
   // A^-1 = [r1y, -r0y; -r1x, r0x] / det A.
-  k.Jinv << r0x / b0, r0y / b0, r1x / b1, r1y / b1;
-  k.J << (r1y / detA) * b0, -(r0y / detA) * b1, -(r1x / detA) * b0, (r0x / detA) * b1;
-  return std::isfinite(k.J(0, 0) + k.J(0, 1) + k.J(1, 0) + k.J(1, 1)) &&
-         std::isfinite(k.Jinv(0, 0) + k.Jinv(0, 1) + k.Jinv(1, 0) + k.Jinv(1, 1));
+  const double ib0 = 1 / b0, ib1 = 1 / b1, idet = 1 / detA;
+  const double Ji00 = r0x * ib0, Ji01 = r0y * ib0, Ji10 = r1x * ib1, Ji11 = r1y * ib1;
+  const double J00 = (r1y * idet) * b0, J01 = -(r0y * idet) * b1;
+  const double J10 = -(r1x * idet) * b0, J11 = (r0x * idet) * b1;
+  k.Jinv << Ji00, Ji01, Ji10, Ji11;
+  k.J << J00, J01, J10, J11;
+  return std::isfinite(J00 + J01 + J10 + J11) && std::isfinite(Ji00 + Ji01 + Ji10 + Ji11);
 }
 
 Kinematics FiveBar::checkedKinematics(const Vec2& q) const {
@@ -277,9 +298,9 @@ Vec2 FiveBar::accelerationBias(const Kinematics& k, const Vec2& qd) const {
     rhs[i] = (k.r[i].x() * betax + k.r[i].y() * betay) - (ux * ux + uy * uy) / p_.rod[i];
   }
   const Mat2& A = k.A;
-  const double det = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
-  return Vec2((A(1, 1) * rhs[0] - A(0, 1) * rhs[1]) / det,
-              (-A(1, 0) * rhs[0] + A(0, 0) * rhs[1]) / det);
+  const double idet = 1 / (A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0));
+  return Vec2((A(1, 1) * rhs[0] - A(0, 1) * rhs[1]) * idet,
+              (-A(1, 0) * rhs[0] + A(0, 0) * rhs[1]) * idet);
 }
 
 Mat2 FiveBar::jacobianRate(const Kinematics& k, const Vec2& qd) const {
@@ -391,8 +412,8 @@ double FiveBar::potentialEnergy(const Kinematics& k) const {
 Vec2 FiveBar::forwardDynamics(const Kinematics& k, const Vec2& qd, const Vec2& tau) const {
   const Mat2 M = massMatrix(k);
   const Vec2 rhs = tau - coriolisVector(k, qd) - gravityVector(k);
-  const double det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
-  return Vec2(M(1, 1) * rhs[0] - M(0, 1) * rhs[1], -M(1, 0) * rhs[0] + M(0, 0) * rhs[1]) / det;
+  const double idet = 1 / (M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0));
+  return Vec2(M(1, 1) * rhs[0] - M(0, 1) * rhs[1], -M(1, 0) * rhs[0] + M(0, 0) * rhs[1]) * idet;
 }
 
 FiveBar::Operational FiveBar::operational(const Kinematics& k, const Vec2& qd) const {
