@@ -1,0 +1,67 @@
+// fivebar export | import: parameter sets for real controllers (core/io/export, docs/export.md).
+#include <iostream>
+
+#include "app/cli/command.hpp"
+#include "core/common/error.hpp"
+#include "core/io/export.hpp"
+#include "core/io/param_json.hpp"
+
+namespace fivebar::cli {
+namespace {
+
+struct ExportOpts {
+  std::string params, format, out;
+};
+struct ImportOpts {
+  std::string format = "yaml", in, out;
+};
+
+int doExport(const ExportOpts& o) {
+  const ParamSet p = loadParams(o.params);
+  const std::string text = exportParams(p, o.format);
+  if (o.out.empty() || o.out == "-") {
+    std::cout << text;
+  } else {
+    writeFileAtomic(o.out, text);
+    std::cout << "exported " << o.format << " to " << o.out << " (parameter set hash "
+              << paramsHash(p) << ")\n";
+  }
+  return kExitOk;
+}
+
+int doImport(const ImportOpts& o) {
+  const ParamSet p = importParams(readTextFile(o.in), o.format);
+  if (o.out.empty() || o.out == "-") {
+    std::cout << toJson(p).dump(2) << "\n";
+  } else {
+    writeParamsFile(o.out, p);
+    std::cout << "imported " << o.in << " to " << o.out << " (parameter set hash " << paramsHash(p)
+              << ")\n";
+  }
+  return kExitOk;
+}
+
+const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>& actions) {
+  static ExportOpts eo;
+  static Action exp = [] { return doExport(eo); };
+  CLI::App* e = app.add_subcommand(
+      "export", "export a parameter set for a real controller (json|c|octave|yaml)");
+  e->add_option("--params", eo.params, "parameter set (JSON); defaults if omitted");
+  e->add_option("--format", eo.format,
+                "json | c (C99 header) | octave (.m script) | yaml (ROS 2 parameters)")
+      ->required();
+  e->add_option("--out", eo.out, "output file, written atomically (stdout if omitted or -)");
+  actions.emplace_back(e, &exp);
+
+  static ImportOpts io;
+  static Action imp = [] { return doImport(io); };
+  CLI::App* i =
+      app.add_subcommand("import", "read an exported json or yaml back into a parameter file");
+  i->add_option("--format", io.format, "yaml (default) | json");
+  i->add_option("--in", io.in, "the exported file")->required();
+  i->add_option("--out", io.out, "parameter file to write, atomically (stdout if omitted or -)");
+  actions.emplace_back(i, &imp);
+});
+
+}  // namespace
+}  // namespace fivebar::cli
