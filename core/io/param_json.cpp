@@ -2,9 +2,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -48,7 +51,7 @@ class Obj {
     if (!has(k)) return;
     const json& v = j_.at(k);
     if (!v.is_number_integer()) throw ParamError(field(k), "an integer", show(v));
-    out = v.get<int>();
+    out = toInt(v, field(k));
   }
   void boolean(const std::string& k, bool& out) {
     if (!has(k)) return;
@@ -76,7 +79,16 @@ class Obj {
     const json& v = j_.at(k);
     if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer())
       throw ParamError(field(k), "an array of 2 integers", show(v));
-    out = {v[0].get<int>(), v[1].get<int>()};
+    out = {toInt(v[0], field(k) + "[0]"), toInt(v[1], field(k) + "[1]")};
+  }
+  /// An integer that fits an int (get<int>() would wrap 4294967297 to 1 silently).
+  static int toInt(const json& v, const std::string& f) {
+    const bool fits = v.is_number_unsigned()
+                          ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())
+                          : v.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
+                                v.get<std::int64_t>() <= std::numeric_limits<int>::max();
+    if (!fits) throw ParamError(f, "an integer of 32 bits", show(v));
+    return static_cast<int>(v.get<std::int64_t>());
   }
   static Vec2 readVec2(const json& v, const std::string& f) {
     if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
@@ -167,6 +179,66 @@ std::string lineCol(const std::string& text, size_t byte) {
   return "line " + std::to_string(line) + ", column " + std::to_string(col);
 }
 
+/// A SAX pass that only tracks the dotted path of the value being read ("controller.Ts",
+/// "scenario.segments[0].duration") and where the parser stopped. nlohmann reports a number
+/// beyond the range of a double ("1e999", json::out_of_range 406) with neither field nor
+/// position; this pass recovers both so that the error can name the field.
+class PathSax final : public nlohmann::json_sax<json> {
+ public:
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override { return push(false); }
+  bool key(string_t& k) override {
+    stack_.back().key = k;
+    return true;
+  }
+  bool end_object() override { return pop(); }
+  bool start_array(std::size_t) override { return push(true); }
+  bool end_array() override { return pop(); }
+  bool parse_error(std::size_t byte, const std::string& token, const json::exception&) override {
+    byte_ = byte;
+    token_ = token;
+    return false;
+  }
+  std::string path() const {
+    std::string p;
+    for (const Frame& f : stack_) {
+      if (f.array) p += "[" + std::to_string(f.count) + "]";
+      else p += (p.empty() ? "" : ".") + f.key;
+    }
+    return p;
+  }
+  std::size_t byte() const { return byte_; }
+  const std::string& token() const { return token_; }
+
+ private:
+  struct Frame {
+    bool array = false;
+    std::size_t count = 0;  ///< arrays: elements completed (= index of the current one)
+    std::string key;        ///< objects: the current key
+  };
+  bool value() {
+    if (!stack_.empty() && stack_.back().array) ++stack_.back().count;
+    return true;
+  }
+  bool push(bool array) {
+    stack_.push_back(Frame{array, 0, {}});
+    return true;
+  }
+  bool pop() {
+    stack_.pop_back();
+    return value();
+  }
+  std::vector<Frame> stack_;
+  std::size_t byte_ = 0;
+  std::string token_;
+};
+
 json parseText(const std::string& text, const std::string& source) {
   try {
     return json::parse(text);
@@ -175,6 +247,13 @@ json parseText(const std::string& text, const std::string& source) {
     const auto p = msg.find("]: ");
     throw ParamError(source, "valid JSON", "a syntax error at " + lineCol(text, e.byte > 0 ? e.byte - 1 : 0),
                      p == std::string::npos ? msg : msg.substr(p + 3));
+  } catch (const json::out_of_range&) {
+    // A number too large for a double: name its field (JSON cannot hold inf or NaN).
+    PathSax sax;
+    json::sax_parse(text, &sax);
+    const std::string field = sax.path();
+    throw ParamError(field.empty() ? source : field, "a finite number", sax.token(),
+                     "in " + source + " at " + lineCol(text, sax.byte() > 0 ? sax.byte() - 1 : 0));
   }
 }
 

@@ -125,7 +125,8 @@ RunResult simulate(const ParamSet& p, const std::string& mode, const std::string
                    bool check_scenario) {
   Simulation sim(p, mode, plant, check_scenario);
   sim.run();
-  return {sim.mode(), sim.params().plant.type, sim.trace(), sim.metrics()};
+  Metrics m = sim.metrics();  // before the trace is moved out
+  return {sim.mode(), sim.params().plant.type, sim.takeTrace(), std::move(m)};
 }
 
 std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<std::string>& modes,

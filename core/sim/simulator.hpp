@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "core/control/controller.hpp"
 #include "core/control/trajectory.hpp"
@@ -39,6 +40,9 @@ class Simulation {
   double time() const { return n_ * Ts_; }
   double endTime() const { return tEnd_; }
   const Trace& trace() const { return trace_; }
+  /// Moves the trace out without a copy (simulate() hands a finished run's trace over this way);
+  /// trace() is empty afterwards.
+  Trace takeTrace() { return std::move(trace_); }
   const Trajectory& trajectory() const { return traj_; }
   const Controller& controller() const { return *ctrl_; }
   const Plant& plant() const { return *plant_; }

@@ -1,0 +1,149 @@
+// fivebar-bench-ui: how the studio keeps up.
+//   StudioParamChangeToRedraw  a parameter change (through the panel's spin box) until every
+//                              plot has been replotted with the new run: 4 modes, the paper's
+//                              scenario, the model plant (goal: median <= 16 ms).
+//   StudioRealtimeCpu          CPU time of the process per wall-clock time while the real-time
+//                              run plays at 1x with the model plant and the plots redraw at
+//                              60 Hz, measured with getrusage over 5 s (goal: <= 0.5 of a core).
+// Runs offscreen unless a display is set (QT_QPA_PLATFORM overrides).
+#include <sys/resource.h>
+
+#include <QApplication>
+#include <QDoubleSpinBox>
+#include <QElapsedTimer>
+#include <algorithm>
+#include <benchmark/benchmark.h>
+#include <memory>
+#include <vector>
+
+#include "ui/main_window.h"
+#include "ui/model/realtime_runner.h"
+#include "ui/model/simulation_worker.h"
+#include "ui/model/studio_document.h"
+#include "ui/plots/plot_panel.h"
+#include "ui/studio_app.h"
+#include "ui/widgets/number_editor.h"
+#include "ui/widgets/param_panel.h"
+
+namespace {
+
+using fivebar::ui::MainWindow;
+
+bool waitFor(const std::function<bool()>& done, int timeoutMs) {
+  QElapsedTimer clock;
+  clock.start();
+  while (!done()) {
+    if (clock.elapsed() > timeoutMs) return false;
+    QApplication::processEvents(QEventLoop::AllEvents, 1);
+  }
+  return true;
+}
+
+bool current(const MainWindow& w) {
+  const auto s = w.currentStudy();
+  return s && s->generation == w.worker()->latest() && fivebar::ui::sameParams(s->params, w.document()->params());
+}
+
+std::unique_ptr<MainWindow> makeWindow() {
+  fivebar::ui::StudioOptions o;
+  o.useSettings = false;
+  o.autosave = false;
+  o.offerRestore = false;
+  o.confirmClose = false;
+  auto w = std::make_unique<MainWindow>(o);
+  w->resize(1920, 1080);
+  w->applyDefaultLayout();
+  w->show();
+  waitFor([&] { return current(*w); }, 30000);
+  waitFor([] { return false; }, 300);
+  return w;
+}
+
+double cpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+void StudioParamChangeToRedraw(benchmark::State& state) {
+  auto w = makeWindow();
+  QDoubleSpinBox* spin = w->paramPanel()->numberEditor("controller.D")->spinBox();
+  std::vector<double> ms;
+  int k = 0;
+  for (auto _ : state) {
+    std::vector<long> before;
+    for (auto* p : w->plots()) before.push_back(p->replotCount());
+    QElapsedTimer clock;
+    clock.start();
+    spin->setValue((k++ % 2) ? 0.700 : 0.720);
+    const bool ok = waitFor(
+        [&] {
+          if (!current(*w)) return false;
+          for (size_t i = 0; i < w->plots().size(); ++i)
+            if (w->plots()[i]->isVisible() && w->plots()[i]->replotCount() == before[i]) return false;
+          return true;
+        },
+        30000);
+    ms.push_back(static_cast<double>(clock.nsecsElapsed()) * 1e-6);
+    if (!ok) state.SkipWithError("no redraw within 30 s");
+  }
+  std::sort(ms.begin(), ms.end());
+  if (!ms.empty()) {
+    state.counters["median_ms"] = ms[ms.size() / 2];
+    state.counters["p90_ms"] = ms[ms.size() * 9 / 10];
+    state.counters["min_ms"] = ms.front();
+  }
+  state.counters["sim_ms"] = w->currentStudy()->elapsedMs;
+}
+BENCHMARK(StudioParamChangeToRedraw)->Iterations(40)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+void StudioRealtimeCpu(benchmark::State& state) {
+  auto w = makeWindow();
+  w->setRunMode(MainWindow::RunMode::Realtime);
+  fivebar::ui::RealtimeRunner* rt = w->runner();
+  rt->setSpeed(1.0);
+  double share = 0, simulated = 0, frames = 0;
+  for (auto _ : state) {
+    long frameCount = 0;
+    auto conn = QObject::connect(rt, &fivebar::ui::RealtimeRunner::frame, [&] { ++frameCount; });
+    const double cpu0 = cpuSeconds();
+    QElapsedTimer wall;
+    wall.start();
+    rt->play();
+    double simAcc = 0;
+    while (wall.elapsed() < 5000) {
+      QApplication::processEvents(QEventLoop::AllEvents, 5);
+      if (rt->finished()) {  // the scenario lasts about 1.3 s: start over
+        simAcc += rt->simTime();
+        rt->reset();
+        rt->play();
+      }
+    }
+    simAcc += rt->simTime();
+    rt->pause();
+    const double wallS = static_cast<double>(wall.nsecsElapsed()) * 1e-9;
+    share = (cpuSeconds() - cpu0) / wallS;
+    simulated = simAcc / wallS;
+    frames = static_cast<double>(frameCount) / wallS;
+    QObject::disconnect(conn);
+  }
+  state.counters["cpu_share_of_one_core"] = share;
+  state.counters["realtime_factor"] = simulated;
+  state.counters["fps"] = frames;
+}
+BENCHMARK(StudioRealtimeCpu)->Iterations(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM") && qEnvironmentVariableIsEmpty("DISPLAY"))
+    qputenv("QT_QPA_PLATFORM", "offscreen");
+  QApplication app(argc, argv);
+  fivebar::ui::initStudioApplication();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,391 @@
+// fivebar-controller as a real process over loopback: upload and read-back, telemetry at full
+// rate, the watchdog, malformed input, authentication and the parameter envelope.
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/stat.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/io/param_json.hpp"
+#include "core/link/canonical_json.hpp"
+#include "core/link/frame.hpp"
+#include "core/link/sha256.hpp"
+#include "core/link/telemetry_gap.hpp"
+#include "tests/app/link_client.hpp"
+
+namespace {
+
+using namespace fivebar;
+using fivebar::testing::LinkClient;
+
+/// The controller process: started with --port 0, its stdout read through a pipe.
+class ControllerProcess {
+ public:
+  explicit ControllerProcess(std::vector<std::string> args) {
+    int fds[2];
+    if (::pipe(fds) != 0) throw std::runtime_error("pipe");
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::dup2(fds[1], 1);
+      ::close(fds[0]);
+      ::close(fds[1]);
+      std::vector<std::string> all{FIVEBAR_CONTROLLER, "--port", "0"};
+      all.insert(all.end(), args.begin(), args.end());
+      std::vector<char*> argv;
+      for (auto& a : all) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    ::close(fds[1]);
+    out_ = fds[0];
+    const std::string line = readLine(10000);
+    const std::string prefix = "listening on 127.0.0.1:";
+    if (line.rfind(prefix, 0) != 0) throw std::runtime_error("controller said: '" + line + "'");
+    port_ = static_cast<std::uint16_t>(std::stoi(line.substr(prefix.size())));
+  }
+  ~ControllerProcess() {
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    ::close(out_);
+  }
+  std::uint16_t port() const { return port_; }
+  bool alive() const { return ::kill(pid_, 0) == 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
+
+  /// One line of stdout within timeoutMs ("" on timeout).
+  std::string readLine(int timeoutMs) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeoutMs);
+    while (std::chrono::steady_clock::now() < until) {
+      const auto nl = buf_.find('\n');
+      if (nl != std::string::npos) {
+        std::string line = buf_.substr(0, nl);
+        buf_.erase(0, nl + 1);
+        return line;
+      }
+      pollfd p{out_, POLLIN, 0};
+      if (::poll(&p, 1, 50) > 0) {
+        char b[512];
+        const ssize_t n = ::read(out_, b, sizeof b);
+        if (n <= 0) break;
+        buf_.append(b, static_cast<std::size_t>(n));
+      }
+    }
+    return {};
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int out_ = -1;
+  std::uint16_t port_ = 0;
+  std::string buf_;
+};
+
+std::string tempFile(const std::string& name, const std::string& text) {
+  const std::string path = std::string(FIVEBAR_BINARY_DIR) + "/controller_test_" + name;
+  std::ofstream(path) << text;
+  ::chmod(path.c_str(), 0600);
+  return path;
+}
+
+link::Welcome connect(LinkClient& c, std::uint16_t port, const std::string& name = "test",
+                      std::uint32_t periodMs = 100, std::uint32_t timeoutMs = 500) {
+  c.connect(port);
+  auto r = c.handshake(name, {}, periodMs, timeoutMs);
+  if (!std::holds_alternative<link::Welcome>(r)) throw std::runtime_error("handshake refused");
+  return std::get<link::Welcome>(r);
+}
+
+link::State queryState(LinkClient& c) {
+  const std::uint32_t seq = c.send(link::GetState{});
+  while (true) {
+    auto s = c.waitFor<link::State>(2000);
+    if (!s) throw std::runtime_error("no STATE");
+    if (s->requestSeq == seq) return *s;
+  }
+}
+
+link::State command(LinkClient& c, const link::Message& m) {
+  const std::uint32_t seq = c.send(m);
+  while (true) {
+    auto s = c.waitFor<link::State>(2000);
+    if (!s) throw std::runtime_error("no STATE in answer to a command");
+    if (s->requestSeq == seq) return *s;
+  }
+}
+
+std::string setText(const std::function<void(nlohmann::json&)>& edit) {
+  nlohmann::json j = toJson(ParamSet{});
+  edit(j);
+  return j.dump(2);
+}
+
+TEST(Controller, UploadThenReadBackGivesTheSameSetAndHash) {
+  ControllerProcess proc({});
+  LinkClient c;
+  const link::Welcome w = connect(c, proc.port());
+  EXPECT_EQ(w.state, link::ControllerState::kIdle);
+  EXPECT_EQ(w.sampleTime, 0.00025);
+  const std::string sent = setText([](nlohmann::json& j) {
+    j["anti_windup"]["mode"] = "awcs";
+    j["anti_windup"]["T1"] = 0.008;
+    j["controller"]["D"] = 0.9;
+  });
+  const std::string expectedHash = link::parameterSetHash(sent).value();
+  ASSERT_NE(expectedHash, w.paramsHash);
+  const std::uint32_t seq = c.send(link::SetParams{sent});
+  auto acc = c.waitFor<link::ParamsAccepted>(3000);
+  ASSERT_TRUE(acc) << (c.lastError() ? c.lastError()->text : "no answer");
+  EXPECT_EQ(acc->requestSeq, seq);
+  EXPECT_EQ(acc->hash, expectedHash);
+  c.send(link::GetParams{});
+  auto back = c.waitFor<link::Params>(3000);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->hash, expectedHash);
+  EXPECT_EQ(link::sha256Hex(back->json), back->hash);
+  EXPECT_EQ(back->json, link::canonicalJson(sent).value());
+  EXPECT_EQ(nlohmann::json::parse(back->json), nlohmann::json::parse(sent));
+  // The set drives the controller: arming works with it.
+  EXPECT_EQ(command(c, link::Arm{}).state, link::ControllerState::kArmed);
+}
+
+TEST(Controller, UploadOutsideTheEnvelopeIsRefusedWithTheField) {
+  const std::string env = tempFile("envelope.json", R"({"fields": {"controller.D": {"min": 0.5, "max": 0.8}},
+                                                        "modes": ["awca", "awcs"]})");
+  ControllerProcess proc({"--envelope", env});
+  LinkClient c;
+  const link::Welcome w = connect(c, proc.port());
+  c.send(link::SetParams{setText([](nlohmann::json& j) {
+    j["controller"]["D"] = 0.95;
+    j["anti_windup"]["mode"] = "clamping";
+  })});
+  auto rej = c.waitFor<link::ParamsRejected>(3000);
+  ASSERT_TRUE(rej);
+  ASSERT_EQ(rej->violations.size(), 2u);
+  EXPECT_EQ(rej->violations[0].field, "controller.D");
+  EXPECT_EQ(rej->violations[0].bound, "[0.5, 0.8]");
+  EXPECT_EQ(rej->violations[0].value, "0.95");
+  EXPECT_EQ(rej->violations[1].field, "anti_windup.mode");
+  // An engine violation is named too, and a built-in bound (robot.tau_max <= 20) still holds.
+  c.send(link::SetParams{setText([](nlohmann::json& j) { j["anti_windup"]["T2"] = -1.0; })});
+  rej = c.waitFor<link::ParamsRejected>(3000);
+  ASSERT_TRUE(rej);
+  EXPECT_EQ(rej->violations.at(0).field, "anti_windup.T2");
+  // The active set is unchanged.
+  c.send(link::GetParams{});
+  auto back = c.waitFor<link::Params>(3000);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->hash, w.paramsHash);
+}
+
+TEST(Controller, BuiltInEnvelopeRefusesTorqueLimit) {
+  ControllerProcess proc({});
+  LinkClient c;
+  connect(c, proc.port());
+  c.send(link::SetParams{setText([](nlohmann::json& j) { j["robot"]["tau_max"] = {20.0, 35.0}; })});
+  auto rej = c.waitFor<link::ParamsRejected>(3000);
+  ASSERT_TRUE(rej);
+  ASSERT_EQ(rej->violations.size(), 1u);
+  EXPECT_EQ(rej->violations[0].field, "robot.tau_max[1]");
+}
+
+TEST(Controller, TelemetryAtFullRateForTenSecondsIsContinuous) {
+  ControllerProcess proc({"--report-jitter", "10"});
+  LinkClient c;
+  connect(c, proc.port());
+  command(c, link::Arm{});
+  command(c, link::Start{});
+  const std::uint32_t seq = c.send(link::Subscribe{1, 0});
+  auto sub = c.waitFor<link::Subscribed>(2000);
+  ASSERT_TRUE(sub);
+  EXPECT_EQ(sub->requestSeq, seq);
+  EXPECT_EQ(sub->decimation, 1);
+  EXPECT_EQ(sub->columnCount, 21);
+  std::uint64_t expected = 0, rows = 0, gaps = 0;
+  double lastT = -1;
+  bool tOk = true;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < until) {
+    auto m = c.nextMessage(500);
+    ASSERT_TRUE(m || !c.closed());
+    if (!m) continue;
+    auto* t = std::get_if<link::Telemetry>(&*m);
+    if (!t) continue;
+    if (t->firstRowSeq != expected) ++gaps;
+    expected = t->firstRowSeq + t->rowCount;
+    rows += t->rowCount;
+    for (std::size_t i = 0; i < t->rowCount; ++i) {
+      const double tt = t->row(i)[0];
+      if (lastT >= 0 && std::abs(tt - lastT - 0.00025) > 1e-9) tOk = false;
+      lastT = tt;
+    }
+  }
+  EXPECT_EQ(gaps, 0u);
+  EXPECT_TRUE(tOk) << "the t column does not advance by Ts from row to row";
+  EXPECT_GT(rows, 38000u);  // 10 s at 4 kHz, minus start-up and the last pending frame
+  EXPECT_LT(rows, 41000u);
+  const std::string jitter = proc.readLine(5000);
+  std::printf("%s\n", jitter.c_str());
+  EXPECT_EQ(jitter.rfind("jitter: 40000 periods at 4000 Hz: median ", 0), 0u) << jitter;
+}
+
+TEST(Controller, SilentClientLeadsToSafeHold) {
+  ControllerProcess proc({});
+  LinkClient a, b;
+  connect(a, proc.port(), "commander", 50, 300);
+  connect(b, proc.port(), "observer");
+  EXPECT_EQ(command(a, link::Arm{}).state, link::ControllerState::kArmed);
+  EXPECT_EQ(queryState(b).state, link::ControllerState::kArmed);
+  a.setSilent(true);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));  // watchdog 300 ms + margin
+  const link::State s = queryState(b);
+  EXPECT_EQ(s.state, link::ControllerState::kSafeHold);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(1000));
+  EXPECT_TRUE(a.waitClosed(2000));
+  ASSERT_TRUE(a.lastError());
+  EXPECT_EQ(a.lastError()->code, link::ErrorCode::kWatchdogTimeout);
+  // Only DISARM leaves safe_hold.
+  b.send(link::Arm{});
+  EXPECT_FALSE(b.waitFor<link::State>(300));  // refused: ERROR, no STATE
+  EXPECT_EQ(command(b, link::Disarm{}).state, link::ControllerState::kIdle);
+}
+
+TEST(Controller, KilledClientLeadsToSafeHold) {
+  ControllerProcess proc({});
+  LinkClient b;
+  connect(b, proc.port(), "observer");
+  {
+    LinkClient a;
+    connect(a, proc.port(), "commander");
+    command(a, link::Arm{});
+    EXPECT_EQ(command(a, link::Start{}).state, link::ControllerState::kRunning);
+  }  // the connection closes without BYE
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const link::State s = queryState(b);
+  EXPECT_EQ(s.state, link::ControllerState::kSafeHold);
+}
+
+TEST(Controller, MalformedFramesCloseOrErrorAndOthersAreStillServed) {
+  ControllerProcess proc({});
+  LinkClient good;
+  connect(good, proc.port(), "good");
+  // Garbage before HELLO: fatal error and disconnect.
+  {
+    LinkClient bad;
+    bad.connect(proc.port());
+    bad.sendRaw(link::Bytes{'G', 'E', 'T', ' ', '/', ' ', 'H', 'T', 'T', 'P', '/', '1', '.', '1', '\r', '\n'});
+    EXPECT_TRUE(bad.waitClosed(2000));
+    ASSERT_TRUE(bad.lastError());
+    EXPECT_TRUE(bad.lastError()->fatal);
+    EXPECT_EQ(bad.lastError()->code, link::ErrorCode::kBadMagic);
+  }
+  // After WELCOME: a bad CRC, then an oversized frame: non-fatal errors.
+  {
+    LinkClient bad;
+    connect(bad, proc.port(), "bad");
+    link::Bytes f = link::encodeFrame(link::MessageType::kGetState, bad.nextSequence(), {});
+    f[16] ^= 0xFF;
+    bad.sendRaw(f);
+    auto e = bad.waitFor<link::ErrorMessage>(2000);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->code, link::ErrorCode::kBadChecksum);
+    EXPECT_FALSE(e->fatal);
+    // A valid frame ends the resynchronisation (failing candidates are skipped silently there).
+    EXPECT_EQ(queryState(bad).state, link::ControllerState::kIdle);
+    link::Bytes big = link::encodeFrame(link::MessageType::kSetParams, bad.nextSequence(), {});
+    const std::uint32_t len = 2u << 20;
+    for (int i = 0; i < 4; ++i) big[12 + i] = static_cast<std::uint8_t>(len >> (8 * i));
+    bad.sendRaw(big);
+    e = bad.waitFor<link::ErrorMessage>(2000);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->code, link::ErrorCode::kFrameTooLarge);
+    EXPECT_EQ(queryState(bad).state, link::ControllerState::kIdle);
+    // Unknown type, bad payload: reported with the frame's sequence.
+    const std::uint32_t s1 = bad.nextSequence();
+    bad.sendRaw(link::encodeFrame(std::uint8_t{0x7E}, s1, {}));
+    e = bad.waitFor<link::ErrorMessage>(2000);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->code, link::ErrorCode::kUnknownType);
+    EXPECT_EQ(e->requestSeq, s1);
+    const link::Bytes junk{1, 2, 3};
+    bad.sendRaw(link::encodeFrame(link::MessageType::kGetState, bad.nextSequence(), junk));
+    e = bad.waitFor<link::ErrorMessage>(2000);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->code, link::ErrorCode::kBadPayload);
+    // The fifth error within 10 s closes the connection.
+    bad.sendRaw(link::encodeFrame(link::MessageType::kGetState, bad.nextSequence(), junk));
+    EXPECT_TRUE(bad.waitClosed(2000));
+    ASSERT_TRUE(bad.lastError());
+    EXPECT_EQ(bad.lastError()->code, link::ErrorCode::kTooManyErrors);
+  }
+  // Random bytes after WELCOME, then a truncated frame and a hang-up.
+  {
+    LinkClient bad;
+    connect(bad, proc.port(), "random");
+    std::mt19937 rng(12345);
+    link::Bytes noise(200000);
+    for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
+    bad.sendRaw(noise);
+    link::Bytes half = link::encodeFrame(link::MessageType::kSetParams, 99, link::asBytes(std::string(1000, ' ')));
+    half.resize(500);
+    bad.sendRaw(half);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  // Several clients; the good one is still served and the controller runs.
+  EXPECT_TRUE(proc.alive());
+  EXPECT_EQ(queryState(good).state, link::ControllerState::kIdle);
+  LinkClient late;
+  EXPECT_NO_THROW(connect(late, proc.port(), "late"));
+  EXPECT_EQ(queryState(late).state, link::ControllerState::kIdle);
+}
+
+TEST(Controller, SharedSecretIsCheckedByChallengeResponse) {
+  const std::string secret = "0123456789abcdef0123456789abcdef";
+  const std::string file = tempFile("secret", secret);
+  ControllerProcess proc({"--secret-file", file});
+  {
+    LinkClient c;
+    c.connect(proc.port());
+    auto r = c.handshake("right", secret);
+    ASSERT_TRUE(std::holds_alternative<link::Welcome>(r));
+    EXPECT_TRUE(std::get<link::Welcome>(r).serverProof.has_value());
+    EXPECT_EQ(queryState(c).state, link::ControllerState::kIdle);
+  }
+  {
+    LinkClient c;
+    c.connect(proc.port());
+    auto r = c.handshake("wrong", "fedcba9876543210fedcba9876543210");
+    ASSERT_TRUE(std::holds_alternative<link::ErrorMessage>(r));
+    EXPECT_EQ(std::get<link::ErrorMessage>(r).code, link::ErrorCode::kAuthFailed);
+    EXPECT_TRUE(c.waitClosed(2000));
+  }
+}
+
+TEST(Controller, ListeningBeyondLoopbackNeedsASecret) {
+  const std::string cmd = std::string(FIVEBAR_CONTROLLER) + " --listen 0.0.0.0 --port 0 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_TRUE(p);
+  char buf[512] = {};
+  const std::size_t n = std::fread(buf, 1, sizeof buf - 1, p);
+  const int status = ::pclose(p);
+  EXPECT_NE(WEXITSTATUS(status), 0);
+  EXPECT_NE(std::string(buf, n).find("expected --secret-file"), std::string::npos) << buf;
+}
+
+}  // namespace

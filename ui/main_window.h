@@ -1,0 +1,202 @@
+#pragma once
+// The studio's main window: the parameters panel (left), the workspace with the mechanism
+// (centre) and the plots of the paper's Fig. 6 and 9-14 as dock widgets; a toolbar for the run
+// modes (instant / real time), presets and the modes to compare; the status bar with the
+// real-time factor, the simulated time, the saturated axis and the harmonic-balance verdict.
+//
+// Model: StudioDocument (the ParamSet and its undo stack) is the document; SimulationWorker
+// produces immutable StudyResults on a thread pool (newest request wins); RealtimeRunner steps
+// simulations on a 60 Hz timer; the plots only draw what they are given.
+
+#include <QMainWindow>
+#include <QMap>
+#include <QPointer>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ui/model/study.h"
+
+class QAction;
+class QActionGroup;
+class QComboBox;
+class QDockWidget;
+class QLabel;
+class QMenu;
+class QUndoView;
+
+namespace fivebar::ui {
+
+class ActuationPlot;
+class Autosave;
+class ComparisonPlot;
+class DistortionPlot;
+class NyquistPlot;
+class ParamPanel;
+class PlotPanel;
+class PositionPlot;
+class RealtimeRunner;
+class SimulationWorker;
+class StudioDocument;
+class VelocityLocusPlot;
+class WorkspacePlot;
+
+struct StudioOptions {
+  bool useSettings = true;    ///< restore and keep the layout, last parameters, recent files
+  bool autosave = true;       ///< write every change to the autosave file
+  bool offerRestore = true;   ///< ask to restore an autosave after an unclean exit
+  bool confirmClose = true;   ///< ask before discarding unsaved changes
+  QString autosaveDir;        ///< empty: QStandardPaths::AppDataLocation
+};
+
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+
+ public:
+  enum class RunMode { Instant, Realtime };
+
+  explicit MainWindow(StudioOptions options = {}, QWidget* parent = nullptr);
+  ~MainWindow() override;
+
+  StudioDocument* document() const { return doc_; }
+  ParamPanel* paramPanel() const { return panel_; }
+  SimulationWorker* worker() const { return worker_; }
+  RealtimeRunner* runner() const { return runner_; }
+  const std::vector<PlotPanel*>& plots() const { return plots_; }
+  PlotPanel* plot(const QString& id) const;
+  WorkspacePlot* workspacePlot() const { return workspace_; }
+  ComparisonPlot* comparisonPlot() const { return comparison_; }
+  NyquistPlot* nyquistPlot() const { return nyquist_; }
+
+  /// The study on screen (instant mode), null before the first.
+  StudyPtr currentStudy() const { return study_; }
+  /// Number of studies shown so far.
+  int studiesShown() const { return studiesShown_; }
+  RunMode runMode() const { return runMode_; }
+  void setRunMode(RunMode m);
+  /// The modes compared (toolbar check boxes), in allModes() order.
+  std::vector<std::string> selectedModes() const;
+  void setSelectedModes(const std::vector<std::string>& modes);
+
+  /// Opens a parameter file; on failure shows the error (naming the field) and returns false.
+  bool openFile(const QString& path, QString* error = nullptr);
+  bool saveFile(const QString& path, QString* error = nullptr);
+  /// Writes one CSV per mode of the current study: <base>-<mode>.csv. Returns the files.
+  QStringList exportTraces(const QString& basePath, QString* error = nullptr);
+  /// Writes the parameter set for a real controller (json, c, octave, yaml).
+  bool exportParameters(const QString& path, const QString& format, QString* error = nullptr);
+  /// Applies a preset ("paper", "mild", "severe", "nosat") as one undo step.
+  void applyPreset(const QString& name);
+  /// Starts an instant run of the document now.
+  void rerun();
+
+  /// The last run message of the status bar ("4 modes in 23 ms", "saturated: diverged at t = ...").
+  QString runMessage() const { return runMessage_; }
+  QString statusSaturation() const;
+  QString statusVerdict() const;
+  QString statusRealtime() const;
+
+  /// The default arrangement of the docks for the window's current size.
+  void applyDefaultLayout();
+
+ signals:
+  /// A study is on screen: every plot has its data (the replots are queued).
+  void studyShown();
+
+ protected:
+  void closeEvent(QCloseEvent* event) override;
+
+ private:
+  void buildActions();
+  void buildMenus();
+  void buildToolbars();
+  void buildDocks();
+  void buildStatusBar();
+  QDockWidget* addPlotDock(PlotPanel* plot, const QString& title);
+
+  void onParamsChanged(const QString& field);
+  void onStudyFinished(StudyPtr result);
+  void showStudy(const StudyPtr& result);
+  void showAnalysis(const StudyResult& r);
+  void configureRealtime();
+  void onRealtimeConfigured();
+  void onRealtimeFrame();
+  void updateRunActions();
+  void updateTitle();
+  void updateStatusSaturation();
+  void setRunMessage(const QString& text, bool error);
+  void requestRun();
+
+  void openDialog();
+  bool saveDialog(bool saveAs);
+  void exportPlotDialog(PlotPanel* plot);
+  void exportAllPlotsDialog();
+  void exportTracesDialog();
+  void exportParametersDialog(const QString& format);
+  void addRecent(const QString& path);
+  void rebuildRecentMenu();
+  void showShortcuts();
+  void showAbout();
+  bool confirmDiscard();
+  void restoreSettings();
+  void saveSettings();
+  void offerAutosaveRestore();
+
+  StudioOptions options_;
+  StudioDocument* doc_ = nullptr;
+  SimulationWorker* worker_ = nullptr;
+  RealtimeRunner* runner_ = nullptr;
+  std::unique_ptr<Autosave> autosave_;
+  ParamPanel* panel_ = nullptr;
+
+  WorkspacePlot* workspace_ = nullptr;
+  ActuationPlot* actuation_ = nullptr;
+  DistortionPlot* distortion_ = nullptr;
+  PositionPlot* positions_ = nullptr;
+  VelocityLocusPlot* locus_ = nullptr;
+  NyquistPlot* nyquist_ = nullptr;
+  ComparisonPlot* comparison_ = nullptr;
+  std::vector<PlotPanel*> plots_;
+  QMap<QString, QDockWidget*> docks_;
+  QDockWidget* paramsDock_ = nullptr;
+  QDockWidget* historyDock_ = nullptr;
+
+  StudyPtr study_;
+  std::shared_ptr<const analysis::AnalysisResult> analysis_;
+  QString analysisError_;
+  int studiesShown_ = 0;
+  RunMode runMode_ = RunMode::Instant;
+  std::vector<size_t> appended_;     // real time: rows handed to the plots, per lane
+  std::vector<bool> laneDone_;
+  QString runMessage_;
+
+  // actions
+  QAction* openAct_ = nullptr;
+  QAction* saveAct_ = nullptr;
+  QAction* saveAsAct_ = nullptr;
+  QAction* quitAct_ = nullptr;
+  QAction* undoAct_ = nullptr;
+  QAction* redoAct_ = nullptr;
+  QAction* instantAct_ = nullptr;
+  QAction* realtimeAct_ = nullptr;
+  QAction* rerunAct_ = nullptr;
+  QAction* playAct_ = nullptr;
+  QAction* stepAct_ = nullptr;
+  QAction* resetAct_ = nullptr;
+  QActionGroup* speedGroup_ = nullptr;
+  QMap<std::string, QAction*> modeActs_;
+  QMenu* recentMenu_ = nullptr;
+  QMenu* viewMenu_ = nullptr;
+  QComboBox* speedCombo_ = nullptr;
+  QComboBox* presetCombo_ = nullptr;
+
+  // status bar
+  QLabel* modeLabel_ = nullptr;
+  QLabel* rtfLabel_ = nullptr;
+  QLabel* timeLabel_ = nullptr;
+  QLabel* satLabel_ = nullptr;
+  QLabel* verdictLabel_ = nullptr;
+  QLabel* messageLabel_ = nullptr;
+};
+
+}  // namespace fivebar::ui

@@ -1,0 +1,156 @@
+#include "ui/model/simulation_worker.h"
+
+#include <QElapsedTimer>
+#include <QThread>
+#include <mutex>
+
+#include "core/common/error.hpp"
+#include "core/sim/simulator.hpp"
+
+namespace fivebar::ui {
+
+struct SimulationWorker::Job {
+  unsigned long long gen = 0;
+  SimulationWorker::Options options;
+  std::shared_ptr<StudyResult> result;
+  std::atomic<int> remaining{0};
+  std::atomic<bool> cancelled{false};
+  QElapsedTimer clock;
+};
+
+SimulationWorker::SimulationWorker(QObject* parent) : QObject(parent) {
+  qRegisterMetaType<StudyPtr>("fivebar::ui::StudyPtr");
+  pool_.setMaxThreadCount(std::max(2, QThread::idealThreadCount()));
+  pool_.setExpiryTimeout(-1);
+}
+
+SimulationWorker::~SimulationWorker() {
+  cancel();
+  pool_.waitForDone();
+}
+
+bool SimulationWorker::outdated(const Job& job) const { return job.gen != gen_.load(); }
+
+void SimulationWorker::cancel() { ++gen_; }
+
+void SimulationWorker::waitForIdle() { pool_.waitForDone(); }
+
+unsigned long long SimulationWorker::submit(const ParamSet& p, const std::vector<std::string>& modes,
+                                            const Options& options) {
+  auto job = std::make_shared<Job>();
+  job->gen = ++gen_;
+  job->options = options;
+  if (job->options.analysisModes.empty()) job->options.analysisModes = modes;
+  job->clock.start();
+  job->result = std::make_shared<StudyResult>();
+  job->result->generation = job->gen;
+  job->result->params = p;
+  job->result->runs.resize(modes.size());
+  for (size_t i = 0; i < modes.size(); ++i) {
+    job->result->runs[i].mode = modes[i];
+    job->result->runs[i].trace = std::make_shared<const Trace>();
+  }
+  const bool analyze = options.analyze && !job->options.analysisModes.empty();
+  job->remaining = static_cast<int>(modes.size()) + 1 + (analyze ? 1 : 0);
+  active_ += job->remaining.load();
+  emit started(job->gen);
+  pool_.start([this, job] { runGeometry(job); });
+  if (analyze) pool_.start([this, job] { runAnalysis(job); });
+  for (size_t i = 0; i < modes.size(); ++i) pool_.start([this, job, i] { runMode(job, i); });
+  return job->gen;
+}
+
+void SimulationWorker::runGeometry(const std::shared_ptr<Job>& job) {
+  StudyResult& r = *job->result;
+  if (!outdated(*job)) {
+    r.boundary = workspaceBoundary(r.params.robot);
+    try {
+      r.trajectory = std::make_shared<const Trajectory>(Trajectory::fromScenario(r.params.scenario));
+    } catch (const ParamError& e) {
+      r.error = e.what();
+      r.errorField = e.field();
+    } catch (const std::exception& e) {
+      r.error = e.what();
+    }
+  }
+  taskDone(job);
+}
+
+void SimulationWorker::runAnalysis(const std::shared_ptr<Job>& job) {
+  StudyResult& r = *job->result;
+  if (!outdated(*job)) {
+    QElapsedTimer clock;
+    clock.start();
+    try {
+      analysis::AnalysisOptions o;
+      o.modes = job->options.analysisModes;
+      o.sampled = job->options.sampledLoci;
+      // Gamma of eq. (18) from the direction of the last (the overloaded) part of the scenario.
+      const Trajectory traj = Trajectory::fromScenario(r.params.scenario);
+      if (traj.parts() > 0) {
+        const auto& seg = traj.partPath(traj.parts() - 1);
+        const Vec2 d = seg.p1 - seg.p0;
+        if (d.norm() > 1e-9) o.direction = d;
+      }
+      r.analysis = std::make_shared<const analysis::AnalysisResult>(analysis::analyze(r.params, o));
+    } catch (const std::exception& e) {
+      r.analysisError = e.what();
+    }
+    r.analysisMs = static_cast<double>(clock.nsecsElapsed()) * 1e-6;
+  }
+  taskDone(job);
+}
+
+void SimulationWorker::runMode(const std::shared_ptr<Job>& job, size_t i) {
+  ModeRun& run = job->result->runs[i];
+  if (outdated(*job)) {
+    job->cancelled = true;
+    taskDone(job);
+    return;
+  }
+  try {
+    Simulation sim(job->result->params, run.mode);
+    sim.run([this, &job] { return outdated(*job); });
+    if (!sim.done()) {
+      job->cancelled = true;
+    } else {
+      run.trace = std::make_shared<const Trace>(sim.trace());
+      run.metrics = sim.metrics();
+    }
+  } catch (const ParamError& e) {
+    run.error = e.what();
+    run.errorField = e.field();
+  } catch (const std::exception& e) {
+    run.error = e.what();
+  }
+  taskDone(job);
+}
+
+void SimulationWorker::taskDone(const std::shared_ptr<Job>& job) {
+  if (--job->remaining == 0) {
+    StudyResult& r = *job->result;
+    r.cancelled = job->cancelled.load() || outdated(*job);
+    r.elapsedMs = static_cast<double>(job->clock.nsecsElapsed()) * 1e-6;
+    if (r.error.empty() && !r.runs.empty()) {
+      // Every run refused for the same reason: the parameter set itself is at fault.
+      bool same = !r.runs.front().error.empty();
+      for (const auto& run : r.runs) same = same && run.error == r.runs.front().error;
+      if (same) {
+        r.error = r.runs.front().error;
+        r.errorField = r.runs.front().errorField;
+      }
+    }
+    if (!r.cancelled) {
+      StudyPtr done = job->result;
+      QMetaObject::invokeMethod(
+          this,
+          [this, done] {
+            if (done->generation == gen_.load()) emit finished(done);
+          },
+          Qt::QueuedConnection);
+    }
+  }
+  --active_;
+}
+
+}  // namespace fivebar::ui

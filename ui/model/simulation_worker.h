@@ -1,0 +1,66 @@
+#pragma once
+// Instant runs: every request simulates the whole scenario for each mode on a thread pool
+// (one task per mode) and delivers one immutable StudyResult. The newest request wins: a
+// generation counter outdates older ones, whose Simulation::run polls it through its cancel
+// callback and stops within 256 samples; outdated results are never delivered. The GUI thread
+// never waits.
+
+#include <QObject>
+#include <QThreadPool>
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/io/param_set.hpp"
+#include "ui/model/study.h"
+
+namespace fivebar::ui {
+
+class SimulationWorker : public QObject {
+  Q_OBJECT
+
+ public:
+  explicit SimulationWorker(QObject* parent = nullptr);
+  ~SimulationWorker() override;
+
+  struct Options {
+    bool analyze = true;         ///< also the frequency-domain analysis of the modes
+    bool sampledLoci = false;    ///< ... with the sampled loci (z = e^{jwTs})
+    std::vector<std::string> analysisModes;  ///< empty: the simulated modes
+  };
+  /// Starts a study of `modes` (in this order; may be empty: analysis only) for `p` and
+  /// returns its generation. Outdates every earlier request.
+  unsigned long long submit(const ParamSet& p, const std::vector<std::string>& modes,
+                            const Options& options);
+  unsigned long long submit(const ParamSet& p, const std::vector<std::string>& modes) {
+    return submit(p, modes, Options{});
+  }
+  /// Outdates every running request (nothing more is delivered for them).
+  void cancel();
+  /// The generation of the newest request.
+  unsigned long long latest() const { return gen_.load(); }
+  /// True while some task of any request still runs.
+  bool busy() const { return active_.load() > 0; }
+  /// Blocks until every task has ended (tests and shutdown only).
+  void waitForIdle();
+
+ signals:
+  void started(unsigned long long generation);
+  /// The result of the newest request (on the GUI thread).
+  void finished(fivebar::ui::StudyPtr result);
+
+ private:
+  struct Job;
+  void runGeometry(const std::shared_ptr<Job>& job);
+  void runAnalysis(const std::shared_ptr<Job>& job);
+  void runMode(const std::shared_ptr<Job>& job, size_t i);
+  void taskDone(const std::shared_ptr<Job>& job);
+  bool outdated(const Job& job) const;
+
+  QThreadPool pool_;
+  std::atomic<unsigned long long> gen_{0};
+  std::atomic<int> active_{0};
+};
+
+}  // namespace fivebar::ui

@@ -1,0 +1,221 @@
+#include "ui/plots/comparison_plot.h"
+
+#include <QComboBox>
+#include <QHBoxLayout>
+#include <algorithm>
+#include <qcustomplot.h>
+
+#include "ui/model/mode_style.h"
+
+namespace fivebar::ui {
+
+QString prettyMetricLabel(const std::string& name) {
+  if (name == "d_max") return QStringLiteral("d_max");
+  if (name == "area") return QStringLiteral("Δ_A");
+  if (name == "d_lat_max") return QStringLiteral("lateral d_max");
+  if (name == "dxd_max") return QStringLiteral("|Δẋ|_max");
+  if (name == "delta_max") return QStringLiteral("|δ|_max");
+  if (name == "cycle_time") return QStringLiteral("cycle time");
+  if (name == "t_sat") return QStringLiteral("t saturated");
+  return QString::fromStdString(metricLabel(name));
+}
+
+namespace {
+
+// Display value and unit of a metric (metrics are SI; the tables use mm and mm^2).
+std::pair<double, QString> display(const std::string& name, double v) {
+  if (name == "d_max" || name == "d_lat_max") return {v * 1e3, QStringLiteral("mm")};
+  if (name == "area") return {v * 1e6, QStringLiteral("mm²")};
+  if (name == "delta_max") return {v, QStringLiteral("m/s²")};
+  return {v, QString::fromStdString(metricUnit(name))};
+}
+
+}  // namespace
+
+ComparisonPlot::ComparisonPlot(QWidget* parent)
+    : PlotPanel("comparison", tr("Comparison of the modes (Fig. 14)"), parent) {
+  QCustomPlot* p = plot();
+  p->yAxis->setLabel(tr("relative to reference mode [–]"));
+  p->axisRect()->setRangeZoom(Qt::Vertical);
+  p->axisRect()->setRangeDrag(Qt::Vertical);
+  p->xAxis->grid()->setVisible(false);
+  p->xAxis->setSubTicks(false);
+  p->xAxis->setTickLength(0, 3);
+  norm_ = new QComboBox(this);
+  norm_->setToolTip(tr("Every metric is divided by this mode's value (the paper: (b), saturated)"));
+  header()->insertWidget(0, new QLabel(tr("Normalize to"), this));
+  header()->insertWidget(1, norm_);
+  connect(norm_, &QComboBox::activated, this, [this] {
+    rebuild();
+    fitAll();
+    redraw();
+  });
+}
+
+QString ComparisonPlot::normalizeTo() const { return norm_->currentData().toString(); }
+
+void ComparisonPlot::setNormalizeTo(const QString& mode) {
+  const int i = norm_->findData(mode);
+  if (i >= 0) norm_->setCurrentIndex(i);
+  rebuild();
+  fitAll();
+  redraw();
+}
+
+double ComparisonPlot::barValue(int lane, int metric) const {
+  if (lane < 0 || lane >= static_cast<int>(values_.size())) return nan();
+  const auto& v = values_[static_cast<size_t>(lane)];
+  return metric >= 0 && metric < static_cast<int>(v.size()) ? v[static_cast<size_t>(metric)] : nan();
+}
+
+void ComparisonPlot::setScene(const PlotScene& scene) {
+  QString previous = norm_->count() ? normalizeTo() : QStringLiteral("saturated");
+  norm_->blockSignals(true);
+  norm_->clear();
+  for (const auto& l : scene.lanes) norm_->addItem(modeIcon(l.mode), l.label, QString::fromStdString(l.mode));
+  int i = norm_->findData(previous);
+  if (i < 0) i = norm_->findData(QStringLiteral("saturated"));
+  norm_->setCurrentIndex(std::max(0, i));
+  norm_->blockSignals(false);
+  PlotPanel::setScene(scene);
+  rebuild();
+}
+
+void ComparisonPlot::appendRows(int, size_t, size_t) {}
+
+void ComparisonPlot::laneFinished(int) {
+  // A finished study arrives complete (setScene built the bars); real-time lanes end one by one.
+  if (scene_.live) rebuild();
+}
+
+void ComparisonPlot::rebuild() {
+  QCustomPlot* p = plot();
+  p->clearPlottables();
+  p->clearItems();
+  PlotPanel::setScene(scene_);
+  const auto& names = metricNames();
+  const size_t nl = scene_.lanes.size(), nm = names.size();
+  values_.assign(nl, std::vector<double>(nm, nan()));
+
+  // The reference: the chosen mode, or (diverged / unfinished) awcs, then the first usable lane.
+  const auto usable = [&](int l) {
+    const PlotLane& pl = scene_.lanes[static_cast<size_t>(l)];
+    return pl.finished && pl.error.empty() && !pl.metrics.diverged;
+  };
+  refLane_ = -1;
+  QString note;
+  for (size_t l = 0; l < nl; ++l)
+    if (QString::fromStdString(scene_.lanes[l].mode) == normalizeTo() && usable(static_cast<int>(l)))
+      refLane_ = static_cast<int>(l);
+  if (refLane_ < 0) {
+    for (size_t l = 0; l < nl && refLane_ < 0; ++l)
+      if (scene_.lanes[l].mode == "awcs" && usable(static_cast<int>(l))) refLane_ = static_cast<int>(l);
+    for (size_t l = 0; l < nl && refLane_ < 0; ++l)
+      if (usable(static_cast<int>(l))) refLane_ = static_cast<int>(l);
+    for (size_t l = 0; l < nl; ++l) {
+      const PlotLane& pl = scene_.lanes[l];
+      if (QString::fromStdString(pl.mode) == normalizeTo() && pl.finished && pl.metrics.diverged && refLane_ >= 0)
+        note = tr("%1 diverged at t = %2 s: normalized to %3")
+                   .arg(pl.label)
+                   .arg(pl.metrics.t_diverged, 0, 'f', 3)
+                   .arg(scene_.lanes[static_cast<size_t>(refLane_)].label);
+    }
+  }
+
+  // Tick labels: the metric and the reference's absolute value.
+  auto ticker = QSharedPointer<QCPAxisTickerText>::create();
+  for (size_t m = 0; m < nm; ++m) {
+    QString label = prettyMetricLabel(names[m]);
+    if (refLane_ >= 0) {
+      const auto [v, unit] = display(names[m], metricValue(scene_.lanes[static_cast<size_t>(refLane_)].metrics, names[m]));
+      label += std::isfinite(v) ? QStringLiteral("\n= %1 %2").arg(v, 0, 'g', 3).arg(unit) : QStringLiteral("\n—");
+    }
+    ticker->addTick(static_cast<double>(m), label);
+  }
+  p->xAxis->setTicker(ticker);
+  p->xAxis->setTickLabelFont(QFont(font().family(), 8));
+
+  const int drawn = static_cast<int>(nl);
+  width_ = drawn > 0 ? 0.8 / drawn : 0.8;
+  const QFont valueFont(font().family(), 7);
+  for (size_t l = 0; l < nl; ++l) {
+    const PlotLane& pl = scene_.lanes[l];
+    auto* bars = new QCPBars(p->xAxis, p->yAxis);
+    bars->setWidthType(QCPBars::wtPlotCoords);
+    bars->setWidth(width_ * 0.92);
+    bars->setPen(QPen(pl.color.darker(125), 1));
+    bars->setBrush(pl.color);
+    QString name = pl.label;
+    if (!pl.error.empty()) name += tr(" (not run)");
+    else if (pl.metrics.diverged && pl.finished) name += tr(" (diverged)");
+    else if (!pl.finished) name += tr(" (running)");
+    bars->setName(name);
+    if (!usable(static_cast<int>(l)) || refLane_ < 0) continue;
+    const double offset = (static_cast<double>(l) - (drawn - 1) / 2.0) * width_;
+    QVector<double> keys, vals;
+    for (size_t m = 0; m < nm; ++m) {
+      const double base = metricValue(scene_.lanes[static_cast<size_t>(refLane_)].metrics, names[m]);
+      const double v = metricValue(pl.metrics, names[m]);
+      const double r = (std::isfinite(v) && std::isfinite(base) && base > 0) ? v / base : nan();
+      values_[l][m] = r;
+      if (!std::isfinite(r)) continue;
+      keys << static_cast<double>(m) + offset;
+      vals << std::min(r, kCap);
+      // The value on the bar (clipped bars say how far they go).
+      auto* t = new QCPItemText(p);
+      t->setFont(valueFont);
+      t->setColor(r > kCap ? QColor(0xb0, 0x00, 0x00) : QColor(0x30, 0x30, 0x30));
+      t->setPositionAlignment(Qt::AlignBottom | Qt::AlignHCenter);
+      t->position->setCoords(static_cast<double>(m) + offset, std::min(r, kCap));
+      t->setText(QString::number(r, 'f', r >= 10 ? 0 : 2));
+      t->setClipToAxisRect(true);
+    }
+    bars->setData(keys, vals);
+  }
+  // The reference level and the note.
+  auto* one = new QCPItemStraightLine(p);
+  one->point1->setCoords(-1, 1);
+  one->point2->setCoords(1, 1);
+  one->setPen(QPen(referenceColor(), 1, Qt::DashLine));
+  if (!note.isEmpty() || refLane_ < 0) {
+    auto* t = new QCPItemText(p);
+    t->position->setType(QCPItemPosition::ptAxisRectRatio);
+    t->position->setCoords(0.01, 0.02);
+    t->setPositionAlignment(Qt::AlignLeft | Qt::AlignTop);
+    t->setFont(QFont(font().family(), 8));
+    t->setColor(QColor(0xb0, 0x00, 0x00));
+    t->setText(refLane_ < 0 ? tr("no finished run to normalize to") : note);
+  }
+  p->yAxis->setLabel(refLane_ >= 0
+                         ? tr("relative to %1 [–]").arg(scene_.lanes[static_cast<size_t>(refLane_)].label)
+                         : tr("relative [–]"));
+}
+
+void ComparisonPlot::fitAll() {
+  QCustomPlot* p = plot();
+  double top = 1.0;
+  for (const auto& lane : values_)
+    for (double v : lane)
+      if (std::isfinite(v)) top = std::max(top, std::min(v, kCap));
+  p->xAxis->setRange(-0.6, static_cast<double>(metricNames().size()) - 0.4);
+  p->yAxis->setRange(0, top * 1.15);
+}
+
+QString ComparisonPlot::cursorText(double x, double y) const {
+  (void)y;
+  const auto& names = metricNames();
+  const int m = static_cast<int>(std::lround(x));
+  if (m < 0 || m >= static_cast<int>(names.size()) || scene_.lanes.empty()) return {};
+  const int n = static_cast<int>(scene_.lanes.size());
+  const int l = std::clamp(static_cast<int>(std::floor((x - m) / width_ + n / 2.0)), 0, n - 1);
+  const PlotLane& pl = scene_.lanes[static_cast<size_t>(l)];
+  const auto [v, unit] = display(names[static_cast<size_t>(m)], metricValue(pl.metrics, names[static_cast<size_t>(m)]));
+  const double r = barValue(l, m);
+  return tr("%1, %2\n= %3 %4 (%5×)")
+      .arg(pl.label, prettyMetricLabel(names[static_cast<size_t>(m)]))
+      .arg(v, 0, 'g', 4)
+      .arg(unit)
+      .arg(std::isfinite(r) ? QString::number(r, 'f', 3) : QStringLiteral("—"));
+}
+
+}  // namespace fivebar::ui

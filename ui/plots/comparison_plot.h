@@ -1,0 +1,50 @@
+#pragma once
+// The comparison of the paper's Fig. 14: one group of bars per metric of section V (d_max,
+// Delta_A, lateral distortion, |delta xdot|_max, |delta|_max, cycle time, time in saturation),
+// one bar per mode, normalized to a chosen mode.
+
+#include <vector>
+
+#include "ui/plots/plot_panel.h"
+
+class QComboBox;
+
+namespace fivebar::ui {
+
+class ComparisonPlot : public PlotPanel {
+  Q_OBJECT
+
+ public:
+  explicit ComparisonPlot(QWidget* parent = nullptr);
+
+  void setScene(const PlotScene& scene) override;
+  void appendRows(int lane, size_t from, size_t to) override;
+  void laneFinished(int lane) override;
+  void fitAll() override;
+
+  /// The mode the bars are normalized to (what the combo box asks for).
+  QString normalizeTo() const;
+  void setNormalizeTo(const QString& mode);
+  /// The lane actually used (falls back when the chosen one diverged), -1 if none.
+  int referenceLane() const { return refLane_; }
+  /// The normalized value drawn for metric m of lane l (NaN when there is none).
+  double barValue(int lane, int metric) const;
+
+  /// Bars taller than this are clipped (their label shows the value).
+  static constexpr double kCap = 3.0;
+
+ protected:
+  QString cursorText(double x, double y) const override;
+
+ private:
+  void rebuild();
+  QComboBox* norm_ = nullptr;
+  int refLane_ = -1;
+  std::vector<std::vector<double>> values_;  // [lane][metric]
+  double width_ = 0.2;
+};
+
+/// Labels of the metrics for axes ("d_max", "Δ_A", ...).
+QString prettyMetricLabel(const std::string& name);
+
+}  // namespace fivebar::ui

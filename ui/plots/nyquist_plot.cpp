@@ -1,0 +1,286 @@
+#include "ui/plots/nyquist_plot.h"
+
+#include <QCheckBox>
+#include <QHBoxLayout>
+#include <algorithm>
+#include <qcustomplot.h>
+
+#include "ui/model/mode_style.h"
+
+namespace fivebar::ui {
+namespace {
+
+constexpr double kClip = 1e3;  // locus points farther out are not drawn
+
+QString modeName(const std::string& m) { return modeLabel(m); }
+
+double minusInvN(double uhatRel) { return -1.0 / analysis::describingFunction(std::max(1.0, uhatRel)); }
+
+}  // namespace
+
+NyquistPlot::NyquistPlot(QWidget* parent)
+    : PlotPanel("nyquist", tr("Nyquist plot / harmonic balance (Fig. 6, eq. 16)"), parent) {
+  QCustomPlot* p = plot();
+  p->xAxis->setLabel(tr("Re [–]"));
+  p->yAxis->setLabel(tr("Im [–]"));
+  setEqualAxes(p->axisRect());
+  velocity_ = new QCheckBox(tr("velocity view"), this);
+  velocity_->setChecked(true);
+  velocity_->setToolTip(tr("-L_v(jω) around the saturation with the velocity loop only (the paper's Fig. 6)"));
+  full_ = new QCheckBox(tr("full view"), this);
+  full_->setChecked(true);
+  full_->setToolTip(tr("-L_v(jω) with the position loop K_pos closed as well (dotted)"));
+  sampled_ = new QCheckBox(tr("sampled"), this);
+  sampled_->setToolTip(tr("The sampled loci, z = e^{jωTs}: the controller's discrete filters and the plant by "
+                          "zero-order hold"));
+  header()->insertWidget(0, velocity_);
+  header()->insertWidget(1, full_);
+  header()->insertWidget(2, sampled_);
+  for (QCheckBox* c : {velocity_, full_})
+    connect(c, &QCheckBox::toggled, this, [this] {
+      rebuild();
+      redraw();
+    });
+  connect(sampled_, &QCheckBox::toggled, this, [this](bool on) {
+    rebuild();
+    redraw();
+    emit sampledLociToggled(on);
+  });
+}
+
+bool NyquistPlot::sampledLoci() const { return sampled_->isChecked(); }
+
+void NyquistPlot::setScene(const PlotScene& scene) {
+  PlotPanel::setScene(scene);
+  reached_.assign(scene.lanes.size(), nan());
+  rebuild();
+}
+
+void NyquistPlot::setAnalysis(std::shared_ptr<const analysis::AnalysisResult> a, const QString& error) {
+  analysis_ = std::move(a);
+  error_ = error;
+  rebuild();
+}
+
+double NyquistPlot::reachedAmplitude(int lane) const {
+  if (!analysis_ || lane < 0 || lane >= static_cast<int>(reached_.size()) || !(analysis_->u_max > 0)) return nan();
+  return reached_[static_cast<size_t>(lane)] / analysis_->u_max;
+}
+
+void NyquistPlot::appendRows(int lane, size_t from, size_t to) {
+  if (lane < 0 || lane >= static_cast<int>(reached_.size())) return;
+  const Trace* tr = scene_.lanes[static_cast<size_t>(lane)].trace;
+  if (!tr) return;
+  to = std::min(to, tr->rows.size());
+  double m = reached_[static_cast<size_t>(lane)];
+  if (!std::isfinite(m)) m = 0;
+  for (size_t i = from; i < to; ++i) {
+    const double u = std::max(std::abs(tr->rows[i][kUx]), std::abs(tr->rows[i][kUy]));
+    if (std::isfinite(u)) m = std::max(m, u);
+  }
+  if (to > from) reached_[static_cast<size_t>(lane)] = m;
+  updateMarkers();
+}
+
+void NyquistPlot::laneFinished(int) { updateMarkers(); }
+
+void NyquistPlot::rebuild() {
+  QCustomPlot* p = plot();
+  p->clearPlottables();
+  p->clearItems();
+  PlotPanel::setScene(scene_);
+  loci_.clear();
+  reachedCurve_ = nullptr;
+  if (!analysis_) {
+    auto* t = new QCPItemText(p);
+    t->position->setType(QCPItemPosition::ptAxisRectRatio);
+    t->position->setCoords(0.5, 0.5);
+    t->setFont(QFont(font().family(), 9));
+    t->setColor(error_.isEmpty() ? QColor(90, 90, 90) : QColor(0xb0, 0, 0));
+    t->setText(error_.isEmpty() ? tr("analysis running…") : tr("analysis failed:\n%1").arg(error_));
+    return;
+  }
+  const analysis::AnalysisResult& a = *analysis_;
+  bool haveSampled = false;
+  for (const auto& l : a.loci) haveSampled = haveSampled || l.sampled;
+  const bool sampled = sampled_->isChecked() && haveSampled;
+
+  // -1/N(u^): the negative real axis from -1 to -inf.
+  auto* df = new QCPCurve(p->xAxis, p->yAxis);
+  df->setPen(QPen(QColor(0x10, 0x10, 0x10), 3.0));
+  df->setName(tr("−1/N(û), eq. (15)"));
+  {
+    QVector<double> t, x, y;
+    for (size_t i = 0; i < a.df.value.size(); ++i) {
+      t << a.df.uhat_rel[i];
+      x << std::max(-kClip, a.df.value[i].real());
+      y << a.df.value[i].imag();
+    }
+    df->setData(t, x, y, true);
+  }
+  // Ticks of u^/u_max along -1/N.
+  for (double r : {1.0, 1.5, 2.0, 3.0, 5.0, 10.0}) {
+    const double x = minusInvN(r);
+    auto* tick = new QCPItemLine(p);
+    tick->start->setCoords(x, -0.04);
+    tick->end->setCoords(x, 0.04);
+    tick->setPen(QPen(QColor(0x10, 0x10, 0x10), 1.2));
+    auto* label = new QCPItemText(p);
+    label->position->setCoords(x, -0.06);
+    label->setPositionAlignment(Qt::AlignTop | Qt::AlignHCenter);
+    label->setFont(QFont(font().family(), 7));
+    label->setColor(QColor(0x30, 0x30, 0x30));
+    label->setText(r == 1.0 ? tr("û/u_max = 1") : QString::number(r));
+    label->setClipToAxisRect(true);
+  }
+
+  // The loci: velocity view solid, full view dotted; one legend entry per mode.
+  std::vector<std::string> legendDone;
+  for (const auto& l : a.loci) {
+    if (l.sampled != sampled) continue;
+    const bool vel = l.view == "velocity";
+    if ((vel && !velocity_->isChecked()) || (!vel && !full_->isChecked())) continue;
+    auto* c = new QCPCurve(p->xAxis, p->yAxis);
+    QPen pen(modeColor(l.mode), vel ? 1.8 : 1.5, vel ? Qt::SolidLine : Qt::DotLine);
+    c->setPen(pen);
+    c->setName(modeName(l.mode));
+    c->setProperty("view", QString::fromStdString(l.view));
+    c->setProperty("mode", QString::fromStdString(l.mode));
+    QVector<double> t, x, y;
+    for (size_t i = 0; i < l.w.size(); ++i) {
+      const cplx z = l.value[i];
+      if (!std::isfinite(z.real()) || !std::isfinite(z.imag()) || std::abs(z) > kClip) continue;
+      t << l.w[i];
+      x << z.real();
+      y << z.imag();
+    }
+    c->setData(t, x, y, true);
+    if (std::find(legendDone.begin(), legendDone.end(), l.mode) != legendDone.end() || !vel) c->removeFromLegend();
+    else legendDone.push_back(l.mode);
+    loci_.push_back(c);
+  }
+  if (full_->isChecked()) {
+    auto* key = new QCPCurve(p->xAxis, p->yAxis);
+    key->setPen(QPen(QColor(90, 90, 90), 1.5, Qt::DotLine));
+    key->setName(tr("full view (dotted)"));
+  }
+
+  // Intersections of eq. (16).
+  auto* stable = new QCPCurve(p->xAxis, p->yAxis);
+  stable->setLineStyle(QCPCurve::lsNone);
+  stable->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::black, 1.5), Qt::black, 9));
+  stable->setName(tr("limit cycle, stable"));
+  auto* unstable = new QCPCurve(p->xAxis, p->yAxis);
+  unstable->setLineStyle(QCPCurve::lsNone);
+  unstable->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::black, 1.5), Qt::white, 9));
+  unstable->setName(tr("limit cycle, unstable"));
+  QVector<double> st, sx, sy, ut, ux, uy;
+  int labelRow = 0;
+  for (const auto& v : a.verdicts) {
+    if (v.sampled != sampled) continue;
+    const bool vel = v.view == "velocity";
+    if ((vel && !velocity_->isChecked()) || (!vel && !full_->isChecked())) continue;
+    for (const auto& is : v.intersections) {
+      (is.stable ? st : ut) << is.w;
+      (is.stable ? sx : ux) << is.point.real();
+      (is.stable ? sy : uy) << is.point.imag();
+      auto* label = new QCPItemText(p);
+      label->position->setCoords(is.point.real(), is.point.imag() + 0.12 + 0.16 * (labelRow++ % 3));
+      label->setPositionAlignment(Qt::AlignBottom | Qt::AlignHCenter);
+      label->setFont(QFont(font().family(), 7));
+      label->setColor(modeColor(v.mode).darker(130));
+      label->setText(tr("%1 %2: ω = %3 rad/s, û = %4 u_max")
+                         .arg(modeName(v.mode), QString::fromStdString(v.view))
+                         .arg(is.w, 0, 'f', 0)
+                         .arg(is.uhat_rel, 0, 'f', 2));
+      label->setClipToAxisRect(true);
+    }
+  }
+  stable->setData(st, sx, sy, true);
+  unstable->setData(ut, ux, uy, true);
+  if (st.isEmpty()) stable->removeFromLegend();
+  if (ut.isEmpty()) unstable->removeFromLegend();
+  updateMarkers();
+}
+
+void NyquistPlot::updateMarkers() {
+  if (!analysis_) return;
+  QCustomPlot* p = plot();
+  // One marker per lane on -1/N at the amplitude its run reached.
+  for (int i = p->plottableCount() - 1; i >= 0; --i)
+    if (p->plottable(i)->property("reached").toBool()) p->removePlottable(i);
+  for (int i = p->itemCount() - 1; i >= 0; --i)
+    if (p->item(i)->property("reached").toBool()) p->removeItem(i);
+  bool legend = false;
+  for (size_t l = 0; l < scene_.lanes.size(); ++l) {
+    const double a = reachedAmplitude(static_cast<int>(l));
+    if (!std::isfinite(a)) continue;
+    auto* c = new QCPCurve(p->xAxis, p->yAxis);
+    c->setProperty("reached", true);
+    c->setLineStyle(QCPCurve::lsNone);
+    c->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssDiamond, QPen(scene_.lanes[l].color.darker(140), 1.2),
+                                       scene_.lanes[l].color, 11));
+    const double x = std::max(-kClip, minusInvN(std::min(a, 1e4)));
+    c->setData({static_cast<double>(l)}, {x}, {0.0}, true);
+    c->setName(tr("û reached by the run"));
+    if (legend) c->removeFromLegend();
+    legend = true;
+    if (static_cast<int>(l) == scene_.focusLane) {
+      auto* label = new QCPItemText(p);
+      label->setProperty("reached", true);
+      label->position->setCoords(x, 0.09);
+      label->setPositionAlignment(Qt::AlignBottom | Qt::AlignHCenter);
+      label->setFont(QFont(font().family(), 7, QFont::Bold));
+      label->setColor(scene_.lanes[l].color.darker(130));
+      label->setText(a <= 1.0 ? tr("%1: not saturated").arg(scene_.lanes[l].label)
+                              : tr("%1: û = %2 u_max").arg(scene_.lanes[l].label).arg(a, 0, 'f', 2));
+      label->setClipToAxisRect(true);
+    }
+  }
+}
+
+void NyquistPlot::fitAll() {
+  double x0 = -2.2, x1 = 0.8, y0 = -1.4, y1 = 1.4;
+  if (analysis_) {
+    for (const auto& v : analysis_->verdicts)
+      for (const auto& is : v.intersections) {
+        x0 = std::min(x0, is.point.real() - 0.4);
+        y1 = std::max(y1, is.point.imag() + 0.8);
+      }
+    for (size_t l = 0; l < scene_.lanes.size(); ++l) {
+      const double a = reachedAmplitude(static_cast<int>(l));
+      if (std::isfinite(a) && a < 20) x0 = std::min(x0, minusInvN(a) - 0.4);
+    }
+  }
+  fitEqual(plot()->axisRect(), x0, x1, y0, y1);
+}
+
+QString NyquistPlot::cursorText(double x, double y) const {
+  QString text = tr("Re = %1, Im = %2").arg(x, 0, 'f', 3).arg(y, 0, 'f', 3);
+  // The nearest locus point: its mode, view and frequency.
+  QCPAxis* xa = plot()->xAxis;
+  QCPAxis* ya = plot()->yAxis;
+  const double px = xa->coordToPixel(x), py = ya->coordToPixel(y);
+  double best = 12;  // pixels
+  QString near;
+  for (const QCPCurve* c : loci_) {
+    if (!c->visible()) continue;
+    for (auto it = c->data()->constBegin(); it != c->data()->constEnd(); ++it) {
+      const double d = std::hypot(xa->coordToPixel(it->key) - px, ya->coordToPixel(it->value) - py);
+      if (d < best) {
+        best = d;
+        near = tr("%1, %2 view: ω = %3 rad/s")
+                   .arg(modeName(c->property("mode").toString().toStdString()), c->property("view").toString())
+                   .arg(it->t, 0, 'f', 1);
+      }
+    }
+  }
+  if (!near.isEmpty()) text += "\n" + near;
+  if (x <= -1 && std::abs(y) < 0.05 && analysis_) {
+    const double n = -1.0 / x;
+    text += tr("\n−1/N: û = %1 u_max").arg(analysis::describingFunctionInverse(n), 0, 'f', 2);
+  }
+  return text;
+}
+
+}  // namespace fivebar::ui

@@ -1,0 +1,410 @@
+#include "ui/plots/plot_panel.h"
+
+#include <QElapsedTimer>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFontDatabase>
+#include <QHBoxLayout>
+#include <QMenu>
+#include <QMessageBox>
+#include <QSvgGenerator>
+#include <QToolButton>
+#include <QVBoxLayout>
+#include <algorithm>
+#include <qcustomplot.h>
+
+namespace fivebar::ui {
+namespace {
+
+constexpr const char* kCursorLayer = "cursor";
+
+QString formatValue(double v) {
+  if (!std::isfinite(v)) return QStringLiteral("—");
+  const double a = std::abs(v);
+  if (a != 0 && (a < 1e-3 || a >= 1e5)) return QString::number(v, 'e', 3);
+  return QString::number(v, 'f', a < 1 ? 4 : (a < 100 ? 3 : 1));
+}
+
+}  // namespace
+
+PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
+    : QWidget(parent), id_(std::move(id)), title_(std::move(title)) {
+  setObjectName("plot_" + id_);
+  auto* box = new QVBoxLayout(this);
+  box->setContentsMargins(2, 2, 2, 2);
+  box->setSpacing(2);
+  header_ = new QHBoxLayout;
+  header_->setContentsMargins(4, 0, 2, 0);
+  header_->setSpacing(6);
+  header_->addStretch(1);
+
+  auto* fit = new QToolButton(this);
+  fit->setText(tr("Fit"));
+  fit->setToolTip(tr("Fit the view to the data (or double-click the plot)"));
+  fit->setAutoRaise(true);
+  connect(fit, &QToolButton::clicked, this, [this] {
+    autoFit_ = true;
+    fitAll();
+    redraw();
+  });
+  header_->addWidget(fit);
+
+  auto* exp = new QToolButton(this);
+  exp->setText(tr("Export"));
+  exp->setToolTip(tr("Save this plot as PNG, PDF or SVG"));
+  exp->setAutoRaise(true);
+  exp->setPopupMode(QToolButton::InstantPopup);
+  auto* menu = new QMenu(exp);
+  for (const QString& fmt : {QStringLiteral("png"), QStringLiteral("pdf"), QStringLiteral("svg")}) {
+    menu->addAction(fmt.toUpper() + QStringLiteral("…"), this, [this, fmt] {
+      const QString path = QFileDialog::getSaveFileName(
+          this, tr("Export %1").arg(title_), id_ + "." + fmt,
+          tr("%1 files (*.%2)").arg(fmt.toUpper(), fmt));
+      if (path.isEmpty()) return;
+      QString err;
+      if (!exportImage(path, &err)) QMessageBox::warning(this, tr("Export failed"), err);
+    });
+  }
+  exp->setMenu(menu);
+  header_->addWidget(exp);
+  box->addLayout(header_);
+
+  plot_ = new QCustomPlot(this);
+  plot_->setObjectName("customplot_" + id_);
+  plot_->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom | QCP::iSelectLegend);
+  plot_->setNoAntialiasingOnDrag(true);
+  plot_->setAntialiasedElements(QCP::aePlottables | QCP::aeItems | QCP::aeLegendItems);
+  plot_->setPlottingHint(QCP::phCacheLabels, true);
+  plot_->addLayer(kCursorLayer, nullptr, QCustomPlot::limAbove);
+  plot_->layer(kCursorLayer)->setMode(QCPLayer::lmBuffered);
+  plot_->setMinimumSize(220, 160);
+  box->addWidget(plot_, 1);
+
+  styleAxisRect(plot_->axisRect());
+  plot_->legend->setVisible(true);
+  plot_->legend->setFont(QFont(font().family(), 8));
+  plot_->legend->setBrush(QColor(255, 255, 255, 225));
+  plot_->legend->setBorderPen(QPen(QColor(190, 190, 190)));
+  plot_->legend->setRowSpacing(0);
+  plot_->legend->setIconSize(22, 10);
+  plot_->legend->setSelectableParts(QCPLegend::spItems);
+  plot_->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
+
+  plot_->installEventFilter(this);
+  connect(plot_, &QCustomPlot::mouseMove, this, &PlotPanel::onMouseMove);
+  connect(plot_, &QCustomPlot::mouseDoubleClick, this, [this](QMouseEvent*) {
+    autoFit_ = true;
+    fitAll();
+    redraw();
+  });
+  static QElapsedTimer dbgT;
+  connect(plot_, &QCustomPlot::beforeReplot, this, [] { dbgT.start(); });
+  connect(plot_, &QCustomPlot::afterReplot, this, [this] { ++replots_; qInfo("DBG replot %s %.1f ms", qPrintable(id_), dbgT.nsecsElapsed()*1e-6); });
+  connect(plot_, &QCustomPlot::afterLayout, this, [this] {
+    if (!equalRect_) return;
+    if (autoFit_) fitAll();
+    else keepEqual(equalRect_);
+  });
+  // A click on a legend entry hides or shows its curve.
+  connect(plot_, &QCustomPlot::legendClick, this,
+          [this](QCPLegend*, QCPAbstractLegendItem* item, QMouseEvent*) {
+            auto* pli = qobject_cast<QCPPlottableLegendItem*>(item);
+            if (!pli) return;
+            QCPAbstractPlottable* pl = pli->plottable();
+            pl->setVisible(!pl->visible());
+            pli->setTextColor(pl->visible() ? Qt::black : QColor(170, 170, 170));
+            pli->setSelected(false);
+            redraw();
+          });
+}
+
+PlotPanel::~PlotPanel() = default;
+
+void PlotPanel::styleAxisRect(QCPAxisRect* rect) const {
+  const QFont tickFont(font().family(), 8);
+  const QFont labelFont(font().family(), 9);
+  for (QCPAxis* a : rect->axes()) {
+    a->setTickLabelFont(tickFont);
+    a->setLabelFont(labelFont);
+    a->setBasePen(QPen(QColor(90, 90, 90)));
+    a->setTickPen(QPen(QColor(90, 90, 90)));
+    a->setSubTickPen(QPen(QColor(120, 120, 120)));
+    a->grid()->setPen(QPen(QColor(225, 225, 225), 1, Qt::SolidLine));
+    a->grid()->setSubGridPen(QPen(QColor(242, 242, 242), 1, Qt::SolidLine));
+    a->grid()->setSubGridVisible(true);
+    a->grid()->setZeroLinePen(QPen(QColor(185, 185, 185), 1));
+    a->setLabelPadding(3);
+  }
+  rect->setRangeDrag(Qt::Horizontal | Qt::Vertical);
+  rect->setRangeZoom(Qt::Horizontal | Qt::Vertical);
+}
+
+QPen PlotPanel::lanePen(int lane, double width) const {
+  const PlotLane& l = scene_.lanes.at(static_cast<size_t>(lane));
+  QPen pen(l.color, width, l.pen);
+  pen.setCapStyle(Qt::FlatCap);
+  return pen;
+}
+
+QCPGraph* PlotPanel::addLaneGraph(QCPAxis* key, QCPAxis* value, int lane, const QString& name,
+                                  Qt::PenStyle style, double width, bool legend) {
+  QCPGraph* g = plot_->addGraph(key, value);
+  QPen pen = lanePen(lane, width);
+  pen.setStyle(style);
+  g->setPen(pen);
+  g->setName(name);
+  g->setAdaptiveSampling(true);
+  if (!legend) g->removeFromLegend();
+  return g;
+}
+
+void PlotPanel::setScene(const PlotScene& scene) {
+  scene_ = scene;
+  plot_->clearItems();
+  cursorLines_.clear();
+  cursorTexts_.clear();
+  tracers_.clear();
+  pointText_ = nullptr;
+}
+
+void PlotPanel::finishLane(int lane, const Metrics& metrics) {
+  if (lane < 0 || lane >= static_cast<int>(scene_.lanes.size())) return;
+  scene_.lanes[static_cast<size_t>(lane)].finished = true;
+  scene_.lanes[static_cast<size_t>(lane)].metrics = metrics;
+  laneFinished(lane);
+}
+
+void PlotPanel::redraw() {
+  if (!isVisible()) {
+    dirty_ = true;
+    return;
+  }
+  dirty_ = false;
+  plot_->replot(QCustomPlot::rpQueuedReplot);
+}
+
+void PlotPanel::showEvent(QShowEvent* event) {
+  QWidget::showEvent(event);
+  if (dirty_) redraw();
+}
+
+void PlotPanel::redrawNow() {
+  dirty_ = false;
+  plot_->replot(QCustomPlot::rpImmediateRefresh);
+}
+
+long PlotPanel::rowAt(int lane, double t) const {
+  if (lane < 0 || lane >= static_cast<int>(scene_.lanes.size())) return -1;
+  const Trace* tr = scene_.lanes[static_cast<size_t>(lane)].trace;
+  if (!tr || tr->rows.empty()) return -1;
+  const auto& rows = tr->rows;
+  const double Ts = rows.size() > 1 ? rows[1][kT] - rows[0][kT] : 1.0;
+  const long n = static_cast<long>(rows.size());
+  const long i = std::lround((t - rows[0][kT]) / Ts);
+  return std::clamp(i, 0L, n - 1);
+}
+
+void PlotPanel::fitEqual(QCPAxisRect* rect, double x0, double x1, double y0, double y1) {
+  QCPAxis* xa = rect->axis(QCPAxis::atBottom);
+  QCPAxis* ya = rect->axis(QCPAxis::atLeft);
+  const double w = std::max(1, rect->width()), h = std::max(1, rect->height());
+  const double s = std::max((x1 - x0) / w, (y1 - y0) / h);
+  const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+  xa->setRange(cx - 0.5 * s * w, cx + 0.5 * s * w);
+  ya->setRange(cy - 0.5 * s * h, cy + 0.5 * s * h);
+  equalRect_ = rect;
+}
+
+void PlotPanel::keepEqual(QCPAxisRect* rect) {
+  QCPAxis* xa = rect->axis(QCPAxis::atBottom);
+  QCPAxis* ya = rect->axis(QCPAxis::atLeft);
+  if (rect->width() <= 1 || rect->height() <= 1) return;
+  ya->setScaleRatio(xa, 1.0);
+}
+
+QString PlotPanel::axisUnit(QCPAxis* axis) const {
+  const QString l = axis->label();
+  const int a = l.lastIndexOf('['), b = l.lastIndexOf(']');
+  return (a >= 0 && b > a) ? l.mid(a + 1, b - a - 1) : QString();
+}
+
+QString PlotPanel::cursorText(double x, double y) const {
+  QCPAxisRect* r = plot_->axisRect();
+  const QString ux = axisUnit(r->axis(QCPAxis::atBottom)), uy = axisUnit(r->axis(QCPAxis::atLeft));
+  return QStringLiteral("x = %1 %2\ny = %3 %4").arg(formatValue(x), ux, formatValue(y), uy);
+}
+
+bool PlotPanel::eventFilter(QObject* watched, QEvent* event) {
+  if (watched == plot_) {
+    if (event->type() == QEvent::Leave) onLeave();
+    if (event->type() == QEvent::Wheel || event->type() == QEvent::MouseButtonPress) autoFit_ = false;
+  }
+  return QWidget::eventFilter(watched, event);
+}
+
+void PlotPanel::onMouseMove(QMouseEvent* event) {
+  if (event->buttons() != Qt::NoButton) return;  // dragging
+  QCPAxisRect* rect = plot_->axisRectAt(event->position());
+  if (!rect) {
+    onLeave();
+    return;
+  }
+  const double x = rect->axis(QCPAxis::atBottom)->pixelToCoord(event->position().x());
+  if (timeAxis_) {
+    setCursorTime(x);
+    emit timeHovered(x);
+    return;
+  }
+  const double y = rect->axis(QCPAxis::atLeft)->pixelToCoord(event->position().y());
+  if (!pointText_) {
+    pointText_ = new QCPItemText(plot_);
+    pointText_->setLayer(kCursorLayer);
+    pointText_->setPositionAlignment(Qt::AlignLeft | Qt::AlignTop);
+    pointText_->position->setType(QCPItemPosition::ptAxisRectRatio);
+    pointText_->setTextAlignment(Qt::AlignLeft);
+    pointText_->setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
+    pointText_->setBrush(QColor(255, 255, 255, 230));
+    pointText_->setPen(QPen(QColor(180, 180, 180)));
+    pointText_->setPadding(QMargins(4, 2, 4, 2));
+  }
+  pointText_->position->setAxisRect(rect);
+  pointText_->setClipAxisRect(rect);
+  pointText_->position->setCoords(0.01, 0.015);
+  pointText_->setText(cursorText(x, y));
+  pointText_->setVisible(true);
+  plot_->layer(kCursorLayer)->replot();
+}
+
+void PlotPanel::onLeave() {
+  hideCursor();
+  if (timeAxis_) emit timeHovered(nan());
+}
+
+void PlotPanel::setCursorTime(double t) {
+  if (!timeAxis_) return;
+  if (!std::isfinite(t)) {
+    hideCursor();
+    return;
+  }
+  showTimeCursor(t);
+}
+
+void PlotPanel::hideCursor() {
+  for (auto* l : cursorLines_) l->setVisible(false);
+  for (auto* t : cursorTexts_) t->setVisible(false);
+  for (auto* t : tracers_) t->setVisible(false);
+  if (pointText_) pointText_->setVisible(false);
+  plot_->layer(kCursorLayer)->replot();
+}
+
+void PlotPanel::showTimeCursor(double t) {
+  const QList<QCPAxisRect*> rects = plot_->axisRects();
+  const QFont mono = QFontDatabase::systemFont(QFontDatabase::FixedFont);
+  while (cursorLines_.size() < static_cast<size_t>(rects.size())) {
+    auto* line = new QCPItemStraightLine(plot_);
+    line->setLayer(kCursorLayer);
+    line->setPen(QPen(QColor(60, 60, 60, 160), 1, Qt::DotLine));
+    cursorLines_.push_back(line);
+    auto* text = new QCPItemText(plot_);
+    text->setLayer(kCursorLayer);
+    text->setPositionAlignment(Qt::AlignLeft | Qt::AlignTop);
+    text->position->setType(QCPItemPosition::ptAxisRectRatio);
+    text->setTextAlignment(Qt::AlignLeft);
+    text->setFont(mono);
+    text->setBrush(QColor(255, 255, 255, 230));
+    text->setPen(QPen(QColor(180, 180, 180)));
+    text->setPadding(QMargins(4, 2, 4, 2));
+    cursorTexts_.push_back(text);
+  }
+  QList<QCPGraph*> graphs;
+  for (int i = 0; i < plot_->graphCount(); ++i) graphs << plot_->graph(i);
+  while (tracers_.size() < static_cast<size_t>(graphs.size())) {
+    auto* tr = new QCPItemTracer(plot_);
+    tr->setLayer(kCursorLayer);
+    tr->setStyle(QCPItemTracer::tsCircle);
+    tr->setSize(6);
+    tr->setInterpolating(false);
+    tracers_.push_back(tr);
+  }
+  for (auto* tr : tracers_) tr->setVisible(false);
+  for (int r = 0; r < rects.size(); ++r) {
+    QCPAxisRect* rect = rects[r];
+    QCPAxis* xa = rect->axis(QCPAxis::atBottom);
+    QCPItemStraightLine* line = cursorLines_[static_cast<size_t>(r)];
+    line->point1->setAxes(xa, rect->axis(QCPAxis::atLeft));
+    line->point2->setAxes(xa, rect->axis(QCPAxis::atLeft));
+    line->point1->setCoords(t, 0);
+    line->point2->setCoords(t, 1);
+    line->setClipAxisRect(rect);
+    line->setVisible(true);
+    QStringList lines{QStringLiteral("t = %1 s").arg(t, 0, 'f', 4)};
+    for (int g = 0; g < graphs.size(); ++g) {
+      QCPGraph* graph = graphs[g];
+      if (graph->keyAxis() != xa || !graph->visible() || graph->property("nocursor").toBool()) continue;
+      if (graph->data()->isEmpty()) continue;
+      auto it = graph->data()->findBegin(t, false);
+      if (it == graph->data()->constEnd()) --it;
+      if (std::abs(it->key - t) > 0.02 * std::max(1e-9, xa->range().size())) continue;
+      QCPItemTracer* tr = tracers_[static_cast<size_t>(g)];
+      tr->setGraph(graph);
+      tr->setGraphKey(it->key);
+      tr->setPen(QPen(graph->pen().color(), 1.5));
+      tr->setBrush(Qt::white);
+      tr->setClipAxisRect(rect);
+      tr->setVisible(true);
+      lines << QStringLiteral("%1 %2 %3")
+                   .arg(graph->name().left(18), -18)
+                   .arg(formatValue(it->value), 9)
+                   .arg(axisUnit(graph->valueAxis()));
+    }
+    QCPItemText* text = cursorTexts_[static_cast<size_t>(r)];
+    text->position->setAxisRect(rect);
+    text->setClipAxisRect(rect);
+    text->position->setCoords(0.01, 0.02);
+    text->setText(lines.join('\n'));
+    text->setVisible(lines.size() > 1);
+  }
+  plot_->layer(kCursorLayer)->replot();
+}
+
+bool PlotPanel::exportImage(const QString& path, QString* error, QSize size) {
+  const QString suffix = QFileInfo(path).suffix().toLower();
+  const int w = size.isValid() ? size.width() : std::max(plot_->width(), 640);
+  const int h = size.isValid() ? size.height() : std::max(plot_->height(), 420);
+  // The exported picture carries its title.
+  auto* titleElement = new QCPTextElement(plot_, title_, QFont(font().family(), 10, QFont::Bold));
+  plot_->plotLayout()->insertRow(0);
+  plot_->plotLayout()->addElement(0, 0, titleElement);
+  hideCursor();
+  bool ok = false;
+  if (suffix == "png") {
+    ok = plot_->savePng(path, w, h, 2.0);
+  } else if (suffix == "pdf") {
+    ok = plot_->savePdf(path, w, h, QCP::epNoCosmetic, QStringLiteral("FIVEBAR Anti-Windup Studio"), title_);
+  } else if (suffix == "svg") {
+    QSvgGenerator gen;
+    gen.setFileName(path);
+    gen.setSize(QSize(w, h));
+    gen.setViewBox(QRect(0, 0, w, h));
+    gen.setTitle(title_);
+    gen.setDescription(QStringLiteral("FIVEBAR Anti-Windup Studio"));
+    QCPPainter painter;
+    if (painter.begin(&gen)) {
+      plot_->toPainter(&painter, w, h);
+      ok = painter.end();
+    }
+  } else {
+    if (error) *error = tr("Unknown image format \"%1\" (png, pdf or svg)").arg(suffix);
+  }
+  plot_->plotLayout()->remove(titleElement);
+  plot_->plotLayout()->simplify();
+  redraw();
+  if (!ok && error && error->isEmpty()) *error = tr("Could not write %1").arg(path);
+  if (ok && !QFileInfo(path).exists()) {
+    ok = false;
+    if (error) *error = tr("Could not write %1").arg(path);
+  }
+  return ok;
+}
+
+}  // namespace fivebar::ui

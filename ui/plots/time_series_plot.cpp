@@ -1,0 +1,177 @@
+#include "ui/plots/time_series_plot.h"
+
+#include <algorithm>
+#include <limits>
+#include <qcustomplot.h>
+
+#include "ui/model/mode_style.h"
+
+namespace fivebar::ui {
+
+TimeSeriesPlot::TimeSeriesPlot(QString id, QString title, QStringList valueLabels, QWidget* parent)
+    : PlotPanel(std::move(id), std::move(title), parent), valueLabels_(std::move(valueLabels)) {
+  setTimeAxis(true);
+  buildRects();
+}
+
+void TimeSeriesPlot::buildRects() {
+  QCustomPlot* p = plot();
+  auto* margins = new QCPMarginGroup(p);
+  rects_.clear();
+  for (int i = 0; i < valueLabels_.size(); ++i) {
+    QCPAxisRect* r = i == 0 ? p->axisRect() : new QCPAxisRect(p);
+    if (i > 0) {
+      p->plotLayout()->addElement(i, 0, r);
+      styleAxisRect(r);
+    }
+    r->setMarginGroup(QCP::msLeft | QCP::msRight, margins);
+    r->axis(QCPAxis::atLeft)->setLabel(valueLabels_[i]);
+    r->axis(QCPAxis::atBottom)->setLabel(i + 1 == valueLabels_.size() ? tr("t [s]") : QString());
+    r->axis(QCPAxis::atBottom)->setRange(0, 1);
+    // Wheel and drag act on time only; the value axis follows the data.
+    r->setRangeZoom(Qt::Horizontal);
+    r->setRangeDrag(Qt::Horizontal);
+    rects_.push_back(r);
+  }
+  // One time axis: every rect shows the same span.
+  for (QCPAxisRect* a : rects_)
+    for (QCPAxisRect* b : rects_)
+      if (a != b)
+        connect(a->axis(QCPAxis::atBottom), qOverload<const QCPRange&>(&QCPAxis::rangeChanged),
+                b->axis(QCPAxis::atBottom), qOverload<const QCPRange&>(&QCPAxis::setRange));
+  p->plotLayout()->setRowSpacing(4);
+  seen_.assign(rects_.size(), {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()});
+  floor_.assign(rects_.size(), {0.0, 0.0});
+}
+
+void TimeSeriesPlot::addReference(int rect, std::function<double(const fivebar::Reference&)> value,
+                                  QString name, bool legend) {
+  refs_.push_back({rect, std::move(value), std::move(name), legend});
+}
+
+void TimeSeriesPlot::setValueFloor(int rect, double lo, double hi) {
+  if (rect >= 0 && rect < static_cast<int>(floor_.size())) floor_[static_cast<size_t>(rect)] = {lo, hi};
+}
+
+int TimeSeriesPlot::focus() const {
+  if (scene_.focusLane >= 0) return scene_.focusLane;
+  return scene_.lanes.empty() ? -1 : 0;
+}
+
+void TimeSeriesPlot::setScene(const PlotScene& scene) {
+  PlotPanel::setScene(scene);
+  QCustomPlot* p = plot();
+  p->clearGraphs();
+  graphs_.assign(channels_.size(), std::vector<QCPGraph*>(scene.lanes.size(), nullptr));
+  seen_.assign(rects_.size(), {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()});
+
+  // The reference signals first (beneath the lanes).
+  if (scene.trajectory) {
+    const Trajectory& traj = *scene.trajectory;
+    const int n = 1200;
+    for (const RefSignal& r : refs_) {
+      QCPAxisRect* rect = rects_[static_cast<size_t>(r.rect)];
+      QCPGraph* g = p->addGraph(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
+      g->setPen(QPen(referenceColor(), 1.2, Qt::DashLine));
+      g->setName(r.name);
+      if (!r.legend) g->removeFromLegend();
+      QVector<double> k(n + 1), v(n + 1);
+      for (int i = 0; i <= n; ++i) {
+        const double t = traj.duration() * i / n;
+        k[i] = t;
+        v[i] = r.value(traj.eval(t));
+        auto& s = seen_[static_cast<size_t>(r.rect)];
+        s.first = std::min(s.first, v[i]);
+        s.second = std::max(s.second, v[i]);
+      }
+      g->setData(k, v, true);
+    }
+  }
+  const int f = focus();
+  for (size_t c = 0; c < channels_.size(); ++c) {
+    const Channel& ch = channels_[c];
+    QCPAxisRect* rect = rects_[static_cast<size_t>(ch.rect)];
+    for (size_t l = 0; l < scene.lanes.size(); ++l) {
+      const PlotLane& lane = scene.lanes[l];
+      if (!lane.trace) continue;
+      if (ch.focusOnly && static_cast<int>(l) != f) continue;
+      const QString name = ch.suffix.isEmpty() ? lane.label : lane.label + " " + ch.suffix;
+      QCPGraph* g = addLaneGraph(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft),
+                                 static_cast<int>(l), name, ch.laneStyle ? lane.pen : ch.style,
+                                 ch.width, ch.legend);
+      if (ch.color.isValid()) {
+        QPen pen = g->pen();
+        pen.setColor(ch.color);
+        g->setPen(pen);
+      }
+      graphs_[c][l] = g;
+    }
+  }
+  // Time axis over the whole scenario.
+  const double T = scene.trajectory ? scene.trajectory->duration() : 1.0;
+  for (QCPAxisRect* r : rects_) r->axis(QCPAxis::atBottom)->setRange(0, scene.live ? std::min(T, kWindow) : T);
+}
+
+void TimeSeriesPlot::appendRows(int lane, size_t from, size_t to) {
+  if (lane < 0 || lane >= static_cast<int>(scene_.lanes.size())) return;
+  const Trace* tr = scene_.lanes[static_cast<size_t>(lane)].trace;
+  if (!tr || from >= to) return;
+  to = std::min(to, tr->rows.size());
+  QVector<double> k, v;
+  k.reserve(static_cast<int>(to - from));
+  v.reserve(static_cast<int>(to - from));
+  for (size_t c = 0; c < channels_.size(); ++c) {
+    QCPGraph* g = graphs_[c][static_cast<size_t>(lane)];
+    if (!g) continue;
+    k.clear();
+    v.clear();
+    auto& s = seen_[static_cast<size_t>(channels_[c].rect)];
+    const bool extent = channels_[c].extent;
+    for (size_t i = from; i < to; ++i) {
+      const Trace::Row& row = tr->rows[i];
+      const double val = channels_[c].value(row);
+      k.push_back(row[kT]);
+      v.push_back(val);
+      if (extent && std::isfinite(val)) {
+        s.first = std::min(s.first, val);
+        s.second = std::max(s.second, val);
+      }
+    }
+    g->addData(k, v, true);
+  }
+}
+
+void TimeSeriesPlot::followTime(double t) {
+  const double T = scene_.trajectory ? scene_.trajectory->duration() : t;
+  const double w = std::min(kWindow, std::max(T, 1e-3));
+  const double hi = std::max(w, t);
+  for (QCPAxisRect* r : rects_) r->axis(QCPAxis::atBottom)->setRange(hi - w, hi);
+  for (size_t i = 0; i < rects_.size(); ++i) {
+    double lo = std::min(seen_[i].first, floor_[i].first), up = std::max(seen_[i].second, floor_[i].second);
+    if (!(lo < up)) {
+      lo = -1;
+      up = 1;
+    }
+    const double pad = 0.08 * (up - lo);
+    rects_[i]->axis(QCPAxis::atLeft)->setRange(lo - pad, up + pad);
+  }
+}
+
+void TimeSeriesPlot::fitAll() {
+  double T = scene_.trajectory ? scene_.trajectory->duration() : 0.0;
+  for (const auto& l : scene_.lanes)
+    if (l.trace && !l.trace->rows.empty()) T = std::max(T, l.trace->rows.back()[kT]);
+  if (!(T > 0)) T = 1;
+  for (QCPAxisRect* r : rects_) r->axis(QCPAxis::atBottom)->setRange(0, T);
+  for (size_t i = 0; i < rects_.size(); ++i) {
+    double lo = std::min(seen_[i].first, floor_[i].first), up = std::max(seen_[i].second, floor_[i].second);
+    if (!(lo < up)) {
+      lo = -1;
+      up = 1;
+    }
+    const double pad = 0.06 * (up - lo);
+    rects_[i]->axis(QCPAxis::atLeft)->setRange(lo - pad, up + pad);
+  }
+}
+
+}  // namespace fivebar::ui

@@ -1,0 +1,70 @@
+#pragma once
+// Time plots (Fig. 10, 11, 12): one or more stacked axis rects sharing the time axis; each
+// channel is one signal of the trace, drawn for every lane (or only the focus lane), plus the
+// reference signals of the trajectory. In real time the time axis scrolls.
+
+#include <QStringList>
+#include <functional>
+#include <vector>
+
+#include "ui/plots/plot_panel.h"
+
+namespace fivebar::ui {
+
+class TimeSeriesPlot : public PlotPanel {
+  Q_OBJECT
+
+ public:
+  using RowFn = std::function<double(const Trace::Row&)>;
+  struct Channel {
+    int rect = 0;
+    RowFn value;
+    QString suffix;          ///< appended to the lane label in the legend ("" = the label)
+    Qt::PenStyle style = Qt::SolidLine;
+    bool laneStyle = true;   ///< use the lane's pen style instead of `style`
+    double width = 1.6;
+    bool focusOnly = false;  ///< only the focus lane (or the first lane without one)
+    bool legend = true;
+    QColor color;            ///< valid: this colour instead of the lane's
+    bool extent = true;      ///< counts for the value range (limits do not)
+  };
+
+  TimeSeriesPlot(QString id, QString title, QStringList valueLabels, QWidget* parent = nullptr);
+
+  void setScene(const PlotScene& scene) override;
+  void appendRows(int lane, size_t from, size_t to) override;
+  void followTime(double t) override;
+  void fitAll() override;
+
+  /// Seconds of simulated time visible while scrolling.
+  static constexpr double kWindow = 0.6;
+
+ protected:
+  void addChannel(Channel c) { channels_.push_back(std::move(c)); }
+  void clearChannels() { channels_.clear(); }
+  /// A reference signal drawn from the trajectory (black), in rect `rect`.
+  void addReference(int rect, std::function<double(const fivebar::Reference&)> value, QString name,
+                    bool legend = true);
+  /// Symmetric extra span to keep visible in rect (e.g. the saturation limits).
+  void setValueFloor(int rect, double lo, double hi);
+
+ private:
+  struct RefSignal {
+    int rect;
+    std::function<double(const fivebar::Reference&)> value;
+    QString name;
+    bool legend;
+  };
+  void buildRects();
+  int focus() const;
+
+  QStringList valueLabels_;
+  std::vector<Channel> channels_;
+  std::vector<RefSignal> refs_;
+  std::vector<QCPAxisRect*> rects_;
+  std::vector<std::vector<QCPGraph*>> graphs_;  // [channel][lane], null where not drawn
+  std::vector<std::pair<double, double>> seen_;  // value extent per rect
+  std::vector<std::pair<double, double>> floor_;
+};
+
+}  // namespace fivebar::ui

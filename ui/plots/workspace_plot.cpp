@@ -1,0 +1,291 @@
+#include "ui/plots/workspace_plot.h"
+
+#include <QComboBox>
+#include <QHBoxLayout>
+#include <algorithm>
+#include <qcustomplot.h>
+
+#include "core/model/fivebar.hpp"
+#include "ui/model/mode_style.h"
+
+namespace fivebar::ui {
+namespace {
+
+constexpr double kDecimate = 2e-4;  // m: a path point is kept once it moved this far
+
+QCPCurve* makeCurve(QCustomPlot* p, const QPen& pen, const QString& name, bool legend) {
+  auto* c = new QCPCurve(p->xAxis, p->yAxis);
+  c->setPen(pen);
+  c->setName(name);
+  if (!legend) c->removeFromLegend();
+  return c;
+}
+
+}  // namespace
+
+WorkspacePlot::WorkspacePlot(QWidget* parent)
+    : PlotPanel("workspace", tr("Workspace and paths (Fig. 8, 9)"), parent) {
+  QCustomPlot* p = plot();
+  p->xAxis->setLabel(tr("x [m]"));
+  p->yAxis->setLabel(tr("y [m]"));
+  setEqualAxes(p->axisRect());
+  view_ = new QComboBox(this);
+  view_->addItem(tr("Mechanism and path"), static_cast<int>(View::Mechanism));
+  view_->addItem(tr("Path detail (Fig. 9)"), static_cast<int>(View::Path));
+  view_->addItem(tr("Whole workspace (Fig. 8)"), static_cast<int>(View::Workspace));
+  view_->setToolTip(tr("What the view shows; wheel: zoom, drag: pan, double-click: fit"));
+  header()->insertWidget(0, view_);
+  connect(view_, &QComboBox::currentIndexChanged, this, [this] {
+    fitAll();
+    redraw();
+  });
+}
+
+void WorkspacePlot::setView(View v) { view_->setCurrentIndex(view_->findData(static_cast<int>(v))); }
+
+int WorkspacePlot::mechanismLane() const {
+  if (scene_.focusLane >= 0) return scene_.focusLane;
+  for (size_t i = 0; i < scene_.lanes.size(); ++i)
+    if (scene_.lanes[i].trace && !scene_.lanes[i].trace->rows.empty()) return static_cast<int>(i);
+  return -1;
+}
+
+void WorkspacePlot::setScene(const PlotScene& scene) {
+  PlotPanel::setScene(scene);
+  QCustomPlot* p = plot();
+  p->clearPlottables();
+  paths_.assign(scene.lanes.size(), nullptr);
+  lastKept_.assign(scene.lanes.size(), Vec2(1e9, 1e9));
+  liveTime_ = hoverTime_ = mechTime_ = nan();
+
+  // The workspace: where poseOk holds (shaded) and its boundary.
+  if (scene.boundary && scene.boundary->nx > 0) {
+    const WorkspaceBoundary& w = *scene.boundary;
+    auto* map = new QCPColorMap(p->xAxis, p->yAxis);
+    map->data()->setSize(w.nx, w.ny);
+    map->data()->setRange(QCPRange(w.x0, w.x0 + (w.nx - 1) * w.dx), QCPRange(w.y0, w.y0 + (w.ny - 1) * w.dy));
+    for (int j = 0; j < w.ny; ++j)
+      for (int i = 0; i < w.nx; ++i) map->data()->setCell(i, j, w.inside(i, j) ? 1.0 : 0.0);
+    QCPColorGradient g;
+    g.clearColorStops();
+    g.setColorStopAt(0, QColor(255, 255, 255));
+    g.setColorStopAt(1, QColor(0xea, 0xf2, 0xfb));
+    map->setGradient(g);
+    map->setDataRange(QCPRange(0, 1));
+    map->setInterpolate(true);
+    map->removeFromLegend();
+    bool first = true;
+    for (const auto& line : w.polylines) {
+      auto* c = makeCurve(p, QPen(QColor(0x6a, 0x8c, 0xb0), 1.2), tr("workspace boundary"), first);
+      first = false;
+      QVector<double> t, x, y;
+      for (size_t k = 0; k < line.size(); ++k) {
+        t << static_cast<double>(k);
+        x << line[k].x();
+        y << line[k].y();
+      }
+      c->setData(t, x, y, true);
+    }
+  }
+  // The reference path.
+  if (scene.trajectory) {
+    auto* ref = makeCurve(p, QPen(referenceColor(), 1.4, Qt::DashLine), tr("reference"), true);
+    const Trajectory& traj = *scene.trajectory;
+    const int n = 1500;
+    QVector<double> t, x, y;
+    for (int i = 0; i <= n; ++i) {
+      const double ti = traj.duration() * i / n;
+      const Vec2 r = traj.eval(ti).x;
+      t << ti;
+      x << r.x();
+      y << r.y();
+    }
+    ref->setData(t, x, y, true);
+  }
+  // One path per lane.
+  for (size_t l = 0; l < scene.lanes.size(); ++l) {
+    const PlotLane& lane = scene.lanes[l];
+    if (!lane.trace) continue;
+    QPen pen = lanePen(static_cast<int>(l), 1.8);
+    paths_[l] = makeCurve(p, pen, lane.label, true);
+  }
+  // The mechanism on top.
+  const int ml = mechanismLane();
+  links_ = makeCurve(p, QPen(QColor(0x33, 0x33, 0x33), 3.0, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin),
+                     ml >= 0 ? tr("mechanism (%1)").arg(scene.lanes[static_cast<size_t>(ml)].label)
+                             : tr("mechanism"),
+                     true);
+  joints_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
+  joints_->setLineStyle(QCPCurve::lsNone);
+  joints_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(QColor(0x33, 0x33, 0x33), 1.5), Qt::white, 7));
+  motors_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
+  motors_->setLineStyle(QCPCurve::lsNone);
+  motors_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssSquare, QPen(QColor(0x20, 0x20, 0x20), 1.5),
+                                           QColor(0xff, 0xc0, 0x00), 13));
+  effector_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
+  effector_->setLineStyle(QCPCurve::lsNone);
+  const QColor ec = ml >= 0 ? scene.lanes[static_cast<size_t>(ml)].color : referenceColor();
+  effector_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::white, 1.5), ec, 11));
+  markers_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
+  markers_->setLineStyle(QCPCurve::lsNone);
+  markers_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(QColor(0x20, 0x20, 0x20), 1.2), Qt::white, 6));
+  diverged_ = makeCurve(p, QPen(Qt::NoPen), tr("diverged"), false);
+  diverged_->setLineStyle(QCPCurve::lsNone);
+  diverged_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCross, QPen(QColor(0xd6, 0x27, 0x28), 2.5), Qt::NoBrush, 14));
+
+  // The motors stand still.
+  const RobotParams& rp = scene.params.robot;
+  motors_->setData({0.0, 1.0}, {rp.A[0].x(), rp.A[1].x()}, {rp.A[0].y(), rp.A[1].y()}, true);
+  drawMechanism(nan());
+}
+
+void WorkspacePlot::appendRows(int lane, size_t from, size_t to) {
+  if (lane < 0 || lane >= static_cast<int>(paths_.size()) || !paths_[static_cast<size_t>(lane)]) return;
+  const Trace* tr = scene_.lanes[static_cast<size_t>(lane)].trace;
+  to = std::min(to, tr->rows.size());
+  QVector<double> t, x, y;
+  Vec2& last = lastKept_[static_cast<size_t>(lane)];
+  for (size_t i = from; i < to; ++i) {
+    const Trace::Row& r = tr->rows[i];
+    const Vec2 pnt(r[kX], r[kY]);
+    if (!std::isfinite(pnt.x()) || !std::isfinite(pnt.y())) continue;
+    if ((pnt - last).norm() < kDecimate && i + 1 != to) continue;
+    last = pnt;
+    t << r[kT];
+    x << pnt.x();
+    y << pnt.y();
+  }
+  paths_[static_cast<size_t>(lane)]->addData(t, x, y, true);
+}
+
+void WorkspacePlot::laneFinished(int lane) {
+  // Mark where diverged lanes stopped.
+  QVector<double> t, x, y;
+  for (size_t l = 0; l < scene_.lanes.size(); ++l) {
+    const PlotLane& pl = scene_.lanes[l];
+    if (!pl.finished || !pl.metrics.diverged || !pl.trace || pl.trace->rows.empty()) continue;
+    const Trace::Row& r = pl.trace->rows.back();
+    t << static_cast<double>(l);
+    x << r[kX];
+    y << r[kY];
+    if (paths_[l]) paths_[l]->setName(tr("%1 (diverged at t = %2 s)").arg(pl.label).arg(pl.metrics.t_diverged, 0, 'f', 3));
+  }
+  (void)lane;
+  if (diverged_) diverged_->setData(t, x, y, true);
+}
+
+double WorkspacePlot::defaultTime() const {
+  if (std::isfinite(liveTime_)) return liveTime_;
+  const int ml = mechanismLane();
+  if (ml < 0) return nan();
+  const Trace* tr = scene_.lanes[static_cast<size_t>(ml)].trace;
+  if (!tr || tr->rows.empty()) return nan();
+  // The moment of the largest distortion of the focus mode: the interesting pose.
+  size_t best = tr->rows.size() - 1;
+  double dmax = 0;
+  for (size_t i = 0; i < tr->rows.size(); ++i)
+    if (tr->rows[i][kD] > dmax) {
+      dmax = tr->rows[i][kD];
+      best = i;
+    }
+  return tr->rows[best][kT];
+}
+
+void WorkspacePlot::drawMechanism(double t) {
+  if (!links_) return;
+  const double tm = std::isfinite(t) ? t : defaultTime();
+  mechTime_ = tm;
+  const int ml = mechanismLane();
+  const long row = std::isfinite(tm) ? rowAt(ml, tm) : -1;
+  if (row < 0) {
+    links_->data()->clear();
+    joints_->data()->clear();
+    effector_->data()->clear();
+    markers_->data()->clear();
+    return;
+  }
+  const Trace::Row& r = scene_.lanes[static_cast<size_t>(ml)].trace->rows[static_cast<size_t>(row)];
+  const FiveBar fb(scene_.params.robot);
+  const Vec2 q(r[kQ1], r[kQ2]);
+  const auto B = fb.elbows(q);
+  Vec2 E;
+  if (!fb.tryForward(q, E)) E = Vec2(r[kX], r[kY]);
+  const auto& A = scene_.params.robot.A;
+  links_->setData({0, 1, 2, 3, 4}, {A[0].x(), B[0].x(), E.x(), B[1].x(), A[1].x()},
+                  {A[0].y(), B[0].y(), E.y(), B[1].y(), A[1].y()}, true);
+  joints_->setData({0, 1}, {B[0].x(), B[1].x()}, {B[0].y(), B[1].y()}, true);
+  effector_->setData({0}, {E.x()}, {E.y()}, true);
+  // Every lane's position at the same time.
+  QVector<double> mt, mx, my;
+  if (std::isfinite(hoverTime_)) {
+    for (size_t l = 0; l < scene_.lanes.size(); ++l) {
+      const long i = rowAt(static_cast<int>(l), tm);
+      if (i < 0) continue;
+      const Trace::Row& rr = scene_.lanes[l].trace->rows[static_cast<size_t>(i)];
+      mt << static_cast<double>(l);
+      mx << rr[kX];
+      my << rr[kY];
+    }
+  }
+  markers_->setData(mt, mx, my, true);
+}
+
+void WorkspacePlot::followTime(double t) {
+  liveTime_ = t;
+  if (!std::isfinite(hoverTime_)) drawMechanism(t);
+}
+
+void WorkspacePlot::setCursorTime(double t) {
+  hoverTime_ = t;
+  drawMechanism(t);
+  redraw();
+}
+
+void WorkspacePlot::fitAll() {
+  const auto mode = static_cast<View>(view_->currentData().toInt());
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  const auto include = [&](const Vec2& v) {
+    x0 = std::min(x0, v.x());
+    x1 = std::max(x1, v.x());
+    y0 = std::min(y0, v.y());
+    y1 = std::max(y1, v.y());
+  };
+  if (scene_.trajectory) {
+    const Trajectory& traj = *scene_.trajectory;
+    for (int i = 0; i <= 400; ++i) include(traj.eval(traj.duration() * i / 400).x);
+  }
+  for (size_t l = 0; l < scene_.lanes.size(); ++l) {
+    const Trace* tr = scene_.lanes[l].trace;
+    if (!tr) continue;
+    for (size_t i = 0; i < tr->rows.size(); i += 16) include(Vec2(tr->rows[i][kX], tr->rows[i][kY]));
+  }
+  const RobotParams& rp = scene_.params.robot;
+  if (mode == View::Mechanism || mode == View::Workspace) {
+    include(rp.A[0]);
+    include(rp.A[1]);
+    // The elbows along the reference.
+    if (scene_.trajectory) {
+      const FiveBar fb(rp);
+      const Trajectory& traj = *scene_.trajectory;
+      for (int i = 0; i <= 40; ++i) {
+        Vec2 q;
+        if (fb.tryInverse(traj.eval(traj.duration() * i / 40).x, q))
+          for (const Vec2& b : fb.elbows(q)) include(b);
+      }
+    }
+  }
+  if (mode == View::Workspace && scene_.boundary && scene_.boundary->nx > 0) {
+    include(scene_.boundary->lo);
+    include(scene_.boundary->hi);
+  }
+  if (x0 > x1) {
+    x0 = -0.5;
+    x1 = 0.5;
+    y0 = -0.1;
+    y1 = 0.7;
+  }
+  const double m = (mode == View::Path ? 0.08 : 0.05) * std::max(x1 - x0, y1 - y0) + 1e-3;
+  fitEqual(plot()->axisRect(), x0 - m, x1 + m, y0 - m, y1 + m);
+}
+
+}  // namespace fivebar::ui

@@ -1,0 +1,131 @@
+#include "ui/studio_app.h"
+
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QElapsedTimer>
+#include <QFileInfo>
+#include <QImage>
+#include <QPixmap>
+#include <QRegularExpression>
+#include <QStyleFactory>
+#include <QTimer>
+#include <cstdio>
+
+#include "ui/main_window.h"
+#include "ui/model/simulation_worker.h"
+#include "ui/model/studio_document.h"
+#include "ui/plots/plot_panel.h"
+
+// Resources of a static library are registered explicitly (outside any namespace).
+static void initStudioResources() { Q_INIT_RESOURCE(resources); }
+
+namespace fivebar::ui {
+
+void initStudioApplication() {
+  initStudioResources();
+  QCoreApplication::setOrganizationName("FIVEBAR");
+  QCoreApplication::setOrganizationDomain("fivebar.example");
+  QCoreApplication::setApplicationName("FIVEBAR Anti-Windup Studio");
+  QCoreApplication::setApplicationVersion("0.1.0");
+  if (auto* app = qobject_cast<QApplication*>(QCoreApplication::instance())) {
+    if (QStyle* fusion = QStyleFactory::create("Fusion")) app->setStyle(fusion);
+    app->setWindowIcon(QIcon(":/icons/fivebar-studio.svg"));
+  }
+}
+
+QSize parseSize(const QString& text) {
+  static const QRegularExpression re(R"(^\s*(\d+)\s*[xX]\s*(\d+)\s*$)");
+  const auto m = re.match(text);
+  if (!m.hasMatch()) return {};
+  const QSize s(m.captured(1).toInt(), m.captured(2).toInt());
+  return (s.width() >= 320 && s.height() >= 240 && s.width() <= 10000 && s.height() <= 10000) ? s : QSize();
+}
+
+bool renderScreenshot(MainWindow& w, const QString& path, int timeoutMs, QString* error) {
+  QElapsedTimer clock;
+  clock.start();
+  // A study of the document's current parameters must be on screen.
+  const auto current = [&w] {
+    return w.currentStudy() && w.currentStudy()->generation == w.worker()->latest() &&
+           sameParams(w.currentStudy()->params, w.document()->params());
+  };
+  while (!current() && clock.elapsed() < timeoutMs) QApplication::processEvents(QEventLoop::AllEvents, 20);
+  if (!current()) {
+    if (error) *error = QStringLiteral("no simulation result within %1 ms").arg(timeoutMs);
+    return false;
+  }
+  // Let the queued replots and the layout settle.
+  QElapsedTimer settle;
+  settle.start();
+  while (settle.elapsed() < 400) QApplication::processEvents(QEventLoop::AllEvents, 20);
+  for (PlotPanel* p : w.plots()) p->redrawNow();
+  QApplication::processEvents();
+  const QPixmap pm = w.grab();
+  if (!pm.save(path, "PNG")) {
+    if (error) *error = QStringLiteral("cannot write %1").arg(path);
+    return false;
+  }
+  return true;
+}
+
+int runStudio(int argc, char** argv) {
+  QApplication app(argc, argv);
+  initStudioApplication();
+
+  QCommandLineParser cli;
+  cli.setApplicationDescription(
+      "FIVEBAR Anti-Windup Studio: tune anti-windup control of the FIVEBAR parallel robot "
+      "(Wobbe, Nguyen, Schumacher).");
+  cli.addHelpOption();
+  cli.addVersionOption();
+  QCommandLineOption shot("screenshot", "Render the main window after the first simulation into <png> and exit.", "png");
+  QCommandLineOption size("size", "Window size for --screenshot (default 1920x1080).", "WxH", "1920x1080");
+  cli.addOption(shot);
+  cli.addOption(size);
+  cli.addPositionalArgument("FILE", "A parameter set to open (JSON).", "[FILE]");
+  cli.process(app);
+  const QStringList files = cli.positionalArguments();
+  if (files.size() > 1) {
+    std::fprintf(stderr, "fivebar-studio: at most one FILE, got %lld\n", static_cast<long long>(files.size()));
+    return 2;
+  }
+
+  if (cli.isSet(shot)) {
+    const QSize sz = parseSize(cli.value(size));
+    if (!sz.isValid()) {
+      std::fprintf(stderr, "fivebar-studio: --size expects WxH (e.g. 1920x1080), got \"%s\"\n",
+                   qPrintable(cli.value(size)));
+      return 2;
+    }
+    StudioOptions o;
+    o.useSettings = false;
+    o.autosave = false;
+    o.offerRestore = false;
+    o.confirmClose = false;
+    MainWindow w(o);
+    w.resize(sz);
+    w.applyDefaultLayout();
+    if (!files.isEmpty()) {
+      QString err;
+      if (!w.openFile(files.front(), &err)) {
+        std::fprintf(stderr, "fivebar-studio: %s\n", qPrintable(err));
+        return 2;
+      }
+    }
+    w.show();
+    QString err;
+    if (!renderScreenshot(w, cli.value(shot), 60000, &err)) {
+      std::fprintf(stderr, "fivebar-studio: screenshot failed: %s\n", qPrintable(err));
+      return 1;
+    }
+    std::printf("wrote %s (%dx%d)\n", qPrintable(cli.value(shot)), sz.width(), sz.height());
+    return 0;
+  }
+
+  MainWindow w;
+  w.show();
+  if (!files.isEmpty()) w.openFile(files.front());
+  return app.exec();
+}
+
+}  // namespace fivebar::ui

@@ -1,0 +1,28 @@
+#pragma once
+// The studio's entry point: fivebar-studio [FILE], or
+// fivebar-studio --screenshot out.png [--size WxH] [FILE], which renders the main window after
+// the first simulation into a PNG and exits.
+
+#include <QSize>
+#include <QString>
+
+class QWidget;
+
+namespace fivebar::ui {
+
+class MainWindow;
+
+int runStudio(int argc, char** argv);
+
+/// Sets the application's names, style and palette (used by the studio, the tests and the
+/// benchmarks alike).
+void initStudioApplication();
+
+/// Waits (running the event loop) until `w` shows a study of its current parameters and its
+/// plots have been drawn, then grabs it into `path`. False on timeout or write failure.
+bool renderScreenshot(MainWindow& w, const QString& path, int timeoutMs = 30000, QString* error = nullptr);
+
+/// Parses "WxH" (e.g. "1920x1080"); invalid: an invalid size.
+QSize parseSize(const QString& text);
+
+}  // namespace fivebar::ui
