@@ -105,8 +105,10 @@ int doCompare(const CompareOpts& o) {
         const double v = metricValue(r.metrics, n);
         c = cell(v, n);
         if (std::isfinite(v) && std::isfinite(base) && base > 0) {
+          // A near-zero base (awca's area on the ideal plant) would print absurd ratios.
           std::ostringstream s;
-          s << std::fixed << std::setprecision(2) << v / base;
+          if (v / base > 9999) s << ">1e4";
+          else s << std::fixed << std::setprecision(2) << v / base;
           c += " (" + s.str() + ")";
         }
       }
