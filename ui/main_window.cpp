@@ -5,7 +5,6 @@
 #include <QCloseEvent>
 #include <QComboBox>
 #include <QDir>
-#include <QElapsedTimer>
 #include <QDockWidget>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -155,11 +154,11 @@ void MainWindow::buildDocks() {
   comparison_ = new ComparisonPlot;
   plots_ = {workspace_, actuation_, distortion_, positions_, locus_, nyquist_, comparison_};
   setCentralWidget(workspace_);
-  addPlotDock(actuation_, tr("Actuating variables (Fig. 11)"));
-  addPlotDock(distortion_, tr("Distortion (Fig. 12)"));
+  addPlotDock(actuation_, tr("Actuation u, v (Fig. 11)"));
+  addPlotDock(distortion_, tr("Distortion d (Fig. 12)"));
   addPlotDock(positions_, tr("Positions (Fig. 10)"));
-  addPlotDock(locus_, tr("Velocity-error locus (Fig. 13)"));
-  addPlotDock(nyquist_, tr("Nyquist / harmonic balance (Fig. 6)"));
+  addPlotDock(locus_, tr("Velocity locus (Fig. 13)"));
+  addPlotDock(nyquist_, tr("Nyquist (Fig. 6)"));
   addPlotDock(comparison_, tr("Comparison (Fig. 14)"));
 }
 
@@ -382,10 +381,10 @@ void MainWindow::buildToolbars() {
   tb->addAction(undoAct_);
   tb->addAction(redoAct_);
   tb->addSeparator();
-  tb->addWidget(new QLabel(tr(" Preset ")));
+  tb->addWidget(new QLabel(tr(" Preset: ")));
   presetCombo_ = new QComboBox;
   presetCombo_->setObjectName("preset_combo");
-  presetCombo_->addItem(tr("choose…"), QString());
+  presetCombo_->addItem(tr("— choose —"), QString());
   presetCombo_->addItem(tr("Paper's experiment"), "paper");
   presetCombo_->addItem(tr("Mild"), "mild");
   presetCombo_->addItem(tr("Severe overload"), "severe");
@@ -398,7 +397,7 @@ void MainWindow::buildToolbars() {
   });
   tb->addWidget(presetCombo_);
   tb->addSeparator();
-  tb->addWidget(new QLabel(tr(" Run ")));
+  tb->addWidget(new QLabel(tr(" Run: ")));
   tb->addAction(instantAct_);
   tb->addAction(realtimeAct_);
   tb->addSeparator();
@@ -408,6 +407,7 @@ void MainWindow::buildToolbars() {
   tb->addAction(stepAct_);
   speedCombo_ = new QComboBox;
   speedCombo_->setObjectName("speed_combo");
+  speedCombo_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
   speedCombo_->setToolTip(tr("Speed of the real-time run (simulated time per wall-clock time)"));
   for (QAction* a : speedGroup_->actions()) speedCombo_->addItem(a->text(), a->data());
   speedCombo_->setCurrentIndex(speedCombo_->findData(1.0));
@@ -425,7 +425,7 @@ void MainWindow::buildToolbars() {
   mt->setMovable(false);
   mt->setIconSize(QSize(14, 14));
   mt->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
-  auto* lbl = new QLabel(tr(" Compare "));
+  auto* lbl = new QLabel(tr(" Compare: "));
   lbl->setToolTip(tr("The modes simulated and overlaid in every plot (same colour everywhere)"));
   mt->addWidget(lbl);
   for (const auto& m : allModes()) mt->addAction(modeActs_[m]);
@@ -548,7 +548,6 @@ void MainWindow::showAnalysis(const StudyResult& r) {
 }
 
 void MainWindow::showStudy(const StudyPtr& result) {
-  QElapsedTimer dbg; dbg.start();
   study_ = result;
   const StudyResult& r = *result;
   panel_->clearRunErrors();
@@ -577,17 +576,14 @@ void MainWindow::showStudy(const StudyPtr& result) {
       if (scene.lanes[l].trace) p->appendRows(static_cast<int>(l), 0, scene.lanes[l].trace->size());
     for (size_t l = 0; l < scene.lanes.size(); ++l) p->laneFinished(static_cast<int>(l));
   }
-  qInfo("DBG scenes+append %.1f ms", dbg.nsecsElapsed()*1e-6);
   showAnalysis(r);
-  qInfo("DBG analysis %.1f ms", dbg.nsecsElapsed()*1e-6);
   for (PlotPanel* p : plots_) {
     p->fitAll();
     p->redraw();
   }
-  qInfo("DBG fit %.1f ms", dbg.nsecsElapsed()*1e-6);
 
   // The run message: errors first, then divergences, then the timing.
-  QStringList problems;
+  QStringList problems, details;
   if (!r.error.empty()) {
     const QString msg = friendlyError(q(r.error));
     problems << msg;
@@ -598,7 +594,8 @@ void MainWindow::showStudy(const StudyPtr& result) {
       problems << modeLabel(run.mode) + ": " + friendlyError(q(run.error));
       if (!run.errorField.empty()) panel_->showRunError(q(run.errorField), friendlyError(q(run.error)));
     } else if (run.diverged()) {
-      problems << modeLabel(run.mode) + ": " + q(run.metrics.reason);
+      problems << tr("%1 diverged at t = %2 s").arg(modeLabel(run.mode)).arg(run.metrics.t_diverged, 0, 'f', 3);
+      details << modeLabel(run.mode) + ": " + q(run.metrics.reason);
     }
   }
   if (problems.isEmpty())
@@ -609,6 +606,7 @@ void MainWindow::showStudy(const StudyPtr& result) {
                   false);
   else
     setRunMessage(problems.join(QStringLiteral("  ·  ")), true);
+  if (!details.isEmpty()) messageLabel_->setToolTip(details.join('\n'));
   updateStatusSaturation();
   updateRunActions();
   ++studiesShown_;
@@ -652,7 +650,7 @@ void MainWindow::onRealtimeConfigured() {
     if (p == workspace_ || p == locus_ || p == nyquist_ || p == comparison_) p->fitAll();
   }
   if (analysis_) nyquist_->setAnalysis(analysis_, analysisError_);
-  setRunMessage(problems.isEmpty() ? tr("Real time: ready at t = 0 (Space plays)") : problems.join("  ·  "),
+  setRunMessage(problems.isEmpty() ? tr("Real time: ready at t = 0 (Space plays, . steps)") : problems.join("  ·  "),
                 !problems.isEmpty());
 }
 
@@ -695,22 +693,24 @@ QString MainWindow::statusVerdict() const {
   bool present = false;
   for (const auto& v : analysis_->verdicts) present = present || v.mode == focus;
   if (!present && !analysis_->verdicts.empty()) focus = analysis_->verdicts.front().mode;
-  QStringList parts;
+  // Short: "no limit cycle" when both views agree, else the predicted cycle (details: tooltip).
+  QStringList margins, cycles;
   for (const auto& v : analysis_->verdicts) {
-    if (v.mode != focus || v.sampled) continue;
-    QString s = q(v.view) + ": ";
-    if (!v.applicable) s += tr("n/a");
-    else if (!v.limit_cycle) s += tr("no limit cycle (margin %1)").arg(v.margin, 0, 'f', 2);
-    else {
+    if (v.mode != focus || v.sampled || !v.applicable) continue;
+    if (!v.limit_cycle) {
+      margins << QString::number(v.margin, 'f', 2);
+    } else {
       const auto& is = v.intersections.front();
-      s += tr("limit cycle ω = %1 rad/s, û = %2 u_max (%3)")
-               .arg(is.w, 0, 'f', 0)
-               .arg(is.uhat_rel, 0, 'f', 2)
-               .arg(is.stable ? tr("stable") : tr("unstable"));
+      cycles << tr("%1: ω = %2 rad/s, û = %3 u_max, %4")
+                    .arg(q(v.view))
+                    .arg(is.w, 0, 'f', 0)
+                    .arg(is.uhat_rel, 0, 'f', 2)
+                    .arg(is.stable ? tr("stable") : tr("unstable"));
     }
-    parts << s;
   }
-  return tr("HB %1 · %2").arg(modeLabel(focus), parts.join(QStringLiteral(" · ")));
+  if (cycles.isEmpty() && margins.isEmpty()) return tr("HB %1: not applicable").arg(modeLabel(focus));
+  if (cycles.isEmpty()) return tr("HB %1: no limit cycle (margin %2)").arg(modeLabel(focus), margins.join(" / "));
+  return tr("HB %1: limit cycle %2").arg(modeLabel(focus), cycles.join("; "));
 }
 
 void MainWindow::updateStatusSaturation() {
@@ -747,7 +747,7 @@ void MainWindow::updateStatusSaturation() {
           if (sat(r, a)) ts[a] += Ts;
       text = (ts[0] == 0 && ts[1] == 0)
                  ? tr("%1 never saturated").arg(modeLabel(focus))
-                 : tr("%1 saturated: x %2 ms · y %3 ms").arg(modeLabel(focus)).arg(ts[0] * 1e3, 0, 'f', 0).arg(ts[1] * 1e3, 0, 'f', 0);
+                 : tr("%1 saturated x %2 ms, y %3 ms").arg(modeLabel(focus)).arg(ts[0] * 1e3, 0, 'f', 0).arg(ts[1] * 1e3, 0, 'f', 0);
     }
   }
   satLabel_->setText(text);
@@ -755,6 +755,7 @@ void MainWindow::updateStatusSaturation() {
 
 void MainWindow::setRunMessage(const QString& text, bool error) {
   runMessage_ = text;
+  runMessageError_ = error;
   messageLabel_->setText(text);
   messageLabel_->setToolTip(text);
   messageLabel_->setStyleSheet(error ? QStringLiteral("color: #b00000;") : QString());
@@ -768,6 +769,13 @@ void MainWindow::updateRunActions() {
   stepAct_->setEnabled(!playing);
   resetAct_->setEnabled(rt);
   modeLabel_->setText(rt ? (playing ? tr("Real time ▶") : tr("Real time ❚❚")) : tr("Instant"));
+  // The run message follows play and pause unless it reports a problem.
+  if (rt && !runMessageError_ && !runner_->finished()) {
+    const double s = runner_->speed();
+    setRunMessage(playing ? tr("Real time: playing at %1").arg(s > 0 ? QString::number(s) + "×" : tr("full speed"))
+                          : tr("Real time: paused at t = %1 s (Space plays, . steps)").arg(formatTime(runner_->simTime())),
+                  false);
+  }
   rtfLabel_->setText(statusRealtime());
   if (!rt) {
     const double T = study_ && study_->trajectory ? study_->trajectory->duration() : 0.0;

@@ -169,6 +169,7 @@ class MainWindow : public QMainWindow {
   std::vector<size_t> appended_;     // real time: rows handed to the plots, per lane
   std::vector<bool> laneDone_;
   QString runMessage_;
+  bool runMessageError_ = false;
 
   // actions
   QAction* openAct_ = nullptr;

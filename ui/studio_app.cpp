@@ -12,6 +12,7 @@
 #include <cstdio>
 
 #include "ui/main_window.h"
+#include "ui/model/realtime_runner.h"
 #include "ui/model/simulation_worker.h"
 #include "ui/model/studio_document.h"
 #include "ui/plots/plot_panel.h"
@@ -31,6 +32,30 @@ void initStudioApplication() {
     if (QStyle* fusion = QStyleFactory::create("Fusion")) app->setStyle(fusion);
     app->setWindowIcon(QIcon(":/icons/fivebar-studio.svg"));
   }
+}
+
+bool renderRealtimeScreenshot(MainWindow& w, const QString& path, double t, int timeoutMs, QString* error) {
+  // The first instant study gives the analysis (Nyquist, verdict) a head start.
+  renderScreenshot(w, QString(), timeoutMs, nullptr);
+  w.setRunMode(MainWindow::RunMode::Realtime);
+  RealtimeRunner* rt = w.runner();
+  QElapsedTimer clock;
+  clock.start();
+  while (rt->simTime() < t && !rt->finished() && clock.elapsed() < timeoutMs) {
+    const double need = t - rt->simTime();
+    for (long k = 0; k < 64 && need > 0 && rt->simTime() < t && !rt->finished(); ++k) rt->stepOnce();
+    QApplication::processEvents(QEventLoop::AllEvents, 5);
+  }
+  QElapsedTimer settle;
+  settle.start();
+  while (settle.elapsed() < 400) QApplication::processEvents(QEventLoop::AllEvents, 20);
+  for (PlotPanel* p : w.plots()) p->redrawNow();
+  QApplication::processEvents();
+  if (!w.grab().save(path, "PNG")) {
+    if (error) *error = QStringLiteral("cannot write %1").arg(path);
+    return false;
+  }
+  return true;
 }
 
 QSize parseSize(const QString& text) {
@@ -58,6 +83,7 @@ bool renderScreenshot(MainWindow& w, const QString& path, int timeoutMs, QString
   QElapsedTimer settle;
   settle.start();
   while (settle.elapsed() < 400) QApplication::processEvents(QEventLoop::AllEvents, 20);
+  if (path.isEmpty()) return true;
   for (PlotPanel* p : w.plots()) p->redrawNow();
   QApplication::processEvents();
   const QPixmap pm = w.grab();
@@ -80,8 +106,13 @@ int runStudio(int argc, char** argv) {
   cli.addVersionOption();
   QCommandLineOption shot("screenshot", "Render the main window after the first simulation into <png> and exit.", "png");
   QCommandLineOption size("size", "Window size for --screenshot (default 1920x1080).", "WxH", "1920x1080");
+  QCommandLineOption realtimeAt("realtime-at",
+                                "With --screenshot: run in real time (as fast as possible) up to simulated "
+                                "time <t> s, pause, then render.",
+                                "t");
   cli.addOption(shot);
   cli.addOption(size);
+  cli.addOption(realtimeAt);
   cli.addPositionalArgument("FILE", "A parameter set to open (JSON).", "[FILE]");
   cli.process(app);
   const QStringList files = cli.positionalArguments();
@@ -114,6 +145,21 @@ int runStudio(int argc, char** argv) {
     }
     w.show();
     QString err;
+    if (cli.isSet(realtimeAt)) {
+      bool ok = false;
+      const double t = cli.value(realtimeAt).toDouble(&ok);
+      if (!ok || !(t >= 0)) {
+        std::fprintf(stderr, "fivebar-studio: --realtime-at expects a time in s, got \"%s\"\n",
+                     qPrintable(cli.value(realtimeAt)));
+        return 2;
+      }
+      if (!renderRealtimeScreenshot(w, cli.value(shot), t, 60000, &err)) {
+        std::fprintf(stderr, "fivebar-studio: screenshot failed: %s\n", qPrintable(err));
+        return 1;
+      }
+      std::printf("wrote %s (%dx%d, real time at t = %g s)\n", qPrintable(cli.value(shot)), sz.width(), sz.height(), t);
+      return 0;
+    }
     if (!renderScreenshot(w, cli.value(shot), 60000, &err)) {
       std::fprintf(stderr, "fivebar-studio: screenshot failed: %s\n", qPrintable(err));
       return 1;

@@ -19,8 +19,14 @@ int runStudio(int argc, char** argv);
 void initStudioApplication();
 
 /// Waits (running the event loop) until `w` shows a study of its current parameters and its
-/// plots have been drawn, then grabs it into `path`. False on timeout or write failure.
+/// plots have been drawn, then grabs it into `path` (empty: only wait). False on timeout or
+/// write failure.
 bool renderScreenshot(MainWindow& w, const QString& path, int timeoutMs = 30000, QString* error = nullptr);
+
+/// The same in a real-time run stopped at simulated time t (s): the mechanism mid-motion, the
+/// plots scrolled.
+bool renderRealtimeScreenshot(MainWindow& w, const QString& path, double t, int timeoutMs = 30000,
+                              QString* error = nullptr);
 
 /// Parses "WxH" (e.g. "1920x1080"); invalid: an invalid size.
 QSize parseSize(const QString& text);

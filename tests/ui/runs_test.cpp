@@ -1,5 +1,6 @@
 // Instant and real-time runs: newest request wins, diverging runs are shown as diverged while
 // the GUI stays responsive, the real-time runner follows the clock and draws per frame.
+#include <iostream>
 #include <QSignalSpy>
 #include <QTimer>
 #include <gtest/gtest.h>
@@ -58,20 +59,35 @@ TEST(Runs, DivergingRunIsShownAsDivergedAndTheGuiStaysResponsive) {
   TestWindow w;
   ASSERT_TRUE(w.waitCurrent());
   w->setSelectedModes({"linear", "saturated"});
-  w->applyPreset("severe");
-  ASSERT_EQ(w->document()->params().scenario.builtin, "severe");
-  // While the run goes on in the worker, the event loop keeps serving timers.
-  int ticks = 0;
+  ASSERT_TRUE(w.waitCurrent());
+  waitFor([] { return false; }, 200);  // the previous study's replots are done
+  // The severe overload; a fine sample time makes the run long enough to watch the GUI.
+  ParamSet p = w->document()->params();
+  p.scenario.builtin = "severe";
+  p.controller.Ts = 2e-5;
+  int ticksWhileBusy = 0;
+  qint64 maxGap = 0;
+  QElapsedTimer sinceTick;
   QTimer timer;
-  QObject::connect(&timer, &QTimer::timeout, [&] { ++ticks; });
+  QObject::connect(&timer, &QTimer::timeout, [&] {
+    if (w->worker()->busy()) {
+      ++ticksWhileBusy;
+      maxGap = std::max(maxGap, sinceTick.elapsed());
+    }
+    sinceTick.restart();
+  });
   timer.start(5);
+  sinceTick.start();
   QElapsedTimer clock;
   clock.start();
-  ASSERT_TRUE(w.waitCurrent());
-  const qint64 elapsed = clock.elapsed();
+  w->document()->change(p, "severe, fine sampling");
+  ASSERT_TRUE(waitFor([&] { return w->worker()->busy(); }, 5000) || showsCurrent(*w));
+  ASSERT_TRUE(w.waitCurrent(60000));
   timer.stop();
-  // The event loop turned while the worker ran (a count, not a timing: CI machines are shared).
-  EXPECT_GE(ticks, 1) << "the GUI thread never waits for the simulation (" << elapsed << " ms)";
+  // While the worker simulates, the GUI thread serves its timers.
+  EXPECT_GE(ticksWhileBusy, 3) << "run took " << clock.elapsed() << " ms";
+  // The longest pause between ticks is printed, not asserted: CI machines are shared.
+  std::cout << "longest event-loop pause while the worker ran: " << maxGap << " ms\n";
 
   const auto study = w->currentStudy();
   const int sat = runIndex(*study, "saturated");
@@ -176,7 +192,8 @@ TEST(Runs, ModesHaveTheSameColourInEveryPlot) {
       if (p->id() == "comparison" || p->id() == "nyquist") continue;
       QCustomPlot* cp = p->plot();
       for (int i = 0; i < cp->plottableCount(); ++i)
-        if (cp->plottable(i)->name() == mode) colours.insert(cp->plottable(i)->pen().color().rgb());
+        if (cp->plottable(i)->name() == mode || cp->plottable(i)->name().startsWith(QString(mode) + " (diverged"))
+          colours.insert(cp->plottable(i)->pen().color().rgb());
     }
     EXPECT_EQ(colours.size(), 1u) << mode;
   }

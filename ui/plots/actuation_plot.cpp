@@ -52,7 +52,7 @@ void ActuationPlot::rebuildChannels(const ParamSet& p) {
       u.suffix = tr("u");
       u.laneStyle = false;
       u.style = Qt::DotLine;
-      u.width = 1.3;
+      u.width = 1.0;
       u.focusOnly = uFocus;
       u.value = [cu](const Trace::Row& r) { return r[cu]; };
       addChannel(u);
@@ -64,7 +64,7 @@ void ActuationPlot::rebuildChannels(const ParamSet& p) {
         Channel m;
         m.rect = axis;
         m.legend = axis == 0 && sign > 0;
-        m.suffix = tr("±u_max");
+        m.suffix = tr("±uₘₐₓ");
         m.laneStyle = false;
         m.style = Qt::DashLine;
         m.width = 1.0;

@@ -12,15 +12,20 @@ namespace fivebar::ui {
 QString prettyMetricLabel(const std::string& name) {
   if (name == "d_max") return QStringLiteral("d_max");
   if (name == "area") return QStringLiteral("Δ_A");
-  if (name == "d_lat_max") return QStringLiteral("lateral d_max");
+  if (name == "d_lat_max") return QStringLiteral("d_lat,max");
   if (name == "dxd_max") return QStringLiteral("|Δẋ|_max");
   if (name == "delta_max") return QStringLiteral("|δ|_max");
-  if (name == "cycle_time") return QStringLiteral("cycle time");
-  if (name == "t_sat") return QStringLiteral("t saturated");
+  if (name == "cycle_time") return QStringLiteral("t_cycle");
+  if (name == "t_sat") return QStringLiteral("t_sat");
   return QString::fromStdString(metricLabel(name));
 }
 
 namespace {
+
+// Pixels per metric group from which the tick labels carry the reference's value, and below
+// which the names are slanted.
+constexpr double kValuesWidth = 66;
+constexpr double kSlantWidth = 58;
 
 // Display value and unit of a metric (metrics are SI; the tables use mm and mm^2).
 std::pair<double, QString> display(const std::string& name, double v) {
@@ -41,7 +46,9 @@ ComparisonPlot::ComparisonPlot(QWidget* parent)
   p->xAxis->grid()->setVisible(false);
   p->xAxis->setSubTicks(false);
   p->xAxis->setTickLength(0, 3);
+  setLegendOnTop();
   norm_ = new QComboBox(this);
+  norm_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
   norm_->setToolTip(tr("Every metric is divided by this mode's value (the paper: (b), saturated)"));
   header()->insertWidget(0, new QLabel(tr("Normalize to"), this));
   header()->insertWidget(1, norm_);
@@ -122,18 +129,7 @@ void ComparisonPlot::rebuild() {
     }
   }
 
-  // Tick labels: the metric and the reference's absolute value.
-  auto ticker = QSharedPointer<QCPAxisTickerText>::create();
-  for (size_t m = 0; m < nm; ++m) {
-    QString label = prettyMetricLabel(names[m]);
-    if (refLane_ >= 0) {
-      const auto [v, unit] = display(names[m], metricValue(scene_.lanes[static_cast<size_t>(refLane_)].metrics, names[m]));
-      label += std::isfinite(v) ? QStringLiteral("\n= %1 %2").arg(v, 0, 'g', 3).arg(unit) : QStringLiteral("\n—");
-    }
-    ticker->addTick(static_cast<double>(m), label);
-  }
-  p->xAxis->setTicker(ticker);
-  p->xAxis->setTickLabelFont(QFont(font().family(), 8));
+  updateTicks();
 
   const int drawn = static_cast<int>(nl);
   width_ = drawn > 0 ? 0.8 / drawn : 0.8;
@@ -162,10 +158,13 @@ void ComparisonPlot::rebuild() {
       keys << static_cast<double>(m) + offset;
       vals << std::min(r, kCap);
       // The value on the bar (clipped bars say how far they go).
+      // Vertical, so that narrow bars keep readable labels.
       auto* t = new QCPItemText(p);
       t->setFont(valueFont);
       t->setColor(r > kCap ? QColor(0xb0, 0x00, 0x00) : QColor(0x30, 0x30, 0x30));
-      t->setPositionAlignment(Qt::AlignBottom | Qt::AlignHCenter);
+      t->setPositionAlignment(Qt::AlignLeft | Qt::AlignVCenter);
+      t->setRotation(-90);
+      t->setPadding(QMargins(3, 0, 0, 0));
       t->position->setCoords(static_cast<double>(m) + offset, std::min(r, kCap));
       t->setText(QString::number(r, 'f', r >= 10 ? 0 : 2));
       t->setClipToAxisRect(true);
@@ -180,15 +179,50 @@ void ComparisonPlot::rebuild() {
   if (!note.isEmpty() || refLane_ < 0) {
     auto* t = new QCPItemText(p);
     t->position->setType(QCPItemPosition::ptAxisRectRatio);
-    t->position->setCoords(0.01, 0.02);
-    t->setPositionAlignment(Qt::AlignLeft | Qt::AlignTop);
+    t->position->setCoords(0.99, 0.02);
+    t->setPositionAlignment(Qt::AlignRight | Qt::AlignTop);
     t->setFont(QFont(font().family(), 8));
     t->setColor(QColor(0xb0, 0x00, 0x00));
-    t->setText(refLane_ < 0 ? tr("no finished run to normalize to") : note);
+    t->setBrush(QColor(255, 255, 255, 220));
+    bool running = false;
+    for (const auto& l : scene_.lanes) running = running || (!l.finished && l.trace);
+    t->setText(refLane_ >= 0 ? note
+                             : (running ? tr("the bars appear when the runs have ended")
+                                        : tr("no finished run to normalize to")));
   }
   p->yAxis->setLabel(refLane_ >= 0
                          ? tr("relative to %1 [–]").arg(scene_.lanes[static_cast<size_t>(refLane_)].label)
                          : tr("relative [–]"));
+}
+
+void ComparisonPlot::updateTicks() {
+  QCustomPlot* p = plot();
+  const auto& names = metricNames();
+  valuesInTicks_ = width() / static_cast<double>(names.size() + 1) >= kValuesWidth;
+  auto ticker = QSharedPointer<QCPAxisTickerText>::create();
+  for (size_t m = 0; m < names.size(); ++m) {
+    QString label = prettyMetricLabel(names[m]);
+    if (refLane_ >= 0 && valuesInTicks_) {
+      const auto [v, unit] = display(names[m], metricValue(scene_.lanes[static_cast<size_t>(refLane_)].metrics, names[m]));
+      label += std::isfinite(v) ? QStringLiteral("\n%1 %2").arg(v, 0, 'g', 3).arg(unit) : QStringLiteral("\n—");
+    }
+    ticker->addTick(static_cast<double>(m), label);
+  }
+  p->xAxis->setTicker(ticker);
+  p->xAxis->setTickLabelFont(QFont(font().family(), 8));
+  // Narrow: the names slanted, so that they do not run into each other.
+  p->xAxis->setTickLabelRotation(width() / static_cast<double>(names.size() + 1) >= kSlantWidth ? 0 : -30);
+}
+
+void ComparisonPlot::resizeEvent(QResizeEvent* event) {
+  PlotPanel::resizeEvent(event);
+  const double group = width() / static_cast<double>(metricNames().size() + 1);
+  const bool values = group >= kValuesWidth;
+  const bool slanted = group < kSlantWidth;
+  if (values != valuesInTicks_ || slanted != (plot()->xAxis->tickLabelRotation() != 0)) {
+    updateTicks();
+    redraw();
+  }
 }
 
 void ComparisonPlot::fitAll() {
@@ -198,7 +232,7 @@ void ComparisonPlot::fitAll() {
     for (double v : lane)
       if (std::isfinite(v)) top = std::max(top, std::min(v, kCap));
   p->xAxis->setRange(-0.6, static_cast<double>(metricNames().size()) - 0.4);
-  p->yAxis->setRange(0, top * 1.15);
+  p->yAxis->setRange(0, top * 1.3);
 }
 
 QString ComparisonPlot::cursorText(double x, double y) const {

@@ -38,7 +38,11 @@ class ComparisonPlot : public PlotPanel {
 
  private:
   void rebuild();
+  /// Tick labels: the metric, and (when there is room) the reference's absolute value.
+  void updateTicks();
+  void resizeEvent(QResizeEvent* event) override;
   QComboBox* norm_ = nullptr;
+  bool valuesInTicks_ = true;
   int refLane_ = -1;
   std::vector<std::vector<double>> values_;  // [lane][metric]
   double width_ = 0.2;

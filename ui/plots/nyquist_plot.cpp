@@ -2,6 +2,7 @@
 
 #include <QCheckBox>
 #include <QHBoxLayout>
+#include <QMap>
 #include <algorithm>
 #include <qcustomplot.h>
 
@@ -24,6 +25,13 @@ NyquistPlot::NyquistPlot(QWidget* parent)
   p->xAxis->setLabel(tr("Re [–]"));
   p->yAxis->setLabel(tr("Im [–]"));
   setEqualAxes(p->axisRect());
+  caption_ = new QCPTextElement(p, QString(), QFont(font().family(), 8));
+  caption_->setTextFlags(Qt::AlignLeft | Qt::AlignVCenter);
+  caption_->setTextColor(QColor(0x30, 0x30, 0x30));
+  caption_->setMargins(QMargins(8, 2, 8, 2));
+  p->plotLayout()->addElement(1, 0, caption_);
+  p->plotLayout()->setRowStretchFactor(1, 0.001);
+  setLegendOnTop();
   velocity_ = new QCheckBox(tr("velocity view"), this);
   velocity_->setChecked(true);
   velocity_->setToolTip(tr("-L_v(jω) around the saturation with the velocity loop only (the paper's Fig. 6)"));
@@ -91,6 +99,7 @@ void NyquistPlot::rebuild() {
   PlotPanel::setScene(scene_);
   loci_.clear();
   reachedCurve_ = nullptr;
+  caption_->setText(QString());
   if (!analysis_) {
     auto* t = new QCPItemText(p);
     t->position->setType(QCPItemPosition::ptAxisRectRatio);
@@ -108,18 +117,19 @@ void NyquistPlot::rebuild() {
   // -1/N(u^): the negative real axis from -1 to -inf.
   auto* df = new QCPCurve(p->xAxis, p->yAxis);
   df->setPen(QPen(QColor(0x10, 0x10, 0x10), 3.0));
-  df->setName(tr("−1/N(û), eq. (15)"));
+  df->setName(tr("−1/N(û) (ticks: û/uₘₐₓ)"));
   {
+    // A straight line: its two ends suffice.
     QVector<double> t, x, y;
-    for (size_t i = 0; i < a.df.value.size(); ++i) {
-      t << a.df.uhat_rel[i];
-      x << std::max(-kClip, a.df.value[i].real());
-      y << a.df.value[i].imag();
+    if (!a.df.value.empty()) {
+      t << a.df.uhat_rel.front() << a.df.uhat_rel.back();
+      x << a.df.value.front().real() << std::max(-kClip, a.df.value.back().real());
+      y << 0.0 << 0.0;
     }
     df->setData(t, x, y, true);
   }
   // Ticks of u^/u_max along -1/N.
-  for (double r : {1.0, 1.5, 2.0, 3.0, 5.0, 10.0}) {
+  for (double r : {1.0, 2.0, 3.0, 5.0, 10.0}) {
     const double x = minusInvN(r);
     auto* tick = new QCPItemLine(p);
     tick->start->setCoords(x, -0.04);
@@ -130,7 +140,7 @@ void NyquistPlot::rebuild() {
     label->setPositionAlignment(Qt::AlignTop | Qt::AlignHCenter);
     label->setFont(QFont(font().family(), 7));
     label->setColor(QColor(0x30, 0x30, 0x30));
-    label->setText(r == 1.0 ? tr("û/u_max = 1") : QString::number(r));
+    label->setText(QString::number(r));
     label->setClipToAxisRect(true);
   }
 
@@ -141,7 +151,7 @@ void NyquistPlot::rebuild() {
     const bool vel = l.view == "velocity";
     if ((vel && !velocity_->isChecked()) || (!vel && !full_->isChecked())) continue;
     auto* c = new QCPCurve(p->xAxis, p->yAxis);
-    QPen pen(modeColor(l.mode), vel ? 1.8 : 1.5, vel ? Qt::SolidLine : Qt::DotLine);
+    QPen pen(modeColor(l.mode), 1.0, vel ? Qt::SolidLine : Qt::DotLine);
     c->setPen(pen);
     c->setName(modeName(l.mode));
     c->setProperty("view", QString::fromStdString(l.view));
@@ -159,47 +169,54 @@ void NyquistPlot::rebuild() {
     else legendDone.push_back(l.mode);
     loci_.push_back(c);
   }
-  if (full_->isChecked()) {
-    auto* key = new QCPCurve(p->xAxis, p->yAxis);
-    key->setPen(QPen(QColor(90, 90, 90), 1.5, Qt::DotLine));
-    key->setName(tr("full view (dotted)"));
-  }
 
   // Intersections of eq. (16).
   auto* stable = new QCPCurve(p->xAxis, p->yAxis);
   stable->setLineStyle(QCPCurve::lsNone);
   stable->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::black, 1.5), Qt::black, 9));
-  stable->setName(tr("limit cycle, stable"));
+  stable->removeFromLegend();
   auto* unstable = new QCPCurve(p->xAxis, p->yAxis);
   unstable->setLineStyle(QCPCurve::lsNone);
   unstable->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::black, 1.5), Qt::white, 9));
-  unstable->setName(tr("limit cycle, unstable"));
+  unstable->removeFromLegend();
   QVector<double> st, sx, sy, ut, ux, uy;
-  int labelRow = 0;
-  for (const auto& v : a.verdicts) {
-    if (v.sampled != sampled) continue;
-    const bool vel = v.view == "velocity";
+  // The verdicts, grouped by view and outcome: "full: limit cycle ... — linear, saturated".
+  QStringList lines;
+  for (const char* view : {"velocity", "full"}) {
+    const bool vel = std::string(view) == "velocity";
     if ((vel && !velocity_->isChecked()) || (!vel && !full_->isChecked())) continue;
-    for (const auto& is : v.intersections) {
-      (is.stable ? st : ut) << is.w;
-      (is.stable ? sx : ux) << is.point.real();
-      (is.stable ? sy : uy) << is.point.imag();
-      auto* label = new QCPItemText(p);
-      label->position->setCoords(is.point.real(), is.point.imag() + 0.12 + 0.16 * (labelRow++ % 3));
-      label->setPositionAlignment(Qt::AlignBottom | Qt::AlignHCenter);
-      label->setFont(QFont(font().family(), 7));
-      label->setColor(modeColor(v.mode).darker(130));
-      label->setText(tr("%1 %2: ω = %3 rad/s, û = %4 u_max")
-                         .arg(modeName(v.mode), QString::fromStdString(v.view))
-                         .arg(is.w, 0, 'f', 0)
-                         .arg(is.uhat_rel, 0, 'f', 2));
-      label->setClipToAxisRect(true);
+    QStringList outcomes;  // in order of first appearance
+    QMap<QString, QStringList> modes;
+    for (const auto& v : a.verdicts) {
+      if (v.sampled != sampled || v.view != view) continue;
+      QString outcome;
+      if (!v.applicable) outcome = tr("not applicable");
+      else if (!v.limit_cycle) outcome = tr("no limit cycle");
+      else {
+        QStringList cycles;
+        for (const auto& is : v.intersections)
+          cycles << tr("%1 limit cycle ω = %2 rad/s, û = %3 uₘₐₓ")
+                        .arg(is.stable ? tr("● stable") : tr("○ unstable"))
+                        .arg(is.w, 0, 'f', 0)
+                        .arg(is.uhat_rel, 0, 'f', 2);
+        outcome = cycles.join("; ");
+      }
+      for (const auto& is : v.intersections) {
+        (is.stable ? st : ut) << is.w;
+        (is.stable ? sx : ux) << is.point.real();
+        (is.stable ? sy : uy) << is.point.imag();
+      }
+      if (!modes.contains(outcome)) outcomes << outcome;
+      modes[outcome] << modeName(v.mode);
     }
+    for (const QString& o : outcomes)
+      lines << QStringLiteral("%1: %2 (%3)").arg(QString::fromLatin1(view), o, modes[o].join(", "));
   }
+  caption_->setText(tr("Harmonic balance, eq. (16)%1; dotted loci: full view\n")
+                        .arg(sampled ? tr(", sampled loci") : QString()) +
+                    lines.join('\n'));
   stable->setData(st, sx, sy, true);
   unstable->setData(ut, ux, uy, true);
-  if (st.isEmpty()) stable->removeFromLegend();
-  if (ut.isEmpty()) unstable->removeFromLegend();
   updateMarkers();
 }
 
@@ -233,7 +250,7 @@ void NyquistPlot::updateMarkers() {
       label->setFont(QFont(font().family(), 7, QFont::Bold));
       label->setColor(scene_.lanes[l].color.darker(130));
       label->setText(a <= 1.0 ? tr("%1: not saturated").arg(scene_.lanes[l].label)
-                              : tr("%1: û = %2 u_max").arg(scene_.lanes[l].label).arg(a, 0, 'f', 2));
+                              : tr("%1: û = %2 uₘₐₓ").arg(scene_.lanes[l].label).arg(a, 0, 'f', 2));
       label->setClipToAxisRect(true);
     }
   }

@@ -14,6 +14,7 @@
 
 class QCheckBox;
 class QCPCurve;
+class QCPTextElement;
 
 namespace fivebar::ui {
 
@@ -53,6 +54,7 @@ class NyquistPlot : public PlotPanel {
   QCheckBox* sampled_ = nullptr;
   std::vector<double> reached_;  // per lane: max |u_i| / u_max so far
   QCPCurve* reachedCurve_ = nullptr;
+  QCPTextElement* caption_ = nullptr;  // the harmonic-balance verdicts, below the plot
   std::vector<QCPCurve*> loci_;
 };
 

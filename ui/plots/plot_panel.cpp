@@ -1,6 +1,5 @@
 #include "ui/plots/plot_panel.h"
 
-#include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFontDatabase>
@@ -97,9 +96,7 @@ PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
     fitAll();
     redraw();
   });
-  static QElapsedTimer dbgT;
-  connect(plot_, &QCustomPlot::beforeReplot, this, [] { dbgT.start(); });
-  connect(plot_, &QCustomPlot::afterReplot, this, [this] { ++replots_; qInfo("DBG replot %s %.1f ms", qPrintable(id_), dbgT.nsecsElapsed()*1e-6); });
+  connect(plot_, &QCustomPlot::afterReplot, this, [this] { ++replots_; });
   connect(plot_, &QCustomPlot::afterLayout, this, [this] {
     if (!equalRect_) return;
     if (autoFit_) fitAll();
@@ -174,7 +171,73 @@ void PlotPanel::finishLane(int lane, const Metrics& metrics) {
   laneFinished(lane);
 }
 
+void PlotPanel::setLegendOnTop() {
+  QCPLegend* lg = plot_->legend;
+  if (plot_->axisRect()->insetLayout()->take(lg)) plot_->axisRect()->insetLayout()->simplify();
+  // A row of its own: the legend packed left, an empty element taking the rest of the width.
+  auto* row = new QCPLayoutGrid;
+  plot_->plotLayout()->insertRow(0);
+  plot_->plotLayout()->addElement(0, 0, row);
+  plot_->plotLayout()->setRowStretchFactor(0, 0.001);
+  row->setMargins(QMargins(0, 0, 0, 0));
+  row->addElement(0, 0, lg);
+  row->addElement(0, 1, new QCPLayoutElement(plot_));
+  row->setColumnStretchFactor(0, 0.001);
+  row->setColumnStretchFactor(1, 1.0);
+  lg->setFillOrder(QCPLegend::foColumnsFirst);
+  lg->setBorderPen(Qt::NoPen);
+  lg->setBrush(Qt::NoBrush);
+  lg->setMargins(QMargins(6, 2, 6, 0));
+  lg->setColumnSpacing(12);
+  legendOnTop_ = true;
+}
+
+void PlotPanel::updateLegendWrap() {
+  if (!legendOnTop_) return;
+  QCPLegend* lg = plot_->legend;
+  std::vector<int> widths;
+  for (int i = 0; i < lg->itemCount(); ++i)
+    if (QCPAbstractLegendItem* item = lg->item(i)) widths.push_back(item->minimumOuterSizeHint().width());
+  if (widths.empty()) return;
+  // The most columns whose widest entries still fit side by side.
+  const int avail = plot_->width() - lg->margins().left() - lg->margins().right() - 8;
+  int wrap = 1;
+  for (int k = static_cast<int>(widths.size()); k > 1; --k) {
+    std::vector<int> col(static_cast<size_t>(k), 0);
+    for (size_t i = 0; i < widths.size(); ++i) col[i % static_cast<size_t>(k)] = std::max(col[i % static_cast<size_t>(k)], widths[i]);
+    int total = (k - 1) * lg->columnSpacing();
+    for (int c : col) total += c;
+    if (total <= avail) {
+      wrap = k;
+      break;
+    }
+  }
+  if (wrap != lg->wrap()) {
+    lg->setWrap(wrap);
+    lg->setFillOrder(QCPLegend::foColumnsFirst, true);
+  }
+}
+
+QString PlotPanel::laneName(int lane) const {
+  const PlotLane& l = scene_.lanes.at(static_cast<size_t>(lane));
+  return l.finished && l.metrics.diverged ? tr("%1 (diverged)").arg(l.label) : l.label;
+}
+
+std::vector<bool> PlotPanel::lanesToFit() const {
+  std::vector<bool> fit(scene_.lanes.size(), false);
+  bool any = false;
+  for (size_t l = 0; l < scene_.lanes.size(); ++l) {
+    const PlotLane& pl = scene_.lanes[l];
+    fit[l] = pl.trace && !(pl.finished && pl.metrics.diverged);
+    any = any || fit[l];
+  }
+  if (!any)
+    for (size_t l = 0; l < scene_.lanes.size(); ++l) fit[l] = scene_.lanes[l].trace != nullptr;
+  return fit;
+}
+
 void PlotPanel::redraw() {
+  updateLegendWrap();
   if (!isVisible()) {
     dirty_ = true;
     return;
@@ -189,6 +252,7 @@ void PlotPanel::showEvent(QShowEvent* event) {
 }
 
 void PlotPanel::redrawNow() {
+  updateLegendWrap();
   dirty_ = false;
   plot_->replot(QCustomPlot::rpImmediateRefresh);
 }
@@ -237,6 +301,7 @@ QString PlotPanel::cursorText(double x, double y) const {
 bool PlotPanel::eventFilter(QObject* watched, QEvent* event) {
   if (watched == plot_) {
     if (event->type() == QEvent::Leave) onLeave();
+    if (event->type() == QEvent::Resize) updateLegendWrap();
     if (event->type() == QEvent::Wheel || event->type() == QEvent::MouseButtonPress) autoFit_ = false;
   }
   return QWidget::eventFilter(watched, event);

@@ -90,6 +90,14 @@ class PlotPanel : public QWidget {
   void setEqualAxes(QCPAxisRect* rect) { equalRect_ = rect; }
   /// Equal-axes plots: fit again on every resize (until the user zooms or pans).
   void setAutoFit(bool on) { autoFit_ = on; }
+  /// Moves the legend out of the plot into a row above it, its entries side by side (wrapped
+  /// to the width).
+  void setLegendOnTop();
+  void updateLegendWrap();
+  /// The lane's legend name: its label, "(diverged)" once it diverged.
+  QString laneName(int lane) const;
+  /// Lanes to fit the view to: the finished non-diverged ones (all, if none of them is).
+  std::vector<bool> lanesToFit() const;
   /// Index of the trace row at time t of lane (clamped), -1 when empty.
   long rowAt(int lane, double t) const;
   static double nan() { return std::nan(""); }
@@ -115,6 +123,7 @@ class PlotPanel : public QWidget {
   std::vector<QCPItemTracer*> tracers_;
   QCPItemText* pointText_ = nullptr;
   long replots_ = 0;
+  bool legendOnTop_ = false;
   bool dirty_ = false;
 };
 

@@ -7,6 +7,9 @@
 #include "ui/model/mode_style.h"
 
 namespace fivebar::ui {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
 
 TimeSeriesPlot::TimeSeriesPlot(QString id, QString title, QStringList valueLabels, QWidget* parent)
     : PlotPanel(std::move(id), std::move(title), parent), valueLabels_(std::move(valueLabels)) {
@@ -40,8 +43,10 @@ void TimeSeriesPlot::buildRects() {
         connect(a->axis(QCPAxis::atBottom), qOverload<const QCPRange&>(&QCPAxis::rangeChanged),
                 b->axis(QCPAxis::atBottom), qOverload<const QCPRange&>(&QCPAxis::setRange));
   p->plotLayout()->setRowSpacing(4);
-  seen_.assign(rects_.size(), {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()});
+  refSeen_.assign(rects_.size(), {kInf, -kInf});
+  seen_.assign(rects_.size(), {});
   floor_.assign(rects_.size(), {0.0, 0.0});
+  setLegendOnTop();
 }
 
 void TimeSeriesPlot::addReference(int rect, std::function<double(const fivebar::Reference&)> value,
@@ -63,7 +68,8 @@ void TimeSeriesPlot::setScene(const PlotScene& scene) {
   QCustomPlot* p = plot();
   p->clearGraphs();
   graphs_.assign(channels_.size(), std::vector<QCPGraph*>(scene.lanes.size(), nullptr));
-  seen_.assign(rects_.size(), {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()});
+  refSeen_.assign(rects_.size(), {kInf, -kInf});
+  seen_.assign(rects_.size(), std::vector<Extent>(scene.lanes.size(), Extent{kInf, -kInf}));
 
   // The reference signals first (beneath the lanes).
   if (scene.trajectory) {
@@ -72,7 +78,7 @@ void TimeSeriesPlot::setScene(const PlotScene& scene) {
     for (const RefSignal& r : refs_) {
       QCPAxisRect* rect = rects_[static_cast<size_t>(r.rect)];
       QCPGraph* g = p->addGraph(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
-      g->setPen(QPen(referenceColor(), 1.2, Qt::DashLine));
+      g->setPen(QPen(referenceColor(), 1.0, Qt::DashLine));
       g->setName(r.name);
       if (!r.legend) g->removeFromLegend();
       QVector<double> k(n + 1), v(n + 1);
@@ -80,7 +86,7 @@ void TimeSeriesPlot::setScene(const PlotScene& scene) {
         const double t = traj.duration() * i / n;
         k[i] = t;
         v[i] = r.value(traj.eval(t));
-        auto& s = seen_[static_cast<size_t>(r.rect)];
+        auto& s = refSeen_[static_cast<size_t>(r.rect)];
         s.first = std::min(s.first, v[i]);
         s.second = std::max(s.second, v[i]);
       }
@@ -95,7 +101,8 @@ void TimeSeriesPlot::setScene(const PlotScene& scene) {
       const PlotLane& lane = scene.lanes[l];
       if (!lane.trace) continue;
       if (ch.focusOnly && static_cast<int>(l) != f) continue;
-      const QString name = ch.suffix.isEmpty() ? lane.label : lane.label + " " + ch.suffix;
+      const QString base = laneName(static_cast<int>(l));
+      const QString name = ch.suffix.isEmpty() ? base : base + " " + ch.suffix;
       QCPGraph* g = addLaneGraph(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft),
                                  static_cast<int>(l), name, ch.laneStyle ? lane.pen : ch.style,
                                  ch.width, ch.legend);
@@ -125,7 +132,7 @@ void TimeSeriesPlot::appendRows(int lane, size_t from, size_t to) {
     if (!g) continue;
     k.clear();
     v.clear();
-    auto& s = seen_[static_cast<size_t>(channels_[c].rect)];
+    auto& s = seen_[static_cast<size_t>(channels_[c].rect)][static_cast<size_t>(lane)];
     const bool extent = channels_[c].extent;
     for (size_t i = from; i < to; ++i) {
       const Trace::Row& row = tr->rows[i];
@@ -141,19 +148,35 @@ void TimeSeriesPlot::appendRows(int lane, size_t from, size_t to) {
   }
 }
 
+void TimeSeriesPlot::laneFinished(int lane) {
+  // A diverged lane says so in the legend (and no longer decides the value range).
+  if (lane < 0 || lane >= static_cast<int>(scene_.lanes.size())) return;
+  for (size_t c = 0; c < channels_.size(); ++c)
+    if (QCPGraph* g = graphs_[c][static_cast<size_t>(lane)]) {
+      const QString base = laneName(lane);
+      g->setName(channels_[c].suffix.isEmpty() ? base : base + " " + channels_[c].suffix);
+    }
+}
+
+TimeSeriesPlot::Extent TimeSeriesPlot::extent(size_t rect) const {
+  Extent e = refSeen_[rect];
+  const std::vector<bool> fit = lanesToFit();
+  for (size_t l = 0; l < seen_[rect].size() && l < fit.size(); ++l)
+    if (fit[l]) e = {std::min(e.first, seen_[rect][l].first), std::max(e.second, seen_[rect][l].second)};
+  e = {std::min(e.first, floor_[rect].first), std::max(e.second, floor_[rect].second)};
+  if (!(e.first < e.second)) e = {-1, 1};
+  return e;
+}
+
 void TimeSeriesPlot::followTime(double t) {
   const double T = scene_.trajectory ? scene_.trajectory->duration() : t;
   const double w = std::min(kWindow, std::max(T, 1e-3));
   const double hi = std::max(w, t);
   for (QCPAxisRect* r : rects_) r->axis(QCPAxis::atBottom)->setRange(hi - w, hi);
   for (size_t i = 0; i < rects_.size(); ++i) {
-    double lo = std::min(seen_[i].first, floor_[i].first), up = std::max(seen_[i].second, floor_[i].second);
-    if (!(lo < up)) {
-      lo = -1;
-      up = 1;
-    }
-    const double pad = 0.08 * (up - lo);
-    rects_[i]->axis(QCPAxis::atLeft)->setRange(lo - pad, up + pad);
+    const Extent e = extent(i);
+    const double pad = 0.08 * (e.second - e.first);
+    rects_[i]->axis(QCPAxis::atLeft)->setRange(e.first - pad, e.second + pad);
   }
 }
 
@@ -164,13 +187,9 @@ void TimeSeriesPlot::fitAll() {
   if (!(T > 0)) T = 1;
   for (QCPAxisRect* r : rects_) r->axis(QCPAxis::atBottom)->setRange(0, T);
   for (size_t i = 0; i < rects_.size(); ++i) {
-    double lo = std::min(seen_[i].first, floor_[i].first), up = std::max(seen_[i].second, floor_[i].second);
-    if (!(lo < up)) {
-      lo = -1;
-      up = 1;
-    }
-    const double pad = 0.06 * (up - lo);
-    rects_[i]->axis(QCPAxis::atLeft)->setRange(lo - pad, up + pad);
+    const Extent e = extent(i);
+    const double pad = 0.06 * (e.second - e.first);
+    rects_[i]->axis(QCPAxis::atLeft)->setRange(e.first - pad, e.second + pad);
   }
 }
 

@@ -22,7 +22,7 @@ class TimeSeriesPlot : public PlotPanel {
     QString suffix;          ///< appended to the lane label in the legend ("" = the label)
     Qt::PenStyle style = Qt::SolidLine;
     bool laneStyle = true;   ///< use the lane's pen style instead of `style`
-    double width = 1.6;
+    double width = 1.0;      ///< > 1 px takes Qt's slow stroker: keep dense curves at 1
     bool focusOnly = false;  ///< only the focus lane (or the first lane without one)
     bool legend = true;
     QColor color;            ///< valid: this colour instead of the lane's
@@ -33,6 +33,7 @@ class TimeSeriesPlot : public PlotPanel {
 
   void setScene(const PlotScene& scene) override;
   void appendRows(int lane, size_t from, size_t to) override;
+  void laneFinished(int lane) override;
   void followTime(double t) override;
   void fitAll() override;
 
@@ -63,8 +64,11 @@ class TimeSeriesPlot : public PlotPanel {
   std::vector<RefSignal> refs_;
   std::vector<QCPAxisRect*> rects_;
   std::vector<std::vector<QCPGraph*>> graphs_;  // [channel][lane], null where not drawn
-  std::vector<std::pair<double, double>> seen_;  // value extent per rect
-  std::vector<std::pair<double, double>> floor_;
+  using Extent = std::pair<double, double>;
+  Extent extent(size_t rect) const;  // of the references and the lanes to fit
+  std::vector<Extent> refSeen_;                 // per rect: the references
+  std::vector<std::vector<Extent>> seen_;       // per rect, per lane
+  std::vector<Extent> floor_;
 };
 
 }  // namespace fivebar::ui

@@ -22,6 +22,7 @@ VelocityLocusPlot::VelocityLocusPlot(QWidget* parent)
   p->xAxis->setLabel(tr("ẋ_ref − ẋ [m/s]"));
   p->yAxis->setLabel(tr("ẏ_ref − ẏ [m/s]"));
   setEqualAxes(p->axisRect());
+  setLegendOnTop();
   part_ = new QComboBox(this);
   part_->setToolTip(tr("The part of the trajectory whose velocity errors are drawn"));
   header()->insertWidget(0, part_);
@@ -71,14 +72,14 @@ void VelocityLocusPlot::rebuild() {
     if (d.norm() > 1e-9) dir_ = d.normalized();
   }
   direction_ = new QCPCurve(p->xAxis, p->yAxis);
-  direction_->setPen(QPen(referenceColor(), 1.3, Qt::DashLine));
+  direction_->setPen(QPen(referenceColor(), 1.0, Qt::DashLine));
   direction_->setName(tr("reference direction"));
   direction_->setData({0, 1}, {-100 * dir_.x(), 100 * dir_.x()}, {-100 * dir_.y(), 100 * dir_.y()}, true);
   for (size_t l = 0; l < scene_.lanes.size(); ++l) {
     if (!scene_.lanes[l].trace) continue;
     auto* c = new QCPCurve(p->xAxis, p->yAxis);
-    c->setPen(lanePen(static_cast<int>(l), 1.6));
-    c->setName(scene_.lanes[l].label);
+    c->setPen(lanePen(static_cast<int>(l), 1.0));
+    c->setName(laneName(static_cast<int>(l)));
     loci_[l] = c;
     appendRows(static_cast<int>(l), 0, scene_.lanes[l].trace->size());
   }
@@ -110,8 +111,10 @@ void VelocityLocusPlot::appendRows(int lane, size_t from, size_t to) {
 
 void VelocityLocusPlot::fitAll() {
   double x0 = -1e-3, x1 = 1e-3, y0 = -1e-3, y1 = 1e-3;
-  for (auto* c : loci_) {
-    if (!c || !c->visible()) continue;
+  const std::vector<bool> fit = lanesToFit();
+  for (size_t l = 0; l < loci_.size(); ++l) {
+    QCPCurve* c = loci_[l];
+    if (!c || !c->visible() || !fit[l]) continue;
     for (auto it = c->data()->constBegin(); it != c->data()->constEnd(); ++it) {
       x0 = std::min(x0, it->key);
       x1 = std::max(x1, it->key);

@@ -29,6 +29,7 @@ WorkspacePlot::WorkspacePlot(QWidget* parent)
   p->xAxis->setLabel(tr("x [m]"));
   p->yAxis->setLabel(tr("y [m]"));
   setEqualAxes(p->axisRect());
+  setLegendOnTop();
   view_ = new QComboBox(this);
   view_->addItem(tr("Mechanism and path"), static_cast<int>(View::Mechanism));
   view_->addItem(tr("Path detail (Fig. 9)"), static_cast<int>(View::Path));
@@ -76,7 +77,7 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
     map->removeFromLegend();
     bool first = true;
     for (const auto& line : w.polylines) {
-      auto* c = makeCurve(p, QPen(QColor(0x6a, 0x8c, 0xb0), 1.2), tr("workspace boundary"), first);
+      auto* c = makeCurve(p, QPen(QColor(0x6a, 0x8c, 0xb0), 1.0), tr("workspace boundary"), first);
       first = false;
       QVector<double> t, x, y;
       for (size_t k = 0; k < line.size(); ++k) {
@@ -89,7 +90,7 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
   }
   // The reference path.
   if (scene.trajectory) {
-    auto* ref = makeCurve(p, QPen(referenceColor(), 1.4, Qt::DashLine), tr("reference"), true);
+    auto* ref = makeCurve(p, QPen(referenceColor(), 1.0, Qt::DashLine), tr("reference"), true);
     const Trajectory& traj = *scene.trajectory;
     const int n = 1500;
     QVector<double> t, x, y;
@@ -102,26 +103,26 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
     }
     ref->setData(t, x, y, true);
   }
-  // One path per lane.
-  for (size_t l = 0; l < scene.lanes.size(); ++l) {
-    const PlotLane& lane = scene.lanes[l];
-    if (!lane.trace) continue;
-    QPen pen = lanePen(static_cast<int>(l), 1.8);
-    paths_[l] = makeCurve(p, pen, lane.label, true);
-  }
-  // The mechanism on top.
+  // The mechanism beneath the paths (its rods would hide them).
   const int ml = mechanismLane();
-  links_ = makeCurve(p, QPen(QColor(0x33, 0x33, 0x33), 3.0, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin),
+  links_ = makeCurve(p, QPen(QColor(0x40, 0x40, 0x40, 150), 3.0, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin),
                      ml >= 0 ? tr("mechanism (%1)").arg(scene.lanes[static_cast<size_t>(ml)].label)
                              : tr("mechanism"),
                      true);
   joints_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
   joints_->setLineStyle(QCPCurve::lsNone);
-  joints_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(QColor(0x33, 0x33, 0x33), 1.5), Qt::white, 7));
+  joints_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(QColor(0x40, 0x40, 0x40), 1.5), Qt::white, 7));
   motors_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
   motors_->setLineStyle(QCPCurve::lsNone);
   motors_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssSquare, QPen(QColor(0x20, 0x20, 0x20), 1.5),
                                            QColor(0xff, 0xc0, 0x00), 13));
+  // One path per lane.
+  for (size_t l = 0; l < scene.lanes.size(); ++l) {
+    const PlotLane& lane = scene.lanes[l];
+    if (!lane.trace) continue;
+    QPen pen = lanePen(static_cast<int>(l), 1.0);
+    paths_[l] = makeCurve(p, pen, lane.label, true);
+  }
   effector_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
   effector_->setLineStyle(QCPCurve::lsNone);
   const QColor ec = ml >= 0 ? scene.lanes[static_cast<size_t>(ml)].color : referenceColor();
@@ -180,14 +181,18 @@ double WorkspacePlot::defaultTime() const {
   if (ml < 0) return nan();
   const Trace* tr = scene_.lanes[static_cast<size_t>(ml)].trace;
   if (!tr || tr->rows.empty()) return nan();
-  // The moment of the largest distortion of the focus mode: the interesting pose.
+  // Mid-motion of the last part (the overloaded one): where the reference is fastest.
+  const int lastPart = scene_.trajectory ? scene_.trajectory->parts() - 1 : 0;
   size_t best = tr->rows.size() - 1;
-  double dmax = 0;
-  for (size_t i = 0; i < tr->rows.size(); ++i)
-    if (tr->rows[i][kD] > dmax) {
-      dmax = tr->rows[i][kD];
+  double vmax = -1;
+  for (size_t i = 0; i < tr->rows.size(); ++i) {
+    const Trace::Row& r = tr->rows[i];
+    const double v = std::hypot(r[kVxRef], r[kVyRef]);
+    if (static_cast<int>(r[kPart]) == lastPart && v > vmax) {
+      vmax = v;
       best = i;
     }
+  }
   return tr->rows[best][kT];
 }
 
@@ -254,9 +259,10 @@ void WorkspacePlot::fitAll() {
     const Trajectory& traj = *scene_.trajectory;
     for (int i = 0; i <= 400; ++i) include(traj.eval(traj.duration() * i / 400).x);
   }
+  const std::vector<bool> fit = lanesToFit();
   for (size_t l = 0; l < scene_.lanes.size(); ++l) {
     const Trace* tr = scene_.lanes[l].trace;
-    if (!tr) continue;
+    if (!tr || !fit[l]) continue;
     for (size_t i = 0; i < tr->rows.size(); i += 16) include(Vec2(tr->rows[i][kX], tr->rows[i][kY]));
   }
   const RobotParams& rp = scene_.params.robot;

@@ -45,6 +45,7 @@ ParamPanel::ParamPanel(StudioDocument* doc, QWidget* parent) : QWidget(parent), 
   for (const QString& g : paramGroups()) box->addWidget(buildGroup(g));
   box->addStretch(1);
   connect(doc_, &StudioDocument::paramsChanged, this, [this] { syncFromDocument(); });
+  setLinkedUmax(doc_->params().saturation.u_max[0] == doc_->params().saturation.u_max[1]);
   syncFromDocument();
 }
 
@@ -123,7 +124,8 @@ QWidget* ParamPanel::buildGroup(const QString& group) {
       for (int i = 0; i < f.choices.size(); ++i) {
         if (f.key == "anti_windup.mode") {
           const std::string m = f.choices[i].toStdString();
-          combo->addItem(modeIcon(m), f.choiceLabels[i] + QStringLiteral(" — ") + modeLabel(m), f.choices[i]);
+          const QString shown = modeLabel(m) == f.choices[i] ? modeLabel(m) : modeLabel(m) + " (" + f.choices[i] + ")";
+          combo->addItem(modeIcon(m), shown, f.choices[i]);
           combo->setItemData(i, modeStyle(m).description, Qt::ToolTipRole);
         } else {
           combo->addItem(f.choiceLabels[i], f.choices[i]);
