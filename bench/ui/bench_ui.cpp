@@ -11,6 +11,7 @@
 #include <QApplication>
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
+#include <QTimer>
 #include <algorithm>
 #include <benchmark/benchmark.h>
 #include <memory>
@@ -29,15 +30,7 @@ namespace {
 
 using fivebar::ui::MainWindow;
 
-bool waitFor(const std::function<bool()>& done, int timeoutMs) {
-  QElapsedTimer clock;
-  clock.start();
-  while (!done()) {
-    if (clock.elapsed() > timeoutMs) return false;
-    QApplication::processEvents(QEventLoop::AllEvents, 1);
-  }
-  return true;
-}
+bool waitFor(const std::function<bool()>& done, int timeoutMs) { return fivebar::ui::waitUntil(done, timeoutMs); }
 
 bool current(const MainWindow& w) {
   const auto s = w.currentStudy();
@@ -112,14 +105,16 @@ void StudioRealtimeCpu(benchmark::State& state) {
     wall.start();
     rt->play();
     double simAcc = 0;
-    while (wall.elapsed() < 5000) {
-      QApplication::processEvents(QEventLoop::AllEvents, 5);
-      if (rt->finished()) {  // the scenario lasts about 1.3 s: start over
+    // The scenario lasts about 1.3 s: start over whenever it ends.
+    auto again = QObject::connect(rt, &fivebar::ui::RealtimeRunner::runFinished, [&] {
+      QTimer::singleShot(0, [&] {
         simAcc += rt->simTime();
         rt->reset();
         rt->play();
-      }
-    }
+      });
+    });
+    waitFor([&] { return wall.elapsed() >= 5000; }, 6000);
+    QObject::disconnect(again);
     simAcc += rt->simTime();
     rt->pause();
     const double wallS = static_cast<double>(wall.nsecsElapsed()) * 1e-9;

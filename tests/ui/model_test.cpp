@@ -63,7 +63,9 @@ TEST(ParamFields, ErrorsLandOnTheirEditor) {
   EXPECT_EQ(fieldForError("robot.tau_max[1]"), "robot.tau_max");
   EXPECT_EQ(fieldForError("saturation.u_max[1]"), "saturation.u_max[1]");
   EXPECT_EQ(fieldForError("scenario.segments[3].to"), "scenario.builtin");
-  EXPECT_EQ(fieldForError("bullet.payload"), "plant.type");
+  EXPECT_EQ(fieldForError("bullet.payload"), "plant.mismatch.payload");
+  EXPECT_EQ(fieldForError("bullet.crank_mass_error"), "plant.mismatch.crank_mass_scale");
+  EXPECT_EQ(fieldForError("bullet.solver_iterations"), "plant.type");
   EXPECT_TRUE(fieldForError("robot.crank[0]").isEmpty());
   // Validation errors of every field the panel edits name a field it has.
   ParamSet p;

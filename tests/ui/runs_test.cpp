@@ -1,7 +1,9 @@
 // Instant and real-time runs: newest request wins, diverging runs are shown as diverged while
 // the GUI stays responsive, the real-time runner follows the clock and draws per frame.
 #include <iostream>
+#include <QComboBox>
 #include <QSignalSpy>
+#include <QUndoStack>
 #include <QTimer>
 #include <gtest/gtest.h>
 #include <qcustomplot.h>
@@ -13,6 +15,8 @@
 #include "ui/plots/nyquist_plot.h"
 #include "ui/plots/plot_panel.h"
 #include "ui/plots/workspace_plot.h"
+#include "ui/widgets/number_editor.h"
+#include "ui/widgets/param_panel.h"
 
 namespace fivebar::ui::test {
 namespace {
@@ -197,6 +201,66 @@ TEST(Runs, ModesHaveTheSameColourInEveryPlot) {
     }
     EXPECT_EQ(colours.size(), 1u) << mode;
   }
+}
+
+}  // namespace
+}  // namespace fivebar::ui::test
+
+namespace fivebar::ui::test {
+namespace {
+
+TEST(Runs, TheBulletPlantRunsFromThePlantSelector) {
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  w->setSelectedModes({"awca"});
+  ASSERT_TRUE(w.waitCurrent());
+  ParamPanel* panel = w->paramPanel();
+  NumberEditor* friction = panel->numberEditor("plant.mismatch.viscous_active");
+  ASSERT_NE(friction, nullptr);
+  EXPECT_FALSE(friction->isEnabled()) << "friction is the Bullet plant's only";
+  QComboBox* plant = panel->choiceEditor("plant.type");
+  ASSERT_NE(plant, nullptr);
+  const int bullet = plant->findData("bullet");
+  ASSERT_GE(bullet, 0);
+  plant->setCurrentIndex(bullet);
+  emit plant->activated(bullet);
+  EXPECT_EQ(w->document()->params().plant.type, "bullet");
+  EXPECT_TRUE(friction->isEnabled());
+  ASSERT_TRUE(w.waitCurrent(60000));
+  const ModeRun& run = w->currentStudy()->runs.front();
+  EXPECT_TRUE(run.error.empty()) << run.error;
+  EXPECT_FALSE(run.diverged()) << run.metrics.reason;
+  EXPECT_GT(run.trace->size(), 1000u);
+  EXPECT_FALSE(panel->hasError("plant.type"));
+}
+
+}  // namespace
+}  // namespace fivebar::ui::test
+
+namespace fivebar::ui::test {
+namespace {
+
+TEST(Runs, APlantThatRefusesTheSetIsShownWhereItIs) {
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  w->setSelectedModes({"awcs", "awca"});
+  // The panel accepts crank masses 0 (the model plant can do without them); the Bullet plant
+  // refuses massless cranks: the run reports it on the field, the studio carries on.
+  ParamSet p = w->document()->params();
+  p.plant.type = "bullet";
+  p.plant.mismatch.crank_mass_scale = 0;
+  w->document()->change(p, "massless cranks on Bullet");
+  ASSERT_TRUE(w.waitCurrent(60000));
+  const auto study = w->currentStudy();
+  ASSERT_FALSE(study->error.empty()) << "every mode refused for the same reason";
+  EXPECT_TRUE(w->paramPanel()->hasError("plant.mismatch.crank_mass_scale"))
+      << w->paramPanel()->errorText("plant.mismatch.crank_mass_scale").toStdString();
+  EXPECT_FALSE(w->runMessage().isEmpty());
+  // A valid set again clears the mark.
+  w->document()->undoStack()->undo();
+  ASSERT_TRUE(w.waitCurrent(60000));
+  EXPECT_TRUE(w->currentStudy()->error.empty());
+  EXPECT_FALSE(w->paramPanel()->hasError("plant.mismatch.crank_mass_scale"));
 }
 
 }  // namespace

@@ -12,18 +12,13 @@
 #include "ui/main_window.h"
 #include "ui/model/simulation_worker.h"
 #include "ui/model/studio_document.h"
+#include "ui/studio_app.h"
 
 namespace fivebar::ui::test {
 
-/// Runs the event loop until `done` holds or `timeoutMs` passed; returns done().
+/// Runs the event loop (without spinning) until `done` holds or `timeoutMs` passed.
 inline bool waitFor(const std::function<bool()>& done, int timeoutMs = 20000) {
-  QElapsedTimer clock;
-  clock.start();
-  while (!done()) {
-    if (clock.elapsed() > timeoutMs) return false;
-    QApplication::processEvents(QEventLoop::AllEvents, 10);
-  }
-  return true;
+  return waitUntil(done, timeoutMs);
 }
 
 /// True when `w` shows a study of its document's current parameters.

@@ -1,5 +1,6 @@
 #include "ui/model/param_fields.h"
 
+#include <QMap>
 #include <QRegularExpression>
 
 namespace fivebar::ui {
@@ -230,6 +231,16 @@ QString fieldForError(const QString& errorField) {
   QString base = errorField;
   base.remove(index);
   if (findField(base)) return base;
+  // The Bullet plant names its own settings (core/sim/bullet_plant.hpp): the mismatch fields.
+  static const QMap<QString, QString> bullet{{"bullet.payload", "plant.mismatch.payload"},
+                                             {"bullet.crank_mass_error", "plant.mismatch.crank_mass_scale"},
+                                             {"bullet.rod_mass_error", "plant.mismatch.rod_mass_scale"},
+                                             {"bullet.rotor_inertia_error", "plant.mismatch.rotor_inertia_scale"},
+                                             {"bullet.motor_viscous", "plant.mismatch.viscous_active"},
+                                             {"bullet.motor_coulomb", "plant.mismatch.coulomb_active"},
+                                             {"bullet.passive_viscous", "plant.mismatch.viscous_passive"},
+                                             {"bullet.passive_coulomb", "plant.mismatch.coulomb_passive"}};
+  if (bullet.contains(errorField)) return bullet.value(errorField);
   if (errorField.startsWith("scenario.")) return "scenario.builtin";
   if (errorField.startsWith("bullet.") || errorField.startsWith("plant.")) return "plant.type";
   if (errorField.startsWith("saturation.")) return "saturation.mode";

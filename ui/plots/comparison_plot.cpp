@@ -47,6 +47,10 @@ ComparisonPlot::ComparisonPlot(QWidget* parent)
   p->xAxis->setSubTicks(false);
   p->xAxis->setTickLength(0, 3);
   setLegendOnTop();
+  caption_ = new QCPTextElement(p, QString(), QFont(font().family(), 8));
+  caption_->setMargins(QMargins(8, 0, 8, 2));
+  p->plotLayout()->addElement(p->plotLayout()->rowCount(), 0, caption_);
+  p->plotLayout()->setRowStretchFactor(p->plotLayout()->rowCount() - 1, 0.001);
   norm_ = new QComboBox(this);
   norm_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
   norm_->setToolTip(tr("Every metric is divided by this mode's value (the paper: (b), saturated)"));
@@ -90,12 +94,15 @@ void ComparisonPlot::setScene(const PlotScene& scene) {
 
 void ComparisonPlot::appendRows(int, size_t, size_t) {}
 
-void ComparisonPlot::laneFinished(int) {
-  // A finished study arrives complete (setScene built the bars); real-time lanes end one by one.
-  if (scene_.live) rebuild();
+void ComparisonPlot::laneFinished(int lane) {
+  // A finished study arrives complete (setScene built the bars); real-time lanes, and the
+  // controller's run beside a study, end one by one.
+  const auto l = static_cast<size_t>(lane);
+  if (scene_.live || l >= finishedAtBuild_.size() || !finishedAtBuild_[l]) rebuild();
 }
 
 void ComparisonPlot::rebuild() {
+  rebuilt_ = true;
   QCustomPlot* p = plot();
   p->clearPlottables();
   p->clearItems();
@@ -103,6 +110,8 @@ void ComparisonPlot::rebuild() {
   const auto& names = metricNames();
   const size_t nl = scene_.lanes.size(), nm = names.size();
   values_.assign(nl, std::vector<double>(nm, nan()));
+  finishedAtBuild_.assign(nl, false);
+  for (size_t l = 0; l < nl; ++l) finishedAtBuild_[l] = scene_.lanes[l].finished;
 
   // The reference: the chosen mode, or (diverged / unfinished) awcs, then the first usable lane.
   const auto usable = [&](int l) {
@@ -166,7 +175,8 @@ void ComparisonPlot::rebuild() {
       t->setRotation(-90);
       t->setPadding(QMargins(3, 0, 0, 0));
       t->position->setCoords(static_cast<double>(m) + offset, std::min(r, kCap));
-      t->setText(QString::number(r, 'f', r >= 10 ? 0 : 2));
+      // Small ratios are the interesting ones (AWCA's distortion area): two significant digits.
+      t->setText(r >= 10 ? QString::number(r, 'f', 0) : (r >= 0.1 ? QString::number(r, 'f', 2) : QString::number(r, 'g', 2)));
       t->setClipToAxisRect(true);
     }
     bars->setData(keys, vals);
@@ -176,20 +186,17 @@ void ComparisonPlot::rebuild() {
   one->point1->setCoords(-1, 1);
   one->point2->setCoords(1, 1);
   one->setPen(QPen(referenceColor(), 1, Qt::DashLine));
-  if (!note.isEmpty() || refLane_ < 0) {
-    auto* t = new QCPItemText(p);
-    t->position->setType(QCPItemPosition::ptAxisRectRatio);
-    t->position->setCoords(0.99, 0.02);
-    t->setPositionAlignment(Qt::AlignRight | Qt::AlignTop);
-    t->setFont(QFont(font().family(), 8));
-    t->setColor(QColor(0xb0, 0x00, 0x00));
-    t->setBrush(QColor(255, 255, 255, 220));
-    bool running = false;
-    for (const auto& l : scene_.lanes) running = running || (!l.finished && l.trace);
-    t->setText(refLane_ >= 0 ? note
-                             : (running ? tr("the bars appear when the runs have ended")
-                                        : tr("no finished run to normalize to")));
-  }
+  bool running = false;
+  for (const auto& l : scene_.lanes) running = running || (!l.finished && l.trace);
+  QString caption;
+  if (refLane_ < 0)
+    caption = running ? tr("The bars appear when the runs have ended.") : tr("No finished run to normalize to.");
+  else if (!note.isEmpty())
+    caption = note + tr(" (dashed: 1)");
+  else
+    caption = tr("Each metric divided by its value for %1 (dashed: 1)").arg(scene_.lanes[static_cast<size_t>(refLane_)].label);
+  caption_->setText(caption);
+  caption_->setTextColor(note.isEmpty() && refLane_ >= 0 ? QColor(0x30, 0x30, 0x30) : QColor(0xb0, 0x00, 0x00));
   p->yAxis->setLabel(refLane_ >= 0
                          ? tr("relative to %1 [–]").arg(scene_.lanes[static_cast<size_t>(refLane_)].label)
                          : tr("relative [–]"));

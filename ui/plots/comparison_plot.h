@@ -8,6 +8,7 @@
 #include "ui/plots/plot_panel.h"
 
 class QComboBox;
+class QCPTextElement;
 
 namespace fivebar::ui {
 
@@ -21,6 +22,11 @@ class ComparisonPlot : public PlotPanel {
   void appendRows(int lane, size_t from, size_t to) override;
   void laneFinished(int lane) override;
   void fitAll() override;
+  bool changedByFrame() const override {
+    const bool changed = rebuilt_;
+    rebuilt_ = false;
+    return changed;
+  }
 
   /// The mode the bars are normalized to (what the combo box asks for).
   QString normalizeTo() const;
@@ -42,9 +48,12 @@ class ComparisonPlot : public PlotPanel {
   void updateTicks();
   void resizeEvent(QResizeEvent* event) override;
   QComboBox* norm_ = nullptr;
+  QCPTextElement* caption_ = nullptr;  // what the bars are normalized to, below the plot
   bool valuesInTicks_ = true;
+  mutable bool rebuilt_ = true;  // since the last real-time frame
   int refLane_ = -1;
   std::vector<std::vector<double>> values_;  // [lane][metric]
+  std::vector<bool> finishedAtBuild_;        // [lane]: finished when the bars were built
   double width_ = 0.2;
 };
 

@@ -58,16 +58,24 @@ NyquistPlot::NyquistPlot(QWidget* parent)
 
 bool NyquistPlot::sampledLoci() const { return sampled_->isChecked(); }
 
+bool NyquistPlot::changedByFrame() const {
+  // Only the markers of the reached amplitude move, and only while it grows.
+  const bool changed = rebuilt_;
+  rebuilt_ = false;
+  return changed;
+}
+
 void NyquistPlot::setScene(const PlotScene& scene) {
   PlotPanel::setScene(scene);
   reached_.assign(scene.lanes.size(), nan());
   rebuild();
 }
 
-void NyquistPlot::setAnalysis(std::shared_ptr<const analysis::AnalysisResult> a, const QString& error) {
+void NyquistPlot::setAnalysis(std::shared_ptr<const analysis::AnalysisResult> a, const QString& error,
+                              bool rebuildNow) {
   analysis_ = std::move(a);
   error_ = error;
-  rebuild();
+  if (rebuildNow) rebuild();
 }
 
 double NyquistPlot::reachedAmplitude(int lane) const {
@@ -87,12 +95,15 @@ void NyquistPlot::appendRows(int lane, size_t from, size_t to) {
     if (std::isfinite(u)) m = std::max(m, u);
   }
   if (to > from) reached_[static_cast<size_t>(lane)] = m;
-  updateMarkers();
+  // Redraw the markers when the amplitude moved visibly (0.5 %).
+  const double shown = lane < static_cast<int>(drawn_.size()) ? drawn_[static_cast<size_t>(lane)] : nan();
+  if (!std::isfinite(shown) || std::abs(m - shown) > 5e-3 * std::max(1e-9, shown)) updateMarkers();
 }
 
 void NyquistPlot::laneFinished(int) { updateMarkers(); }
 
 void NyquistPlot::rebuild() {
+  rebuilt_ = true;
   QCustomPlot* p = plot();
   p->clearPlottables();
   p->clearItems();
@@ -221,6 +232,8 @@ void NyquistPlot::rebuild() {
 }
 
 void NyquistPlot::updateMarkers() {
+  drawn_ = reached_;
+  rebuilt_ = true;
   if (!analysis_) return;
   QCustomPlot* p = plot();
   // One marker per lane on -1/N at the amplitude its run reached.

@@ -28,9 +28,12 @@ class NyquistPlot : public PlotPanel {
   void appendRows(int lane, size_t from, size_t to) override;
   void laneFinished(int lane) override;
   void fitAll() override;
+  bool changedByFrame() const override;
 
-  /// The analysis to draw (null: none, `error` says why).
-  void setAnalysis(std::shared_ptr<const analysis::AnalysisResult> a, const QString& error = {});
+  /// The analysis to draw (null: none, `error` says why). `redraw` false: only keep it, the
+  /// next setScene() draws it.
+  void setAnalysis(std::shared_ptr<const analysis::AnalysisResult> a, const QString& error = {},
+                   bool rebuildNow = true);
   const analysis::AnalysisResult* analysis() const { return analysis_.get(); }
   /// u^/u_max reached by lane (NaN before any data).
   double reachedAmplitude(int lane) const;
@@ -52,7 +55,9 @@ class NyquistPlot : public PlotPanel {
   QCheckBox* velocity_ = nullptr;
   QCheckBox* full_ = nullptr;
   QCheckBox* sampled_ = nullptr;
-  std::vector<double> reached_;  // per lane: max |u_i| / u_max so far
+  std::vector<double> reached_;  // per lane: max |u_i| so far (m/s^2)
+  std::vector<double> drawn_;    // per lane: the amplitude the markers show
+  mutable bool rebuilt_ = true;
   QCPCurve* reachedCurve_ = nullptr;
   QCPTextElement* caption_ = nullptr;  // the harmonic-balance verdicts, below the plot
   std::vector<QCPCurve*> loci_;

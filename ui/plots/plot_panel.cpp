@@ -15,7 +15,9 @@
 namespace fivebar::ui {
 namespace {
 
-constexpr const char* kCursorLayer = "cursor";
+// The cursor lives on QCustomPlot's topmost buffered layer, so that moving it replots only that
+// layer, and a full replot composes two buffers, not four.
+constexpr const char* kCursorLayer = "overlay";
 
 QString formatValue(double v) {
   if (!std::isfinite(v)) return QStringLiteral("—");
@@ -74,9 +76,9 @@ PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
   plot_->setNoAntialiasingOnDrag(true);
   plot_->setAntialiasedElements(QCP::aePlottables | QCP::aeItems | QCP::aeLegendItems);
   plot_->setPlottingHint(QCP::phCacheLabels, true);
-  plot_->addLayer(kCursorLayer, nullptr, QCustomPlot::limAbove);
-  plot_->layer(kCursorLayer)->setMode(QCPLayer::lmBuffered);
   plot_->setMinimumSize(220, 160);
+  // The plot paints every pixel itself: no background to paint beneath it at each replot.
+  plot_->setAttribute(Qt::WA_OpaquePaintEvent);
   box->addWidget(plot_, 1);
 
   styleAxisRect(plot_->axisRect());
@@ -128,7 +130,7 @@ void PlotPanel::styleAxisRect(QCPAxisRect* rect) const {
     a->setSubTickPen(QPen(QColor(120, 120, 120)));
     a->grid()->setPen(QPen(QColor(225, 225, 225), 1, Qt::SolidLine));
     a->grid()->setSubGridPen(QPen(QColor(242, 242, 242), 1, Qt::SolidLine));
-    a->grid()->setSubGridVisible(true);
+    a->grid()->setSubGridVisible(false);
     a->grid()->setZeroLinePen(QPen(QColor(185, 185, 185), 1));
     a->setLabelPadding(3);
   }
@@ -157,6 +159,7 @@ QCPGraph* PlotPanel::addLaneGraph(QCPAxis* key, QCPAxis* value, int lane, const 
 
 void PlotPanel::setScene(const PlotScene& scene) {
   scene_ = scene;
+  legendDirty_ = true;
   plot_->clearItems();
   cursorLines_.clear();
   cursorTexts_.clear();
@@ -166,6 +169,7 @@ void PlotPanel::setScene(const PlotScene& scene) {
 
 void PlotPanel::finishLane(int lane, const Metrics& metrics) {
   if (lane < 0 || lane >= static_cast<int>(scene_.lanes.size())) return;
+  legendDirty_ = true;  // names may change ("diverged")
   scene_.lanes[static_cast<size_t>(lane)].finished = true;
   scene_.lanes[static_cast<size_t>(lane)].metrics = metrics;
   laneFinished(lane);
@@ -193,7 +197,12 @@ void PlotPanel::setLegendOnTop() {
 }
 
 void PlotPanel::updateLegendWrap() {
-  if (!legendOnTop_) return;
+  // Measuring the entries lays out their text: only after a resize or new entries.
+  if (!legendOnTop_ || (plot_->width() == legendWidth_ && plot_->legend->itemCount() == legendItems_ && !legendDirty_))
+    return;
+  legendWidth_ = plot_->width();
+  legendItems_ = plot_->legend->itemCount();
+  legendDirty_ = false;
   QCPLegend* lg = plot_->legend;
   std::vector<int> widths;
   for (int i = 0; i < lg->itemCount(); ++i)
@@ -266,6 +275,38 @@ long PlotPanel::rowAt(int lane, double t) const {
   const long n = static_cast<long>(rows.size());
   const long i = std::lround((t - rows[0][kT]) / Ts);
   return std::clamp(i, 0L, n - 1);
+}
+
+std::vector<Vec2> PlotPanel::simplified(const std::vector<Vec2>& line, double tolerance) {
+  if (line.size() < 3) return line;
+  std::vector<char> keep(line.size(), 0);
+  keep.front() = keep.back() = 1;
+  std::vector<std::pair<size_t, size_t>> stack{{0, line.size() - 1}};
+  while (!stack.empty()) {
+    const auto [a, b] = stack.back();
+    stack.pop_back();
+    const Vec2 d = line[b] - line[a];
+    const double len = d.norm();
+    double worst = -1;
+    size_t at = a;
+    for (size_t i = a + 1; i < b; ++i) {
+      const Vec2 r = line[i] - line[a];
+      const double dist = len > 0 ? std::abs(d.x() * r.y() - d.y() * r.x()) / len : r.norm();
+      if (dist > worst) {
+        worst = dist;
+        at = i;
+      }
+    }
+    if (worst > tolerance) {
+      keep[at] = 1;
+      stack.push_back({a, at});
+      stack.push_back({at, b});
+    }
+  }
+  std::vector<Vec2> out;
+  for (size_t i = 0; i < line.size(); ++i)
+    if (keep[i]) out.push_back(line[i]);
+  return out;
 }
 
 void PlotPanel::fitEqual(QCPAxisRect* rect, double x0, double x1, double y0, double y1) {

@@ -55,6 +55,12 @@ class PlotPanel : public QWidget {
   void redraw();
   /// Replots now (benchmarks, exports).
   void redrawNow();
+  /// Real time: whether the last frame changed what the plot shows (plots that only change
+  /// when a lane ends are not redrawn every frame).
+  virtual bool changedByFrame() const { return true; }
+  /// Real time: redraws what a frame changed (plots with a static background redraw only
+  /// their moving layer).
+  virtual void redrawFrame() { redraw(); }
   /// Number of replots done so far.
   long replotCount() const { return replots_; }
 
@@ -90,6 +96,7 @@ class PlotPanel : public QWidget {
   void setEqualAxes(QCPAxisRect* rect) { equalRect_ = rect; }
   /// Equal-axes plots: fit again on every resize (until the user zooms or pans).
   void setAutoFit(bool on) { autoFit_ = on; }
+  bool autoFitting() const { return autoFit_; }
   /// Moves the legend out of the plot into a row above it, its entries side by side (wrapped
   /// to the width).
   void setLegendOnTop();
@@ -98,6 +105,9 @@ class PlotPanel : public QWidget {
   QString laneName(int lane) const;
   /// Lanes to fit the view to: the finished non-diverged ones (all, if none of them is).
   std::vector<bool> lanesToFit() const;
+  /// Drops the points of a polyline that lie within `tolerance` of the line through their
+  /// neighbours (Douglas-Peucker): straight stretches cost two points to draw.
+  static std::vector<Vec2> simplified(const std::vector<Vec2>& line, double tolerance);
   /// Index of the trace row at time t of lane (clamped), -1 when empty.
   long rowAt(int lane, double t) const;
   static double nan() { return std::nan(""); }
@@ -124,6 +134,8 @@ class PlotPanel : public QWidget {
   QCPItemText* pointText_ = nullptr;
   long replots_ = 0;
   bool legendOnTop_ = false;
+  bool legendDirty_ = true;
+  int legendWidth_ = -1, legendItems_ = -1;
   bool dirty_ = false;
 };
 

@@ -27,7 +27,7 @@ VelocityLocusPlot::VelocityLocusPlot(QWidget* parent)
   part_->setToolTip(tr("The part of the trajectory whose velocity errors are drawn"));
   header()->insertWidget(0, part_);
   connect(part_, &QComboBox::activated, this, [this] {
-    rebuild();
+    rebuild(true);
     fitAll();
     redraw();
   });
@@ -53,10 +53,10 @@ void VelocityLocusPlot::setScene(const PlotScene& scene) {
   part_->setCurrentIndex(idx);
   part_->blockSignals(false);
   PlotPanel::setScene(scene);
-  rebuild();
+  rebuild(false);
 }
 
-void VelocityLocusPlot::rebuild() {
+void VelocityLocusPlot::rebuild(bool withData) {
   QCustomPlot* p = plot();
   p->clearPlottables();
   p->clearItems();
@@ -81,7 +81,7 @@ void VelocityLocusPlot::rebuild() {
     c->setPen(lanePen(static_cast<int>(l), 1.0));
     c->setName(laneName(static_cast<int>(l)));
     loci_[l] = c;
-    appendRows(static_cast<int>(l), 0, scene_.lanes[l].trace->size());
+    if (withData) appendRows(static_cast<int>(l), 0, scene_.lanes[l].trace->size());
   }
   markers_ = new QCPCurve(p->xAxis, p->yAxis);
   markers_->removeFromLegend();
@@ -94,6 +94,23 @@ void VelocityLocusPlot::appendRows(int lane, size_t from, size_t to) {
   const Trace* tr = scene_.lanes[static_cast<size_t>(lane)].trace;
   to = std::min(to, tr->rows.size());
   QVector<double> t, x, y;
+  if (from == 0 && tr->rows.size() == to && !scene_.live) {
+    // A whole run: simplified to 0.1 mm/s.
+    std::vector<Vec2> pts;
+    for (size_t i = 0; i < to; ++i) {
+      const Trace::Row& r = tr->rows[i];
+      const Vec2 e = velocityError(r);
+      if (inPart(r) && std::isfinite(e.x()) && std::isfinite(e.y())) pts.push_back(e);
+    }
+    pts = simplified(pts, 1e-4);
+    for (size_t i = 0; i < pts.size(); ++i) {
+      t << static_cast<double>(i);
+      x << pts[i].x();
+      y << pts[i].y();
+    }
+    loci_[static_cast<size_t>(lane)]->setData(t, x, y, true);
+    return;
+  }
   Vec2& last = lastKept_[static_cast<size_t>(lane)];
   for (size_t i = from; i < to; ++i) {
     const Trace::Row& r = tr->rows[i];

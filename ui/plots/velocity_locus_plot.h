@@ -29,7 +29,8 @@ class VelocityLocusPlot : public PlotPanel {
   QString cursorText(double x, double y) const override;
 
  private:
-  void rebuild();
+  /// New curves; `withData`: filled with the lanes' rows so far (a change of the part).
+  void rebuild(bool withData);
   bool inPart(const Trace::Row& r) const;
 
   QComboBox* part_ = nullptr;

@@ -12,6 +12,9 @@ namespace fivebar::ui {
 namespace {
 
 constexpr double kDecimate = 2e-4;  // m: a path point is kept once it moved this far
+// The moving parts (paths, mechanism, markers) on a buffered layer of their own, above the
+// static ones (workspace, boundary, reference, axes, legend).
+constexpr const char* kLiveLayer = "live";
 
 QCPCurve* makeCurve(QCustomPlot* p, const QPen& pen, const QString& name, bool legend) {
   auto* c = new QCPCurve(p->xAxis, p->yAxis);
@@ -30,6 +33,13 @@ WorkspacePlot::WorkspacePlot(QWidget* parent)
   p->yAxis->setLabel(tr("y [m]"));
   setEqualAxes(p->axisRect());
   setLegendOnTop();
+  p->addLayer(kLiveLayer, p->layer("legend"), QCustomPlot::limAbove);
+  p->layer(kLiveLayer)->setMode(QCPLayer::lmBuffered);
+  connect(p, &QCustomPlot::afterReplot, this, [this, p] {
+    drawnRange_ = QRectF(QPointF(p->xAxis->range().lower, p->yAxis->range().lower),
+                         QPointF(p->xAxis->range().upper, p->yAxis->range().upper));
+    drawnSize_ = p->size();
+  });
   view_ = new QComboBox(this);
   view_->addItem(tr("Mechanism and path"), static_cast<int>(View::Mechanism));
   view_->addItem(tr("Path detail (Fig. 9)"), static_cast<int>(View::Path));
@@ -62,23 +72,27 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
   // The workspace: where poseOk holds (shaded) and its boundary.
   if (scene.boundary && scene.boundary->nx > 0) {
     const WorkspaceBoundary& w = *scene.boundary;
-    auto* map = new QCPColorMap(p->xAxis, p->yAxis);
-    map->data()->setSize(w.nx, w.ny);
-    map->data()->setRange(QCPRange(w.x0, w.x0 + (w.nx - 1) * w.dx), QCPRange(w.y0, w.y0 + (w.ny - 1) * w.dy));
-    for (int j = 0; j < w.ny; ++j)
-      for (int i = 0; i < w.nx; ++i) map->data()->setCell(i, j, w.inside(i, j) ? 1.0 : 0.0);
-    QCPColorGradient g;
-    g.clearColorStops();
-    g.setColorStopAt(0, QColor(255, 255, 255));
-    g.setColorStopAt(1, QColor(0xea, 0xf2, 0xfb));
-    map->setGradient(g);
-    map->setDataRange(QCPRange(0, 1));
-    map->setInterpolate(true);
-    map->removeFromLegend();
+    if (regionOf_ != &w || region_.isNull()) {
+      // One pixel per grid cell (rows from the top), smoothed up four times.
+      // Opaque (outside = the plot's white): a plain copy per frame, no blending.
+      QImage cells(w.nx, w.ny, QImage::Format_RGB32);
+      const QRgb inside = qRgb(0xea, 0xf2, 0xfb), outside = qRgb(0xff, 0xff, 0xff);
+      for (int j = 0; j < w.ny; ++j)
+        for (int i = 0; i < w.nx; ++i) cells.setPixel(i, w.ny - 1 - j, w.inside(i, j) ? inside : outside);
+      region_ = QPixmap::fromImage(cells.scaled(4 * w.nx, 4 * w.ny, Qt::IgnoreAspectRatio, Qt::SmoothTransformation));
+      regionOf_ = &w;
+    }
+    auto* shade = new QCPItemPixmap(p);
+    shade->setPixmap(region_);
+    shade->setScaled(true, Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
+    shade->topLeft->setCoords(w.x0 - 0.5 * w.dx, w.y0 + (w.ny - 0.5) * w.dy);
+    shade->bottomRight->setCoords(w.x0 + (w.nx - 0.5) * w.dx, w.y0 - 0.5 * w.dy);
+    shade->setLayer("background");  // beneath the grid and every curve
     bool first = true;
-    for (const auto& line : w.polylines) {
+    for (const auto& full : w.polylines) {
       auto* c = makeCurve(p, QPen(QColor(0x6a, 0x8c, 0xb0), 1.0), tr("workspace boundary"), first);
       first = false;
+      const std::vector<Vec2> line = simplified(full, 1e-4);
       QVector<double> t, x, y;
       for (size_t k = 0; k < line.size(); ++k) {
         t << static_cast<double>(k);
@@ -93,13 +107,14 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
     auto* ref = makeCurve(p, QPen(referenceColor(), 1.0, Qt::DashLine), tr("reference"), true);
     const Trajectory& traj = *scene.trajectory;
     const int n = 1500;
+    std::vector<Vec2> pts;
+    for (int i = 0; i <= n; ++i) pts.push_back(traj.eval(traj.duration() * i / n).x);
+    pts = simplified(pts, 2e-5);
     QVector<double> t, x, y;
-    for (int i = 0; i <= n; ++i) {
-      const double ti = traj.duration() * i / n;
-      const Vec2 r = traj.eval(ti).x;
-      t << ti;
-      x << r.x();
-      y << r.y();
+    for (size_t i = 0; i < pts.size(); ++i) {
+      t << static_cast<double>(i);
+      x << pts[i].x();
+      y << pts[i].y();
     }
     ref->setData(t, x, y, true);
   }
@@ -109,7 +124,9 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
                      ml >= 0 ? tr("mechanism (%1)").arg(scene.lanes[static_cast<size_t>(ml)].label)
                              : tr("mechanism"),
                      true);
+  links_->setLayer(kLiveLayer);
   joints_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
+  joints_->setLayer(kLiveLayer);
   joints_->setLineStyle(QCPCurve::lsNone);
   joints_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(QColor(0x40, 0x40, 0x40), 1.5), Qt::white, 7));
   motors_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
@@ -122,15 +139,19 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
     if (!lane.trace) continue;
     QPen pen = lanePen(static_cast<int>(l), 1.0);
     paths_[l] = makeCurve(p, pen, lane.label, true);
+    paths_[l]->setLayer(kLiveLayer);
   }
   effector_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
+  effector_->setLayer(kLiveLayer);
   effector_->setLineStyle(QCPCurve::lsNone);
   const QColor ec = ml >= 0 ? scene.lanes[static_cast<size_t>(ml)].color : referenceColor();
   effector_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::white, 1.5), ec, 11));
   markers_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
+  markers_->setLayer(kLiveLayer);
   markers_->setLineStyle(QCPCurve::lsNone);
   markers_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(QColor(0x20, 0x20, 0x20), 1.2), Qt::white, 6));
   diverged_ = makeCurve(p, QPen(Qt::NoPen), tr("diverged"), false);
+  diverged_->setLayer(kLiveLayer);
   diverged_->setLineStyle(QCPCurve::lsNone);
   diverged_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCross, QPen(QColor(0xd6, 0x27, 0x28), 2.5), Qt::NoBrush, 14));
 
@@ -145,6 +166,24 @@ void WorkspacePlot::appendRows(int lane, size_t from, size_t to) {
   const Trace* tr = scene_.lanes[static_cast<size_t>(lane)].trace;
   to = std::min(to, tr->rows.size());
   QVector<double> t, x, y;
+  if (from == 0 && tr->rows.size() == to && !scene_.live) {
+    // A whole run: the path simplified to 10 um (the distortion is of the order of 1 mm).
+    std::vector<Vec2> pts;
+    std::vector<double> ts;
+    for (size_t i = 0; i < to; ++i) {
+      const Vec2 pnt(tr->rows[i][kX], tr->rows[i][kY]);
+      if (!std::isfinite(pnt.x()) || !std::isfinite(pnt.y())) continue;
+      pts.push_back(pnt);
+    }
+    pts = simplified(pts, 1e-5);
+    for (size_t i = 0; i < pts.size(); ++i) {
+      t << static_cast<double>(i);
+      x << pts[i].x();
+      y << pts[i].y();
+    }
+    paths_[static_cast<size_t>(lane)]->setData(t, x, y, true);
+    return;
+  }
   Vec2& last = lastKept_[static_cast<size_t>(lane)];
   for (size_t i = from; i < to; ++i) {
     const Trace::Row& r = tr->rows[i];
@@ -246,7 +285,22 @@ void WorkspacePlot::setCursorTime(double t) {
   redraw();
 }
 
+void WorkspacePlot::redrawFrame() {
+  QCustomPlot* p = plot();
+  const QRectF range(QPointF(p->xAxis->range().lower, p->yAxis->range().lower),
+                     QPointF(p->xAxis->range().upper, p->yAxis->range().upper));
+  const bool sameView = isVisible() && range == drawnRange_ && p->size() == drawnSize_ && p->legend->itemCount() > 0;
+  if (sameView && (!autoFitting() || fitBox() == lastFit_)) p->layer(kLiveLayer)->replot();
+  else redraw();
+}
+
 void WorkspacePlot::fitAll() {
+  const Box b = fitBox();
+  lastFit_ = b;
+  fitEqual(plot()->axisRect(), b.x0, b.x1, b.y0, b.y1);
+}
+
+WorkspacePlot::Box WorkspacePlot::fitBox() const {
   const auto mode = static_cast<View>(view_->currentData().toInt());
   double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
   const auto include = [&](const Vec2& v) {
@@ -291,7 +345,7 @@ void WorkspacePlot::fitAll() {
     y1 = 0.7;
   }
   const double m = (mode == View::Path ? 0.08 : 0.05) * std::max(x1 - x0, y1 - y0) + 1e-3;
-  fitEqual(plot()->axisRect(), x0 - m, x1 + m, y0 - m, y1 + m);
+  return {x0 - m, x1 + m, y0 - m, y1 + m};
 }
 
 }  // namespace fivebar::ui

@@ -4,6 +4,7 @@
 // to scale (motors A_i, cranks to the elbows B_i, rods to E) at the current time of the focus
 // mode (real time) or at the time under the mouse. x and y are scaled equally.
 
+#include <QPixmap>
 #include <vector>
 
 #include "ui/plots/plot_panel.h"
@@ -25,6 +26,7 @@ class WorkspacePlot : public PlotPanel {
   void followTime(double t) override;
   void fitAll() override;
   void setCursorTime(double t) override;
+  void redrawFrame() override;
 
   enum class View { Mechanism, Path, Workspace };
   void setView(View v);
@@ -37,6 +39,10 @@ class WorkspacePlot : public PlotPanel {
   int mechanismLane() const;
 
   QComboBox* view_ = nullptr;
+  // The shaded workspace, rendered once per geometry (a cached pixmap is a plain blit per
+  // frame, where a colour map would be rescaled every replot).
+  QPixmap region_;
+  const WorkspaceBoundary* regionOf_ = nullptr;
   std::vector<QCPCurve*> paths_;       // per lane
   std::vector<Vec2> lastKept_;         // per lane: decimation
   QCPCurve* links_ = nullptr;          // A0 - B0 - E - B1 - A1
@@ -45,6 +51,15 @@ class WorkspacePlot : public PlotPanel {
   QCPCurve* effector_ = nullptr;       // E
   QCPCurve* markers_ = nullptr;        // every lane's position at the cursor time
   QCPCurve* diverged_ = nullptr;       // where lanes diverged
+  struct Box {
+    double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+    bool operator==(const Box&) const = default;
+  };
+  Box fitBox() const;
+  // The view of the last full replot: while it holds, a frame redraws only the moving layer.
+  Box lastFit_;
+  QRectF drawnRange_;
+  QSize drawnSize_;
   double liveTime_ = std::nan("");
   double hoverTime_ = std::nan("");
   double mechTime_ = std::nan("");
