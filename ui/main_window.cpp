@@ -16,6 +16,7 @@
 #include <QSettings>
 #include <QStatusBar>
 #include <QStyle>
+#include <QTimer>
 #include <QToolBar>
 #include <QUndoView>
 #include <algorithm>
@@ -24,6 +25,9 @@
 #include "core/common/error.hpp"
 #include "core/io/export.hpp"
 #include "core/io/param_json.hpp"
+#include "ui/link/controller_link.h"
+#include "ui/link/link_panel.h"
+#include "ui/link/telemetry_overlay.h"
 #include "ui/model/autosave.h"
 #include "ui/model/mode_style.h"
 #include "ui/model/param_fields.h"
@@ -87,6 +91,20 @@ MainWindow::MainWindow(StudioOptions options, QWidget* parent) : QMainWindow(par
     for (PlotPanel* other : plots_)
       if (p != other) connect(p, &PlotPanel::timeHovered, other, &PlotPanel::setCursorTime);
   connect(nyquist_, &NyquistPlot::sampledLociToggled, this, [this] { requestRun(); });
+  ctlFlush_ = new QTimer(this);
+  ctlFlush_->setSingleShot(true);
+  ctlFlush_->setInterval(40);  // the controller's rows drawn at 25 Hz at most
+  connect(ctlFlush_, &QTimer::timeout, this, &MainWindow::flushControllerRows);
+  connect(overlay_, &TelemetryOverlay::runStarted, this, &MainWindow::rebuildScene);
+  connect(overlay_, &TelemetryOverlay::rowsAppended, this, [this] {
+    if (ctlLane_ >= 0 && !ctlFlush_->isActive()) ctlFlush_->start();
+  });
+  connect(overlay_, &TelemetryOverlay::runFinished, this, &MainWindow::onControllerRunFinished);
+  connect(linkPanel_, &LinkPanel::overlayToggled, this, &MainWindow::rebuildScene);
+  connect(linkPanel_, &LinkPanel::uploadRefused, this, [this](const QStringList& fields, const QStringList& messages) {
+    for (int i = 0; i < fields.size(); ++i)
+      if (!fields[i].isEmpty()) panel_->showRunError(fields[i], tr("the controller: %1").arg(messages.value(i)));
+  });
 
   resize(1600, 960);
   if (options_.useSettings) restoreSettings();
@@ -127,12 +145,17 @@ void MainWindow::buildDocks() {
   setCorner(Qt::TopLeftCorner, Qt::LeftDockWidgetArea);
   setCorner(Qt::TopRightCorner, Qt::RightDockWidgetArea);
 
+  // Panels scroll vertically and take the dock's width.
+  const auto scrolled = [](QWidget* w) {
+    auto* scroll = new QScrollArea;
+    scroll->setWidget(w);
+    scroll->setWidgetResizable(true);
+    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    scroll->setFrameShape(QFrame::NoFrame);
+    return scroll;
+  };
   panel_ = new ParamPanel(doc_);
-  auto* scroll = new QScrollArea;
-  scroll->setWidget(panel_);
-  scroll->setWidgetResizable(true);
-  scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-  scroll->setFrameShape(QFrame::NoFrame);
+  QScrollArea* scroll = scrolled(panel_);
   paramsDock_ = new QDockWidget(tr("Parameters"), this);
   paramsDock_->setObjectName("dock_params");
   paramsDock_->setWidget(scroll);
@@ -144,6 +167,14 @@ void MainWindow::buildDocks() {
   auto* history = new QUndoView(doc_->undoStack());
   history->setEmptyLabel(tr("<opened parameter set>"));
   historyDock_->setWidget(history);
+
+  link_ = new ControllerLink(this);
+  overlay_ = new TelemetryOverlay(link_, this);
+  linkPanel_ = new LinkPanel(link_, overlay_, doc_);
+  if (options_.useSettings) linkPanel_->restoreSettings();
+  linkDock_ = new QDockWidget(tr("Controller link"), this);
+  linkDock_->setObjectName("dock_link");
+  linkDock_->setWidget(scrolled(linkPanel_));
 
   workspace_ = new WorkspacePlot;
   actuation_ = new ActuationPlot;
@@ -175,6 +206,10 @@ void MainWindow::applyDefaultLayout() {
   addDockWidget(Qt::LeftDockWidgetArea, historyDock_);
   tabifyDockWidget(paramsDock_, historyDock_);
   historyDock_->hide();
+  removeDockWidget(linkDock_);
+  addDockWidget(Qt::LeftDockWidgetArea, linkDock_);
+  tabifyDockWidget(paramsDock_, linkDock_);
+  linkDock_->show();
   paramsDock_->raise();
 
   QDockWidget* act = docks_["actuation"];
@@ -360,6 +395,7 @@ void MainWindow::buildMenus() {
   viewMenu_ = menuBar()->addMenu(tr("&View"));
   viewMenu_->addAction(paramsDock_->toggleViewAction());
   viewMenu_->addAction(historyDock_->toggleViewAction());
+  viewMenu_->addAction(linkDock_->toggleViewAction());
   for (QDockWidget* d : docks_) viewMenu_->addAction(d->toggleViewAction());
   viewMenu_->addSeparator();
   viewMenu_->addAction(tr("&Reset Layout"), this, &MainWindow::applyDefaultLayout);
@@ -531,12 +567,14 @@ void MainWindow::onStudyFinished(StudyPtr result) {
   showStudy(result);
 }
 
-void MainWindow::showAnalysis(const StudyResult& r) {
+void MainWindow::showAnalysis(const StudyResult& r, bool toPlot) {
   analysis_ = r.analysis;
   analysisError_ = q(r.analysisError);
-  nyquist_->setAnalysis(analysis_, analysisError_);
-  nyquist_->fitAll();
-  nyquist_->redraw();
+  if (toPlot) {
+    nyquist_->setAnalysis(analysis_, analysisError_);
+    nyquist_->fitAll();
+    nyquist_->redraw();
+  }
   const QString v = statusVerdict();
   verdictLabel_->setText(v);
   QStringList tips;
@@ -570,13 +608,21 @@ void MainWindow::showStudy(const StudyPtr& result) {
     scene.lanes.push_back(lane);
   }
   scene.focusLane = runIndex(r, r.params.anti_windup.mode);
+  addControllerLane(scene);
+  nyquist_->setAnalysis(r.analysis, q(r.analysisError), false);  // drawn by its setScene below
   for (PlotPanel* p : plots_) {
     p->setScene(scene);
+    for (size_t l = 0; l < scene.lanes.size(); ++l) {
+      if (!scene.lanes[l].trace) continue;
+      if (static_cast<int>(l) == ctlLane_)
+        appendControllerRows(p, 0, ctlAppended_);
+      else
+        p->appendRows(static_cast<int>(l), 0, scene.lanes[l].trace->size());
+    }
     for (size_t l = 0; l < scene.lanes.size(); ++l)
-      if (scene.lanes[l].trace) p->appendRows(static_cast<int>(l), 0, scene.lanes[l].trace->size());
-    for (size_t l = 0; l < scene.lanes.size(); ++l) p->laneFinished(static_cast<int>(l));
+      if (scene.lanes[l].finished) p->laneFinished(static_cast<int>(l));
   }
-  showAnalysis(r);
+  showAnalysis(r, false);  // the Nyquist plot has it already
   for (PlotPanel* p : plots_) {
     p->fitAll();
     p->redraw();
@@ -613,6 +659,75 @@ void MainWindow::showStudy(const StudyPtr& result) {
   emit studyShown();
 }
 
+void MainWindow::showLinkPanel() {
+  linkDock_->show();
+  linkDock_->raise();
+}
+
+void MainWindow::addControllerLane(PlotScene& scene) {
+  ctlLane_ = -1;
+  ctlAppended_ = 0;
+  ctlTrace_ = overlay_->trace();
+  if (!ctlTrace_ || !linkPanel_->overlayEnabled()) return;
+  PlotLane lane;
+  lane.mode = "controller";
+  lane.color = QColor(0x11, 0x11, 0x11);
+  lane.pen = Qt::SolidLine;
+  // The plots compare like with like only when the controller ran the studio's set.
+  const bool same = overlay_->params() && toJson(*overlay_->params()) == toJson(scene.params);
+  lane.label = same ? tr("controller") : tr("controller (other set)");
+  lane.trace = ctlTrace_.get();
+  lane.finished = overlay_->finished();
+  lane.metrics = overlay_->metrics();
+  scene.lanes.push_back(lane);
+  ctlLane_ = static_cast<int>(scene.lanes.size()) - 1;
+  ctlAppended_ = ctlTrace_->size();
+}
+
+void MainWindow::appendControllerRows(PlotPanel* p, size_t from, size_t to) {
+  if (ctlLane_ < 0 || to <= from) return;
+  // A growing trace goes to the plots in pieces: never as one "whole run" (from 0 to the end),
+  // which plots may draw simplified, with no room for rows that follow.
+  const bool growing = !overlay_->finished() || overlay_->trace() != ctlTrace_;
+  if (from == 0 && growing && to > 1) {
+    p->appendRows(ctlLane_, 0, 1);
+    from = 1;
+  }
+  p->appendRows(ctlLane_, from, to);
+}
+
+void MainWindow::rebuildScene() {
+  if (runMode_ == RunMode::Realtime) {
+    if (runner_->lanes().empty()) return;
+    onRealtimeConfigured();
+  } else if (study_) {
+    showStudy(study_);
+  }
+}
+
+void MainWindow::flushControllerRows() {
+  if (ctlLane_ < 0 || !ctlTrace_ || overlay_->trace() != ctlTrace_) return;
+  const size_t n = ctlTrace_->size();
+  if (n <= ctlAppended_) return;
+  for (PlotPanel* p : plots_) {
+    appendControllerRows(p, ctlAppended_, n);
+    p->redraw();
+  }
+  ctlAppended_ = n;
+}
+
+void MainWindow::onControllerRunFinished() {
+  if (ctlLane_ < 0 || overlay_->trace() != ctlTrace_) {
+    rebuildScene();
+    return;
+  }
+  flushControllerRows();
+  for (PlotPanel* p : plots_) {
+    p->finishLane(ctlLane_, overlay_->metrics());
+    p->redraw();
+  }
+}
+
 void MainWindow::configureRealtime() {
   const bool wasPlaying = runner_->playing();
   runner_->configure(doc_->params(), selectedModes());  // -> onRealtimeConfigured
@@ -645,8 +760,13 @@ void MainWindow::onRealtimeConfigured() {
     if (lanes[i].mode == doc_->params().anti_windup.mode) scene.focusLane = static_cast<int>(i);
   appended_.assign(lanes.size(), 0);
   laneDone_.assign(lanes.size(), false);
+  addControllerLane(scene);
   for (PlotPanel* p : plots_) {
     p->setScene(scene);
+    if (ctlLane_ >= 0) {
+      appendControllerRows(p, 0, ctlAppended_);
+      if (scene.lanes[static_cast<size_t>(ctlLane_)].finished) p->laneFinished(ctlLane_);
+    }
     if (p == workspace_ || p == locus_ || p == nyquist_ || p == comparison_) p->fitAll();
   }
   if (analysis_) nyquist_->setAnalysis(analysis_, analysisError_);
@@ -673,11 +793,15 @@ void MainWindow::onRealtimeFrame() {
   const double t = runner_->simTime();
   for (PlotPanel* p : plots_) {
     p->followTime(t);
-    p->redraw();
+    if (p->changedByFrame()) p->redrawFrame();
   }
-  rtfLabel_->setText(statusRealtime());
-  timeLabel_->setText(tr("t = %1 / %2 s").arg(formatTime(t), formatTime(runner_->endTime())));
-  updateStatusSaturation();
+  // The status bar at 10 Hz: its labels are text to lay out, and nobody reads 60 Hz.
+  if (!statusClock_.isValid() || statusClock_.elapsed() >= 100 || !runner_->playing()) {
+    statusClock_.start();
+    rtfLabel_->setText(statusRealtime());
+    timeLabel_->setText(tr("t = %1 / %2 s").arg(formatTime(t), formatTime(runner_->endTime())));
+    updateStatusSaturation();
+  }
 }
 
 QString MainWindow::statusRealtime() const {

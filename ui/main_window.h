@@ -8,6 +8,7 @@
 // produces immutable StudyResults on a thread pool (newest request wins); RealtimeRunner steps
 // simulations on a 60 Hz timer; the plots only draw what they are given.
 
+#include <QElapsedTimer>
 #include <QMainWindow>
 #include <QMap>
 #include <QPointer>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "ui/model/study.h"
+#include "ui/plots/plot_scene.h"
 
 class QAction;
 class QActionGroup;
@@ -23,12 +25,16 @@ class QComboBox;
 class QDockWidget;
 class QLabel;
 class QMenu;
+class QTimer;
 class QUndoView;
 
 namespace fivebar::ui {
 
 class ActuationPlot;
 class Autosave;
+class ControllerLink;
+class LinkPanel;
+class TelemetryOverlay;
 class ComparisonPlot;
 class DistortionPlot;
 class NyquistPlot;
@@ -67,6 +73,16 @@ class MainWindow : public QMainWindow {
   WorkspacePlot* workspacePlot() const { return workspace_; }
   ComparisonPlot* comparisonPlot() const { return comparison_; }
   NyquistPlot* nyquistPlot() const { return nyquist_; }
+  /// The link to a fivebar-controller, its panel, and the controller's run as a plot lane.
+  ControllerLink* controllerLink() const { return link_; }
+  LinkPanel* linkPanel() const { return linkPanel_; }
+  TelemetryOverlay* telemetryOverlay() const { return overlay_; }
+  /// Brings the link panel's tab to the front.
+  void showLinkPanel();
+  /// The plot lane of the controller's run (-1: none on screen).
+  int controllerLane() const { return ctlLane_; }
+  /// Rows of the controller's run handed to the plots.
+  size_t controllerRowsShown() const { return ctlAppended_; }
 
   /// The study on screen (instant mode), null before the first.
   StudyPtr currentStudy() const { return study_; }
@@ -117,7 +133,7 @@ class MainWindow : public QMainWindow {
   void onParamsChanged(const QString& field);
   void onStudyFinished(StudyPtr result);
   void showStudy(const StudyPtr& result);
-  void showAnalysis(const StudyResult& r);
+  void showAnalysis(const StudyResult& r, bool toPlot = true);
   void configureRealtime();
   void onRealtimeConfigured();
   void onRealtimeFrame();
@@ -126,6 +142,12 @@ class MainWindow : public QMainWindow {
   void updateStatusSaturation();
   void setRunMessage(const QString& text, bool error);
   void requestRun();
+  // The controller's run (telemetry) as one more lane of every plot.
+  void addControllerLane(PlotScene& scene);
+  void appendControllerRows(PlotPanel* p, size_t from, size_t to);
+  void rebuildScene();
+  void flushControllerRows();
+  void onControllerRunFinished();
 
   void openDialog();
   bool saveDialog(bool saveAs);
@@ -160,6 +182,14 @@ class MainWindow : public QMainWindow {
   QMap<QString, QDockWidget*> docks_;
   QDockWidget* paramsDock_ = nullptr;
   QDockWidget* historyDock_ = nullptr;
+  QDockWidget* linkDock_ = nullptr;
+  ControllerLink* link_ = nullptr;
+  TelemetryOverlay* overlay_ = nullptr;
+  LinkPanel* linkPanel_ = nullptr;
+  std::shared_ptr<const Trace> ctlTrace_;  // the trace of the controller lane on screen
+  int ctlLane_ = -1;
+  size_t ctlAppended_ = 0;
+  QTimer* ctlFlush_ = nullptr;
 
   StudyPtr study_;
   std::shared_ptr<const analysis::AnalysisResult> analysis_;
@@ -168,6 +198,7 @@ class MainWindow : public QMainWindow {
   RunMode runMode_ = RunMode::Instant;
   std::vector<size_t> appended_;     // real time: rows handed to the plots, per lane
   std::vector<bool> laneDone_;
+  QElapsedTimer statusClock_;  // real time: when the status bar was last updated
   QString runMessage_;
   bool runMessageError_ = false;
 

@@ -3,14 +3,21 @@
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
+#include <QFile>
 #include <QFileInfo>
+#include <QLineEdit>
+#include <QSpinBox>
 #include <QImage>
 #include <QPixmap>
 #include <QRegularExpression>
 #include <QStyleFactory>
 #include <QTimer>
 #include <cstdio>
+#include <optional>
 
+#include "ui/link/controller_link.h"
+#include "ui/link/link_panel.h"
+#include "ui/link/telemetry_overlay.h"
 #include "ui/main_window.h"
 #include "ui/model/realtime_runner.h"
 #include "ui/model/simulation_worker.h"
@@ -48,7 +55,7 @@ bool renderRealtimeScreenshot(MainWindow& w, const QString& path, double t, int 
   }
   QElapsedTimer settle;
   settle.start();
-  while (settle.elapsed() < 400) QApplication::processEvents(QEventLoop::AllEvents, 20);
+  waitUntil([&] { return settle.elapsed() >= 400; }, 1000);
   for (PlotPanel* p : w.plots()) p->redrawNow();
   QApplication::processEvents();
   if (!w.grab().save(path, "PNG")) {
@@ -66,23 +73,32 @@ QSize parseSize(const QString& text) {
   return (s.width() >= 320 && s.height() >= 240 && s.width() <= 10000 && s.height() <= 10000) ? s : QSize();
 }
 
-bool renderScreenshot(MainWindow& w, const QString& path, int timeoutMs, QString* error) {
+bool waitUntil(const std::function<bool()>& done, int timeoutMs) {
   QElapsedTimer clock;
   clock.start();
+  QTimer wake;  // bounds each wait for events
+  wake.start(5);
+  while (!done()) {
+    if (clock.elapsed() > timeoutMs) return false;
+    QCoreApplication::processEvents(QEventLoop::WaitForMoreEvents);
+  }
+  return true;
+}
+
+bool renderScreenshot(MainWindow& w, const QString& path, int timeoutMs, QString* error) {
   // A study of the document's current parameters must be on screen.
   const auto current = [&w] {
     return w.currentStudy() && w.currentStudy()->generation == w.worker()->latest() &&
            sameParams(w.currentStudy()->params, w.document()->params());
   };
-  while (!current() && clock.elapsed() < timeoutMs) QApplication::processEvents(QEventLoop::AllEvents, 20);
-  if (!current()) {
+  if (!waitUntil(current, timeoutMs)) {
     if (error) *error = QStringLiteral("no simulation result within %1 ms").arg(timeoutMs);
     return false;
   }
   // Let the queued replots and the layout settle.
   QElapsedTimer settle;
   settle.start();
-  while (settle.elapsed() < 400) QApplication::processEvents(QEventLoop::AllEvents, 20);
+  waitUntil([&] { return settle.elapsed() >= 400; }, 1000);
   if (path.isEmpty()) return true;
   for (PlotPanel* p : w.plots()) p->redrawNow();
   QApplication::processEvents();
@@ -91,6 +107,42 @@ bool renderScreenshot(MainWindow& w, const QString& path, int timeoutMs, QString
     if (error) *error = QStringLiteral("cannot write %1").arg(path);
     return false;
   }
+  return true;
+}
+
+bool runOnController(MainWindow& w, int timeoutMs, QString* error) {
+  auto fail = [&](const QString& why) {
+    if (error) *error = why;
+    return false;
+  };
+  ControllerLink* link = w.controllerLink();
+  LinkPanel* panel = w.linkPanel();
+  if (!waitUntil([&] { return link->status() == ControllerLink::Status::Connected && !link->controllerParamsHash().empty(); },
+                 timeoutMs))
+    return fail(QStringLiteral("not connected: %1").arg(link->statusText()));
+  if (!waitUntil([&] { return w.currentStudy() != nullptr; }, timeoutMs)) return fail(QStringLiteral("no local simulation"));
+  std::optional<UploadResult> up;
+  auto c = QObject::connect(link, &ControllerLink::uploadFinished, [&](const UploadResult& r) { up = r; });
+  panel->setConfirmer([](const std::vector<JsonDifference>&, const QString&) { return true; });
+  if (!panel->uploadNow()) return fail(link->lastError());
+  waitUntil([&] { return up.has_value(); }, timeoutMs);
+  QObject::disconnect(c);
+  if (!up || !up->ok) return fail(up ? up->message + " " + up->violations.join("; ") : QStringLiteral("no answer to the upload"));
+  using link::ControllerState;
+  using link::MessageType;
+  // From wherever an earlier session left it: safe_hold -> idle, fault -> idle, then armed.
+  if (link->controllerState() == ControllerState::kSafeHold) link->sendCommand(MessageType::kDisarm);
+  if (link->controllerState() == ControllerState::kFault) link->sendCommand(MessageType::kResetFault);
+  waitUntil([&] { return link->controllerState() == ControllerState::kIdle || link->controllerState() == ControllerState::kArmed; },
+            2000);
+  if (link->controllerState() == ControllerState::kIdle) link->sendCommand(MessageType::kArm);
+  if (!waitUntil([&] { return link->controllerState() == ControllerState::kArmed; }, timeoutMs))
+    return fail(QStringLiteral("the controller did not arm"));
+  const int before = w.telemetryOverlay()->runs();
+  link->sendCommand(MessageType::kStart);
+  if (!waitUntil([&] { return w.telemetryOverlay()->runs() > before && w.telemetryOverlay()->finished(); }, timeoutMs))
+    return fail(QStringLiteral("the run did not end within %1 s").arg(timeoutMs / 1000));
+  waitUntil([] { return false; }, 300);  // the last replots
   return true;
 }
 
@@ -110,9 +162,18 @@ int runStudio(int argc, char** argv) {
                                 "With --screenshot: run in real time (as fast as possible) up to simulated "
                                 "time <t> s, pause, then render.",
                                 "t");
+  QCommandLineOption connectTo("connect", QStringLiteral("Connect the link panel to a fivebar-controller at <host[:port]> "
+                                "(default port %1).").arg(link::kDefaultPort), "host[:port]");
+  QCommandLineOption secretFile("secret-file", "With --connect: the shared secret of the controller.", "file");
+  QCommandLineOption controllerRun("controller-run",
+                                   "With --screenshot and --connect: upload the set, run it on the controller "
+                                   "and render once the run has ended (its telemetry overlaid).");
   cli.addOption(shot);
   cli.addOption(size);
   cli.addOption(realtimeAt);
+  cli.addOption(connectTo);
+  cli.addOption(secretFile);
+  cli.addOption(controllerRun);
   cli.addPositionalArgument("FILE", "A parameter set to open (JSON).", "[FILE]");
   cli.process(app);
   const QStringList files = cli.positionalArguments();
@@ -120,6 +181,43 @@ int runStudio(int argc, char** argv) {
     std::fprintf(stderr, "fivebar-studio: at most one FILE, got %lld\n", static_cast<long long>(files.size()));
     return 2;
   }
+
+  // --connect: the link panel's fields, then Connect.
+  auto connectLink = [&](MainWindow& w) -> bool {
+    if (!cli.isSet(connectTo)) return true;
+    const QString where = cli.value(connectTo);
+    QString host = where;
+    int port = link::kDefaultPort;
+    const int colon = where.lastIndexOf(':');
+    if (colon >= 0) {
+      bool ok = false;
+      port = where.mid(colon + 1).toInt(&ok);
+      host = where.left(colon);
+      if (!ok || port < 1 || port > 65535) {
+        std::fprintf(stderr, "fivebar-studio: --connect: expected a port in [1, 65535], got \"%s\"\n",
+                     qPrintable(where.mid(colon + 1)));
+        return false;
+      }
+    }
+    LinkPanel* panel = w.linkPanel();
+    w.showLinkPanel();
+    panel->hostEdit()->setText(host);
+    panel->portEdit()->setValue(port);
+    if (cli.isSet(secretFile)) {
+      QFile f(cli.value(secretFile));
+      if (!f.open(QIODevice::ReadOnly)) {
+        std::fprintf(stderr, "fivebar-studio: --secret-file: cannot read %s: %s\n", qPrintable(f.fileName()),
+                     qPrintable(f.errorString()));
+        return false;
+      }
+      panel->secretEdit()->setText(QString::fromUtf8(f.readAll()));
+    }
+    if (!panel->connectNow()) {
+      std::fprintf(stderr, "fivebar-studio: --connect: %s\n", qPrintable(w.controllerLink()->lastError()));
+      return false;
+    }
+    return true;
+  };
 
   if (cli.isSet(shot)) {
     const QSize sz = parseSize(cli.value(size));
@@ -145,6 +243,17 @@ int runStudio(int argc, char** argv) {
     }
     w.show();
     QString err;
+    if (!connectLink(w)) return 2;
+    if (cli.isSet(controllerRun)) {
+      if (!cli.isSet(connectTo)) {
+        std::fprintf(stderr, "fivebar-studio: --controller-run: expected --connect too\n");
+        return 2;
+      }
+      if (!runOnController(w, 60000, &err)) {
+        std::fprintf(stderr, "fivebar-studio: --controller-run: %s\n", qPrintable(err));
+        return 1;
+      }
+    }
     if (cli.isSet(realtimeAt)) {
       bool ok = false;
       const double t = cli.value(realtimeAt).toDouble(&ok);
@@ -171,6 +280,7 @@ int runStudio(int argc, char** argv) {
   MainWindow w;
   w.show();
   if (!files.isEmpty()) w.openFile(files.front());
+  if (!connectLink(w)) return 2;
   return app.exec();
 }
 

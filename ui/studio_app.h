@@ -5,6 +5,7 @@
 
 #include <QSize>
 #include <QString>
+#include <functional>
 
 class QWidget;
 
@@ -22,11 +23,18 @@ void initStudioApplication();
 /// plots have been drawn, then grabs it into `path` (empty: only wait). False on timeout or
 /// write failure.
 bool renderScreenshot(MainWindow& w, const QString& path, int timeoutMs = 30000, QString* error = nullptr);
+/// With the link panel connected: uploads the document's set (no question), arms, starts and
+/// waits until the controller's run has ended and is overlaid on the plots.
+bool runOnController(MainWindow& w, int timeoutMs, QString* error = nullptr);
 
 /// The same in a real-time run stopped at simulated time t (s): the mechanism mid-motion, the
 /// plots scrolled.
 bool renderRealtimeScreenshot(MainWindow& w, const QString& path, double t, int timeoutMs = 30000,
                               QString* error = nullptr);
+
+/// Runs the event loop (blocking between events, never spinning) until `done` holds or
+/// `timeoutMs` passed; returns done().
+bool waitUntil(const std::function<bool()>& done, int timeoutMs);
 
 /// Parses "WxH" (e.g. "1920x1080"); invalid: an invalid size.
 QSize parseSize(const QString& text);

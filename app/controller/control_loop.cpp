@@ -36,30 +36,6 @@ using link::StateReason;
 
 }  // namespace
 
-Trajectory trajectoryFrom(const ParamSet& p, const Vec2& from) {
-  ScenarioParams s = p.scenario;
-  if (!s.file.empty()) {
-    const double speed = s.speed_factor;
-    s = readScenarioFile(s.file);
-    s.speed_factor = speed;
-  }
-  std::vector<SegmentSpec> segs;
-  Vec2 start = s.start;
-  if (s.file.empty() && s.builtin != "custom") {
-    segs = builtinScenario(s.builtin, &start);
-  } else {
-    segs = s.segments;
-  }
-  if ((from - start).norm() > 1e-4) {
-    SegmentSpec approach;
-    approach.type = "line";
-    approach.to = start;
-    approach.peak_accel = 1.0;
-    segs.insert(segs.begin(), approach);
-  }
-  return Trajectory::build(from, segs, s.speed_factor);
-}
-
 ControlLoop::ControlLoop(std::unique_ptr<RobotIo> io, double Ts, ActiveSet* initial)
     : io_(std::move(io)), Ts_(Ts), robotKind_(io_->kind()), set_(initial),
       rows_(static_cast<std::size_t>(std::ceil(2.0 / Ts))) {
@@ -216,7 +192,7 @@ void ControlLoop::handle(const LoopCommand& c) {
       break;
     case LoopCommandKind::kStart:
       try {
-        run_ = std::make_unique<Trajectory>(trajectoryFrom(set_->params, x_));
+        run_ = std::make_unique<Trajectory>(Trajectory::fromScenario(set_->params.scenario, x_));
       } catch (const std::exception& ex) {
         std::snprintf(text, sizeof text, "START refused: %s", ex.what());
         refuse(c, text);

@@ -140,8 +140,4 @@ class ControlLoop {
   std::int64_t lastWake_ = 0;
 };
 
-/// The scenario of a set as a trajectory that starts at `from` (an approach line first when
-/// `from` is not the scenario's start). Throws ParamError.
-Trajectory trajectoryFrom(const ParamSet& p, const Vec2& from);
-
 }  // namespace fivebar::controller

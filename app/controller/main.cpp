@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   CLI::App app{"fivebar-controller: the real-time FIVEBAR controller behind the link protocol"};
   std::string plant = "model", paramsFile, envelopeFile, listen = "127.0.0.1", secretFile;
   std::string robotId = "fivebar-sim-01";
-  int port = 47800, priority = 80;
+  int port = link::kDefaultPort, priority = 80;
   double rate = 4000.0, reportJitter = 0;
   app.add_option("--plant", plant, "simulated plant: model or bullet")->check(CLI::IsMember({"model", "bullet"}));
   app.add_option("--params", paramsFile, "parameter set active at start (default: built-in)");

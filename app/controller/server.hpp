@@ -14,13 +14,14 @@
 #include "app/controller/control_loop.hpp"
 #include "app/controller/envelope.hpp"
 #include "core/link/byte_io.hpp"
+#include "core/link/protocol.hpp"
 #include "core/link/message.hpp"
 
 namespace fivebar::controller {
 
 struct ServerConfig {
   std::string listenAddress = "127.0.0.1";
-  std::uint16_t port = 47800;
+  std::uint16_t port = link::kDefaultPort;
   std::optional<link::Bytes> secret;  ///< set: every client must authenticate
   Envelope envelope = Envelope::builtin();
   std::string plantType = "model";

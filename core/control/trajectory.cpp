@@ -151,15 +151,51 @@ Trajectory Trajectory::build(const Vec2& start, const std::vector<SegmentSpec>& 
   return tr;
 }
 
-Trajectory Trajectory::fromScenario(const ScenarioParams& s) {
+namespace {
+
+struct ScenarioSegments {
+  Vec2 start;
+  std::vector<SegmentSpec> segments;
+  double speed = 1.0;
+};
+
+ScenarioSegments scenarioSegments(const ScenarioParams& s) {
+  ScenarioSegments r;
   if (!s.file.empty()) {
     const ScenarioParams fs = readScenarioFile(s.file);
-    return build(fs.start, fs.segments, s.speed_factor * fs.speed_factor);
+    r.start = fs.start;
+    r.segments = fs.segments;
+    r.speed = s.speed_factor * fs.speed_factor;
+  } else if (s.builtin == "custom") {
+    r.start = s.start;
+    r.segments = s.segments;
+    r.speed = s.speed_factor;
+  } else {
+    r.segments = builtinScenario(s.builtin, &r.start);
+    r.speed = s.speed_factor;
   }
-  if (s.builtin == "custom") return build(s.start, s.segments, s.speed_factor);
-  Vec2 start;
-  const auto segs = builtinScenario(s.builtin, &start);
-  return build(start, segs, s.speed_factor);
+  return r;
+}
+
+}  // namespace
+
+Trajectory Trajectory::fromScenario(const ScenarioParams& s) {
+  const ScenarioSegments sc = scenarioSegments(s);
+  return build(sc.start, sc.segments, sc.speed);
+}
+
+Trajectory Trajectory::fromScenario(const ScenarioParams& s, const Vec2& from, double* approachDuration) {
+  ScenarioSegments sc = scenarioSegments(s);
+  if (approachDuration) *approachDuration = 0;
+  if ((from - sc.start).norm() <= 1e-4) return build(sc.start, sc.segments, sc.speed);
+  SegmentSpec approach;
+  approach.type = "line";
+  approach.to = sc.start;
+  approach.peak_accel = 1.0;
+  sc.segments.insert(sc.segments.begin(), approach);
+  Trajectory t = build(from, sc.segments, sc.speed);
+  if (approachDuration) *approachDuration = t.segs_.front().T;
+  return t;
 }
 
 Reference Trajectory::eval(double t) const {

@@ -44,6 +44,14 @@ class Trajectory {
                           double speed_factor = 1.0);
   /// The scenario of a parameter set (built-in, file or inline segments).
   static Trajectory fromScenario(const ScenarioParams& s);
+  /// The scenario as a trajectory that starts at `from`: when `from` is more than 0.1 mm from
+  /// the scenario's start, an approach line to the start comes first (peak acceleration
+  /// 1 m/s^2 times the speed factor). *approachDuration (if given) receives its duration (0
+  /// without approach): the scenario's own time is the trajectory's t - *approachDuration.
+  /// This is what a controller runs on START from wherever the robot stands. Throws
+  /// ParamError.
+  static Trajectory fromScenario(const ScenarioParams& s, const Vec2& from,
+                                 double* approachDuration = nullptr);
 
   Reference eval(double t) const;
   double duration() const { return duration_; }

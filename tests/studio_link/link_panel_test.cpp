@@ -1,0 +1,337 @@
+// The studio's link panel against a real fivebar-controller process over loopback: connect,
+// upload with a diff and a confirmation and read back the same hash, watch the controller's
+// run overlaid on the local simulation, record telemetry to CSV, see the controller killed and
+// reconnect when it comes back, refuse a wrong secret, mark the fields of a refused upload.
+#include <QDir>
+#include <QFile>
+#include <QLabel>
+#include <QLineEdit>
+#include <QProcess>
+#include <QPushButton>
+#include <QRegularExpression>
+#include <QSpinBox>
+#include <QTemporaryDir>
+#include <QTextStream>
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <cmath>
+
+#include "core/io/param_json.hpp"
+#include "core/link/canonical_json.hpp"
+#include "tests/ui/ui_test_support.h"
+#include "ui/link/controller_link.h"
+#include "ui/link/link_panel.h"
+#include "ui/link/telemetry_overlay.h"
+#include "ui/plots/comparison_plot.h"
+#include "ui/widgets/param_panel.h"
+
+namespace fivebar::ui::test {
+namespace {
+
+using Status = ControllerLink::Status;
+
+/// fivebar-controller as a child process; its port read from "listening on 127.0.0.1:PORT".
+class Controller {
+ public:
+  explicit Controller(QStringList args = {}, int port = 0) { start(std::move(args), port); }
+  ~Controller() { stop(); }
+
+  void start(QStringList args, int port = 0) {
+    proc_.setProgram(QStringLiteral(FIVEBAR_CONTROLLER));
+    proc_.setArguments(QStringList{"--port", QString::number(port)} + args);
+    proc_.setProcessChannelMode(QProcess::SeparateChannels);
+    proc_.start();
+    if (!proc_.waitForStarted(5000)) throw std::runtime_error("fivebar-controller did not start");
+    QByteArray out;
+    const bool ok = waitFor(
+        [&] {
+          out += proc_.readAllStandardOutput();
+          return out.contains('\n') || proc_.state() == QProcess::NotRunning;
+        },
+        10000);
+    const QRegularExpression re(QStringLiteral("listening on 127\\.0\\.0\\.1:(\\d+)"));
+    const auto m = re.match(QString::fromUtf8(out));
+    if (!ok || !m.hasMatch())
+      throw std::runtime_error("fivebar-controller said: " + out.toStdString() + proc_.readAllStandardError().toStdString());
+    port_ = static_cast<quint16>(m.captured(1).toInt());
+  }
+  void kill() {
+    proc_.kill();
+    proc_.waitForFinished(5000);
+  }
+  void stop() {
+    if (proc_.state() == QProcess::NotRunning) return;
+    proc_.terminate();
+    if (!proc_.waitForFinished(5000)) kill();
+  }
+  void signal(int sig) { ::kill(static_cast<pid_t>(proc_.processId()), sig); }
+  quint16 port() const { return port_; }
+
+ private:
+  QProcess proc_;
+  quint16 port_ = 0;
+};
+
+/// A studio window with its link panel aimed at `port`.
+struct Studio {
+  TestWindow w;
+  LinkPanel* panel;
+  ControllerLink* link;
+  std::vector<JsonDifference> shownDiffs;
+  int confirmations = 0;
+  bool answer = true;
+  explicit Studio(quint16 port) : panel(w->linkPanel()), link(w->controllerLink()) {
+    panel->portEdit()->setValue(port);
+    panel->setConfirmer([this](const std::vector<JsonDifference>& d, const QString&) {
+      shownDiffs = d;
+      ++confirmations;
+      return answer;
+    });
+  }
+  bool connected(int timeoutMs = 10000) {
+    return waitFor([this] { return link->status() == Status::Connected && !link->controllerParamsHash().empty(); },
+                   timeoutMs);
+  }
+  /// Uploads the document's set through the panel; the outcome.
+  std::optional<UploadResult> upload() {
+    std::optional<UploadResult> result;
+    auto c = QObject::connect(link, &ControllerLink::uploadFinished, [&](const UploadResult& r) { result = r; });
+    if (panel->uploadNow()) waitFor([&] { return result.has_value(); }, 10000);
+    QObject::disconnect(c);
+    return result;
+  }
+  bool state(link::ControllerState s, int timeoutMs = 5000) {
+    return waitFor([&] { return link->controllerState() == s; }, timeoutMs);
+  }
+};
+
+TEST(StudioLink, UploadShowsTheDiffAndReadsBackTheSameSetAndHash) {
+  Controller c;
+  Studio s(c.port());
+  ASSERT_TRUE(s.w.waitCurrent());
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(s.connected()) << s.link->statusText().toStdString();
+  EXPECT_TRUE(s.panel->linkLabel()->text().contains("connected")) << s.panel->linkLabel()->text().toStdString();
+  EXPECT_TRUE(s.panel->controllerLabel()->text().contains("idle"));
+  // The round trip is measured (a GET_STATE answered).
+  ASSERT_TRUE(waitFor([&] { return std::isfinite(s.link->rttMs()); }, 3000));
+  EXPECT_GT(s.link->rttMs(), 0.0);
+  EXPECT_LT(s.link->rttMs(), 200.0);
+
+  // The studio changes two fields: the diff names exactly those, against what the controller runs.
+  ParamSet p = s.w->document()->params();
+  const ParamSet before = *s.link->controllerParams();
+  p.controller.D = 0.9;
+  p.anti_windup.T1 = before.anti_windup.T1 * 1.5;
+  s.w->document()->change(p, "test: D and T1");
+  const auto diffs = s.panel->differences();
+  std::vector<std::string> paths;
+  for (const auto& d : diffs) paths.push_back(d.path);
+  EXPECT_NE(std::find(paths.begin(), paths.end(), "controller.D"), paths.end());
+  EXPECT_NE(std::find(paths.begin(), paths.end(), "anti_windup.T1"), paths.end());
+  EXPECT_TRUE(s.panel->setLabel()->text().contains("differ")) << s.panel->setLabel()->text().toStdString();
+
+  // Declined: nothing is sent.
+  s.answer = false;
+  EXPECT_FALSE(s.upload().has_value());
+  EXPECT_EQ(s.link->controllerParamsHash(), link::parameterSetHash(toJson(before).dump()).value());
+
+  // Confirmed: accepted, read back, the same hash as the studio's canonical set.
+  s.answer = true;
+  const auto r = s.upload();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_TRUE(r->ok) << r->message.toStdString();
+  EXPECT_EQ(s.shownDiffs.size(), diffs.size());
+  const std::string expected = link::parameterSetHash(toJson(p).dump()).value();
+  EXPECT_EQ(r->hash, expected);
+  EXPECT_EQ(s.link->controllerParamsHash(), expected);
+  EXPECT_TRUE(s.link->controllerRuns(s.w->document()->params()));
+  EXPECT_TRUE(s.panel->differences().empty());
+  EXPECT_TRUE(s.panel->setLabel()->text().contains("the studio's set")) << s.panel->setLabel()->text().toStdString();
+  EXPECT_TRUE(s.panel->logText().contains("read back identical")) << s.panel->logText().toStdString();
+}
+
+TEST(StudioLink, TheControllersRunIsOverlaidOnTheLocalSimulationAndRecorded) {
+  Controller c;
+  Studio s(c.port());
+  s.w->setSelectedModes({"awcs", "awca"});
+  ASSERT_TRUE(s.w.waitCurrent());
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(s.connected());
+  s.link->setDecimation(1);  // full rate
+  ASSERT_TRUE(waitFor([&] { return s.link->decimationInForce() == 1; }, 3000));
+  const auto up = s.upload();
+  ASSERT_TRUE(up && up->ok) << (up ? up->message.toStdString() : "no answer");
+
+  QTemporaryDir dir;
+  const QString csv = dir.filePath("run.csv");
+  ASSERT_TRUE(s.panel->recordTo(csv));
+  ASSERT_TRUE(s.panel->commandButton(link::MessageType::kArm)->isEnabled());
+  s.panel->commandButton(link::MessageType::kArm)->click();
+  ASSERT_TRUE(s.state(link::ControllerState::kArmed));
+  s.panel->commandButton(link::MessageType::kStart)->click();
+  ASSERT_TRUE(s.state(link::ControllerState::kRunning));
+  // While it runs, the plots get the rows as they come.
+  ASSERT_TRUE(waitFor([&] { return s.w->controllerLane() >= 0 && s.w->controllerRowsShown() > 100; }, 5000));
+  TelemetryOverlay* ov = s.w->telemetryOverlay();
+  ASSERT_TRUE(waitFor([&] { return ov->finished(); }, 20000)) << "the run did not end";
+  EXPECT_EQ(s.link->controllerState(), link::ControllerState::kArmed);
+  EXPECT_EQ(s.link->rowsLost(), 0u);
+  ASSERT_TRUE(waitFor([&] { return s.w->controllerRowsShown() == ov->trace()->size(); }, 2000));
+
+  // The controller ran the studio's set on the same model plant: its path is the local
+  // simulation's (awca, the set's mode), up to the start-up of the hold.
+  const auto study = s.w->currentStudy();
+  const int awca = runIndex(*study, "awca");
+  ASSERT_GE(awca, 0);
+  const Trace& sim = *study->runs[static_cast<size_t>(awca)].trace;
+  const Trace& ctl = *ov->trace();
+  ASSERT_GT(ctl.size(), sim.size() / 2);
+  double worst = 0;
+  size_t compared = 0;
+  for (const auto& row : ctl.rows) {
+    const auto i = static_cast<size_t>(std::llround(row[kT] / 0.00025));
+    if (i >= sim.size()) continue;
+    worst = std::max(worst, std::hypot(row[kX] - sim.rows[i][kX], row[kY] - sim.rows[i][kY]));
+    ++compared;
+  }
+  std::cout << "controller vs local simulation: " << compared << " rows, worst |x_ctl - x_sim| = " << worst * 1e6
+            << " um; controller d_max = " << ov->metrics().d_max * 1e3 << " mm, simulation "
+            << study->runs[static_cast<size_t>(awca)].metrics.d_max * 1e3 << " mm\n";
+  EXPECT_GT(compared, 1000u);
+  EXPECT_LT(worst, 1e-6);  // the same code on the same plant: measured 0
+  EXPECT_NEAR(ov->metrics().d_max, study->runs[static_cast<size_t>(awca)].metrics.d_max, 1e-4);
+  // The comparison plot has the controller's lane finished.
+  EXPECT_TRUE(s.w->comparisonPlot()->scene().lanes.at(static_cast<size_t>(s.w->controllerLane())).finished);
+  EXPECT_EQ(s.w->comparisonPlot()->scene().lanes.at(static_cast<size_t>(s.w->controllerLane())).label.toStdString(),
+            "controller");
+  // ... and its bars: d_max (metric 0) as large as the simulation's awca, relative to the reference.
+  const double ctlBar = s.w->comparisonPlot()->barValue(s.w->controllerLane(), 0);
+  const double simBar = s.w->comparisonPlot()->barValue(awca, 0);
+  EXPECT_TRUE(std::isfinite(ctlBar));
+  EXPECT_NEAR(ctlBar, simBar, 1e-3);
+
+  // The recording: a complete CSV under its final name, the row sequence without a gap.
+  const long rows = s.link->stopRecording();
+  ASSERT_GT(rows, 1000);
+  EXPECT_FALSE(QFile::exists(csv + ".part"));
+  QFile f(csv);
+  ASSERT_TRUE(f.open(QIODevice::ReadOnly | QIODevice::Text));
+  QTextStream in(&f);
+  const QString header = in.readLine();
+  EXPECT_TRUE(header.startsWith("row_seq,t,x_ref,y_ref")) << header.toStdString();
+  long n = 0;
+  qulonglong prev = 0;
+  bool continuous = true;
+  while (!in.atEnd()) {
+    const QStringList cells = in.readLine().split(',');
+    ASSERT_EQ(cells.size(), 22);
+    const qulonglong seq = cells[0].toULongLong();
+    if (n > 0 && seq != prev + 1) continuous = false;
+    prev = seq;
+    ++n;
+  }
+  EXPECT_EQ(n, rows);
+  EXPECT_TRUE(continuous);
+}
+
+TEST(StudioLink, AKilledControllerIsShownAndTheStudioReconnectsWhenItComesBack) {
+  auto c = std::make_unique<Controller>();
+  const quint16 port = c->port();
+  Studio s(port);
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(s.connected());
+  c->kill();
+  ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Lost; }, 2000)) << s.link->statusText().toStdString();
+  EXPECT_TRUE(s.panel->linkLabel()->text().contains("lost")) << s.panel->linkLabel()->text().toStdString();
+  EXPECT_TRUE(s.link->reconnecting());
+  // Still nobody there: it keeps trying, and says so.
+  ASSERT_TRUE(waitFor([&] { return s.link->statusText().contains("attempt"); }, 3000));
+  EXPECT_NE(s.link->status(), Status::Connected);
+  // The controller comes back on the same port: the studio reconnects by itself.
+  c = std::make_unique<Controller>(QStringList{}, port);
+  ASSERT_TRUE(s.connected(10000)) << s.link->statusText().toStdString();
+  EXPECT_EQ(s.link->sessions(), 2);
+  EXPECT_TRUE(s.panel->linkLabel()->text().contains("connected"));
+}
+
+TEST(StudioLink, ASilentControllerTripsTheStudiosWatchdog) {
+  Controller c;
+  Studio s(c.port());
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(s.connected());
+  const int timeout = static_cast<int>(s.link->welcome()->watchdogTimeoutMs);
+  c.signal(SIGSTOP);  // the process freezes: its socket stays open, nothing comes
+  QElapsedTimer clock;
+  clock.start();
+  ASSERT_TRUE(waitFor([&] { return s.link->status() != Status::Connected; }, 5000));
+  EXPECT_LT(clock.elapsed(), timeout + 1000);
+  EXPECT_TRUE(s.link->lastError().contains("watchdog")) << s.link->lastError().toStdString();
+  c.signal(SIGCONT);
+  EXPECT_TRUE(s.connected(10000)) << s.link->statusText().toStdString();
+}
+
+TEST(StudioLink, AWrongSecretIsRefusedAndTheRightOneConnects) {
+  QTemporaryDir dir;
+  const QString secretPath = dir.filePath("secret");
+  const QByteArray secret = "0123456789abcdef0123456789abcdef";
+  {
+    QFile f(secretPath);
+    ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+    f.write(secret);
+  }
+  Controller c({"--secret-file", secretPath});
+  Studio s(c.port());
+  // No secret: the controller asks for one; the studio says so and does not retry.
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Disconnected; }, 5000));
+  EXPECT_TRUE(s.link->lastError().contains("requires a shared secret")) << s.link->lastError().toStdString();
+  // A wrong one: refused (after the controller's 1 s delay), no retry loop.
+  s.panel->secretEdit()->setText("wrong-secret-wrong-secret");
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Disconnected; }, 5000));
+  EXPECT_TRUE(s.link->lastError().contains("refused the secret")) << s.link->lastError().toStdString();
+  EXPECT_FALSE(s.link->reconnecting());
+  // Too short: refused before anything is sent, naming the bound.
+  s.panel->secretEdit()->setText("short");
+  EXPECT_FALSE(s.panel->connectNow());
+  EXPECT_TRUE(s.link->lastError().contains("at least 16 bytes")) << s.link->lastError().toStdString();
+  // The right one.
+  s.panel->secretEdit()->setText(QString::fromUtf8(secret));
+  ASSERT_TRUE(s.panel->connectNow());
+  EXPECT_TRUE(s.connected()) << s.link->statusText().toStdString();
+}
+
+TEST(StudioLink, AnUploadOutsideTheEnvelopeIsRefusedWithTheFieldMarked) {
+  QTemporaryDir dir;
+  const QString env = dir.filePath("envelope.json");
+  {
+    QFile f(env);
+    ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+    f.write(R"({"fields": {"controller.D": {"min": 0.5, "max": 0.8}}})");
+  }
+  Controller c({"--envelope", env});
+  Studio s(c.port());
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(s.connected());
+  const std::string hash = s.link->controllerParamsHash();
+  ParamSet p = s.w->document()->params();
+  p.controller.D = 0.95;
+  s.w->document()->change(p, "test: D outside the envelope");
+  const auto r = s.upload();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_FALSE(r->ok);
+  ASSERT_FALSE(r->fields.isEmpty());
+  EXPECT_EQ(r->fields.front(), "controller.D");
+  EXPECT_TRUE(r->violations.front().contains("0.8")) << r->violations.front().toStdString();
+  EXPECT_TRUE(s.w->paramPanel()->hasError("controller.D"));
+  EXPECT_TRUE(s.panel->logText().contains("controller.D"));
+  // The controller still runs its set.
+  s.link->requestParams();
+  waitFor([] { return false; }, 300);
+  EXPECT_EQ(s.link->controllerParamsHash(), hash);
+}
+
+}  // namespace
+}  // namespace fivebar::ui::test
