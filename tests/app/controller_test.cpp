@@ -26,75 +26,14 @@
 #include "core/link/frame.hpp"
 #include "core/link/sha256.hpp"
 #include "core/link/telemetry_gap.hpp"
+#include "tests/app/controller_process.hpp"
 #include "tests/app/link_client.hpp"
 
 namespace {
 
 using namespace fivebar;
+using fivebar::testing::ControllerProcess;
 using fivebar::testing::LinkClient;
-
-/// The controller process: started with --port 0, its stdout read through a pipe.
-class ControllerProcess {
- public:
-  explicit ControllerProcess(std::vector<std::string> args) {
-    int fds[2];
-    if (::pipe(fds) != 0) throw std::runtime_error("pipe");
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::dup2(fds[1], 1);
-      ::close(fds[0]);
-      ::close(fds[1]);
-      std::vector<std::string> all{FIVEBAR_CONTROLLER, "--port", "0"};
-      all.insert(all.end(), args.begin(), args.end());
-      std::vector<char*> argv;
-      for (auto& a : all) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
-    ::close(fds[1]);
-    out_ = fds[0];
-    const std::string line = readLine(10000);
-    const std::string prefix = "listening on 127.0.0.1:";
-    if (line.rfind(prefix, 0) != 0) throw std::runtime_error("controller said: '" + line + "'");
-    port_ = static_cast<std::uint16_t>(std::stoi(line.substr(prefix.size())));
-  }
-  ~ControllerProcess() {
-    ::kill(pid_, SIGTERM);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    ::close(out_);
-  }
-  std::uint16_t port() const { return port_; }
-  bool alive() const { return ::kill(pid_, 0) == 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
-
-  /// One line of stdout within timeoutMs ("" on timeout).
-  std::string readLine(int timeoutMs) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeoutMs);
-    while (std::chrono::steady_clock::now() < until) {
-      const auto nl = buf_.find('\n');
-      if (nl != std::string::npos) {
-        std::string line = buf_.substr(0, nl);
-        buf_.erase(0, nl + 1);
-        return line;
-      }
-      pollfd p{out_, POLLIN, 0};
-      if (::poll(&p, 1, 50) > 0) {
-        char b[512];
-        const ssize_t n = ::read(out_, b, sizeof b);
-        if (n <= 0) break;
-        buf_.append(b, static_cast<std::size_t>(n));
-      }
-    }
-    return {};
-  }
-
- private:
-  pid_t pid_ = -1;
-  int out_ = -1;
-  std::uint16_t port_ = 0;
-  std::string buf_;
-};
 
 std::string tempFile(const std::string& name, const std::string& text) {
   const std::string path = std::string(FIVEBAR_BINARY_DIR) + "/controller_test_" + name;
@@ -136,7 +75,7 @@ std::string setText(const std::function<void(nlohmann::json&)>& edit) {
 }
 
 TEST(Controller, UploadThenReadBackGivesTheSameSetAndHash) {
-  ControllerProcess proc({});
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {});
   LinkClient c;
   const link::Welcome w = connect(c, proc.port());
   EXPECT_EQ(w.state, link::ControllerState::kIdle);
@@ -167,7 +106,7 @@ TEST(Controller, UploadThenReadBackGivesTheSameSetAndHash) {
 TEST(Controller, UploadOutsideTheEnvelopeIsRefusedWithTheField) {
   const std::string env = tempFile("envelope.json", R"({"fields": {"controller.D": {"min": 0.5, "max": 0.8}},
                                                         "modes": ["awca", "awcs"]})");
-  ControllerProcess proc({"--envelope", env});
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {"--envelope", env});
   LinkClient c;
   const link::Welcome w = connect(c, proc.port());
   c.send(link::SetParams{setText([](nlohmann::json& j) {
@@ -194,7 +133,7 @@ TEST(Controller, UploadOutsideTheEnvelopeIsRefusedWithTheField) {
 }
 
 TEST(Controller, BuiltInEnvelopeRefusesTorqueLimit) {
-  ControllerProcess proc({});
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {});
   LinkClient c;
   connect(c, proc.port());
   c.send(link::SetParams{setText([](nlohmann::json& j) { j["robot"]["tau_max"] = {20.0, 35.0}; })});
@@ -205,7 +144,7 @@ TEST(Controller, BuiltInEnvelopeRefusesTorqueLimit) {
 }
 
 TEST(Controller, TelemetryAtFullRateForTenSecondsIsContinuous) {
-  ControllerProcess proc({"--report-jitter", "10"});
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {"--report-jitter", "10"});
   LinkClient c;
   connect(c, proc.port());
   command(c, link::Arm{});
@@ -245,7 +184,7 @@ TEST(Controller, TelemetryAtFullRateForTenSecondsIsContinuous) {
 }
 
 TEST(Controller, SilentClientLeadsToSafeHold) {
-  ControllerProcess proc({});
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {});
   LinkClient a, b;
   connect(a, proc.port(), "commander", 50, 300);
   connect(b, proc.port(), "observer");
@@ -267,7 +206,7 @@ TEST(Controller, SilentClientLeadsToSafeHold) {
 }
 
 TEST(Controller, KilledClientLeadsToSafeHold) {
-  ControllerProcess proc({});
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {});
   LinkClient b;
   connect(b, proc.port(), "observer");
   {
@@ -282,7 +221,7 @@ TEST(Controller, KilledClientLeadsToSafeHold) {
 }
 
 TEST(Controller, MalformedFramesCloseOrErrorAndOthersAreStillServed) {
-  ControllerProcess proc({});
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {});
   LinkClient good;
   connect(good, proc.port(), "good");
   // Garbage before HELLO: fatal error and disconnect.
@@ -358,7 +297,7 @@ TEST(Controller, MalformedFramesCloseOrErrorAndOthersAreStillServed) {
 TEST(Controller, SharedSecretIsCheckedByChallengeResponse) {
   const std::string secret = "0123456789abcdef0123456789abcdef";
   const std::string file = tempFile("secret", secret);
-  ControllerProcess proc({"--secret-file", file});
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {"--secret-file", file});
   {
     LinkClient c;
     c.connect(proc.port());

@@ -754,6 +754,13 @@ double ControllerLink::rttMedianMs() const {
   return v[v.size() / 2];
 }
 
+double ControllerLink::rttMinMs() const {
+  return rtts_.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::min_element(rtts_.begin(), rtts_.end());
+}
+double ControllerLink::rttMaxMs() const {
+  return rtts_.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(rtts_.begin(), rtts_.end());
+}
+
 bool ControllerLink::controllerRuns(const ParamSet& p) const {
   if (ctlHash_.empty()) return false;
   const Decoded<std::string> h = parameterSetHash(toJson(p).dump());

@@ -111,6 +111,10 @@ class ControllerLink : public QObject {
   /// first answer.
   double rttMs() const { return rttLast_; }
   double rttMedianMs() const;
+  /// Smallest and largest of the last 20 (the smallest is the network's; the others include
+  /// the time the studio's event loop was busy).
+  double rttMinMs() const;
+  double rttMaxMs() const;
   /// Telemetry of the current subscription: rows received and rows lost (gaps in the row
   /// sequence), and the decimation in force (0: not subscribed).
   std::uint64_t rowsReceived() const { return gap_.rowsReceived(); }

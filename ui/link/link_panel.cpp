@@ -413,9 +413,15 @@ void LinkPanel::refreshStats() {
   const bool up = link_->status() == ControllerLink::Status::Connected;
   if (link_->status() == ControllerLink::Status::Lost) linkLabel_->setText(
       QStringLiteral("<span style='color:#d62728'>●</span> %1").arg(link_->statusText().toHtmlEscaped()));
-  const double rtt = link_->rttMs(), med = link_->rttMedianMs();
-  rttLabel_->setText(up && std::isfinite(rtt) ? tr("%1 ms (median of the last 20: %2 ms)").arg(rtt, 0, 'f', 2).arg(med, 0, 'f', 2)
+  const double rtt = link_->rttMs();
+  rttLabel_->setText(up && std::isfinite(rtt) ? tr("%1 ms (last 20: min %2, median %3, max %4 ms)")
+                                                    .arg(rtt, 0, 'f', 2)
+                                                    .arg(link_->rttMinMs(), 0, 'f', 2)
+                                                    .arg(link_->rttMedianMs(), 0, 'f', 2)
+                                                    .arg(link_->rttMaxMs(), 0, 'f', 1)
                                               : QStringLiteral("—"));
+  rttLabel_->setToolTip(tr("GET_STATE answered, timed in the studio every second: the minimum is the link's, "
+                           "larger values include the time the studio was busy"));
   if (up || link_->rowsReceived() > 0) {
     const int d = link_->decimationInForce();
     QString rate = d > 0 ? tr("every %1th cycle").arg(d) : tr("off");
