@@ -585,10 +585,10 @@ void MainWindow::showAnalysis(const StudyResult& r, bool toPlot) {
   verdictLabel_->setToolTip(tr("Harmonic balance, eq. (16):\n") + tips.join('\n'));
 }
 
-void MainWindow::showStudy(const StudyPtr& result) {
+void MainWindow::showStudy(const StudyPtr& result, bool keepView) {
   study_ = result;
   const StudyResult& r = *result;
-  panel_->clearRunErrors();
+  if (!keepView) panel_->clearRunErrors();
   PlotScene scene;
   scene.params = r.params;
   scene.trajectory = r.trajectory;
@@ -624,9 +624,10 @@ void MainWindow::showStudy(const StudyPtr& result) {
   }
   showAnalysis(r, false);  // the Nyquist plot has it already
   for (PlotPanel* p : plots_) {
-    p->fitAll();
+    if (!keepView) p->fitAll();
     p->redraw();
   }
+  if (keepView) return;
 
   // The run message: errors first, then divergences, then the timing.
   QStringList problems, details;
@@ -679,6 +680,8 @@ void MainWindow::addControllerLane(PlotScene& scene) {
   lane.trace = ctlTrace_.get();
   lane.finished = overlay_->finished();
   lane.metrics = overlay_->metrics();
+  // A run stopped before its end is drawn, but not measured against whole runs.
+  if (lane.finished && !overlay_->incomplete().isEmpty()) lane.error = overlay_->incomplete().toStdString();
   scene.lanes.push_back(lane);
   ctlLane_ = static_cast<int>(scene.lanes.size()) - 1;
   ctlAppended_ = ctlTrace_->size();
@@ -699,9 +702,9 @@ void MainWindow::appendControllerRows(PlotPanel* p, size_t from, size_t to) {
 void MainWindow::rebuildScene() {
   if (runMode_ == RunMode::Realtime) {
     if (runner_->lanes().empty()) return;
-    onRealtimeConfigured();
+    buildRealtimeScene(true);
   } else if (study_) {
-    showStudy(study_);
+    showStudy(study_, true);
   }
 }
 
@@ -717,15 +720,8 @@ void MainWindow::flushControllerRows() {
 }
 
 void MainWindow::onControllerRunFinished() {
-  if (ctlLane_ < 0 || overlay_->trace() != ctlTrace_) {
-    rebuildScene();
-    return;
-  }
-  flushControllerRows();
-  for (PlotPanel* p : plots_) {
-    p->finishLane(ctlLane_, overlay_->metrics());
-    p->redraw();
-  }
+  // The lane again, finished: its metrics, and whether it was a whole run.
+  rebuildScene();
 }
 
 void MainWindow::configureRealtime() {
@@ -735,7 +731,9 @@ void MainWindow::configureRealtime() {
   if (wasPlaying) runner_->play();
 }
 
-void MainWindow::onRealtimeConfigured() {
+void MainWindow::onRealtimeConfigured() { buildRealtimeScene(false); }
+
+void MainWindow::buildRealtimeScene(bool keepView) {
   if (runMode_ != RunMode::Realtime) return;
   const auto& lanes = runner_->lanes();
   PlotScene scene;
@@ -767,9 +765,13 @@ void MainWindow::onRealtimeConfigured() {
       appendControllerRows(p, 0, ctlAppended_);
       if (scene.lanes[static_cast<size_t>(ctlLane_)].finished) p->laneFinished(ctlLane_);
     }
-    if (p == workspace_ || p == locus_ || p == nyquist_ || p == comparison_) p->fitAll();
+    if (!keepView && (p == workspace_ || p == locus_ || p == nyquist_ || p == comparison_)) p->fitAll();
   }
   if (analysis_) nyquist_->setAnalysis(analysis_, analysisError_);
+  if (keepView) {
+    onRealtimeFrame();  // the local lanes' rows so far, into the new scene
+    return;
+  }
   setRunMessage(problems.isEmpty() ? tr("Real time: ready at t = 0 (Space plays, . steps)") : problems.join("  ·  "),
                 !problems.isEmpty());
 }

@@ -132,10 +132,13 @@ class MainWindow : public QMainWindow {
 
   void onParamsChanged(const QString& field);
   void onStudyFinished(StudyPtr result);
-  void showStudy(const StudyPtr& result);
+  /// keepView: the same study again with the controller's lane changed (no refit, no new
+  /// studyShown()).
+  void showStudy(const StudyPtr& result, bool keepView = false);
   void showAnalysis(const StudyResult& r, bool toPlot = true);
   void configureRealtime();
   void onRealtimeConfigured();
+  void buildRealtimeScene(bool keepView);
   void onRealtimeFrame();
   void updateRunActions();
   void updateTitle();

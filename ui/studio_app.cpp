@@ -210,7 +210,7 @@ int runStudio(int argc, char** argv) {
                      qPrintable(f.errorString()));
         return false;
       }
-      panel->secretEdit()->setText(QString::fromUtf8(f.readAll()));
+      panel->setSecret(f.readAll(), f.fileName());
     }
     if (!panel->connectNow()) {
       std::fprintf(stderr, "fivebar-studio: --connect: %s\n", qPrintable(w.controllerLink()->lastError()));

@@ -62,13 +62,17 @@ Metrics computeMetrics(const Trace& tr, const Trajectory& traj, double tol) {
     // Delta_A (section V): |integral of dist(x, x*_traj) xdot^T xdot_proj/|xdot_proj| dt| per
     // part; xdot_proj is along the tangent, so the integrand is dist* |xdot . t|.
     const double integrand = pp.dist_extended * std::abs(xd.dot(pp.tangent));
-    if (part == prevPart) partAreaSigned[part] += 0.5 * (integrand + prevIntegrand) * Ts;
+    // The rows' own spacing: a trace with gaps (lost telemetry rows) or a changed decimation
+    // integrates correctly; a simulated trace has dt = Ts throughout.
+    const double dtBack = n > 0 ? r[kT] - tr.rows[n - 1][kT] : Ts;
+    const double dtFwd = n + 1 < tr.rows.size() ? tr.rows[n + 1][kT] - r[kT] : Ts;
+    if (part == prevPart) partAreaSigned[part] += 0.5 * (integrand + prevIntegrand) * dtBack;
     prevIntegrand = integrand;
     prevPart = part;
     m.dxd_max = std::max(m.dxd_max, std::hypot(r[kVxRef] - r[kVx], r[kVyRef] - r[kVy]));
     m.delta_max = std::max(m.delta_max, std::hypot(r[kVxSat] - r[kUx], r[kVySat] - r[kUy]));
     m.u_max_abs = std::max({m.u_max_abs, std::abs(r[kUx]), std::abs(r[kUy])});
-    if (std::abs(r[kUx]) > r[kUmaxX] || std::abs(r[kUy]) > r[kUmaxY]) m.t_sat += Ts;
+    if (std::abs(r[kUx]) > r[kUmaxX] || std::abs(r[kUy]) > r[kUmaxY]) m.t_sat += dtFwd;  // held until the next row
     if ((x - finalPoint).norm() > tol) lastOutside = r[kT];
     if ((x - traj.partPath(part).p1).norm() > tol) partLastOutside[part] = r[kT];
   }

@@ -116,6 +116,25 @@ TEST(Metrics, OffsetScalesAreaAndDistance) {
   }
 }
 
+TEST(Metrics, RowsWithGapsIntegrateOverTheirOwnSpacing) {
+  // A telemetry trace with lost rows (and a changed decimation) still gives the triangle and
+  // the time in saturation: the quadrature uses each row's own spacing.
+  const Trajectory traj = lineTrajectory();
+  const double H = 2e-3;
+  const int n = 60;
+  const double V = kL / (n * kTs);
+  Trace tr;
+  for (int i = 0; i <= n; ++i) {
+    if ((i > 10 && i < 17) || (i > 30 && i % 4 != 0)) continue;  // a gap, then every 4th row
+    const double s = kL * i / n;
+    tr.rows.push_back(row(i * kTs, kP0 + s * kDir + (H * s / kL) * kNormal, V * kDir + (H * V / kL) * kNormal, 0));
+    if (i >= 20 && i < 40) tr.rows.back()[kUx] = 30;  // saturated over [20, 40) Ts
+  }
+  const Metrics m = computeMetrics(tr, traj, kTol);
+  EXPECT_NEAR(m.area, 0.5 * H * kL, 1e-12 * H * kL);
+  EXPECT_NEAR(m.t_sat, 20 * kTs, 1e-12);
+}
+
 TEST(Metrics, WedgeAreaIsTheTriangle) {
   // The offset grows linearly from 0 to H along the line at constant speed: Delta_A is the
   // triangle H L / 2 (the integrand is linear in time: the quadrature must be exact for it).

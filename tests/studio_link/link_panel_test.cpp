@@ -10,12 +10,15 @@
 #include <QPushButton>
 #include <QRegularExpression>
 #include <QSpinBox>
+#include <QTcpServer>
+#include <QTcpSocket>
 #include <QTemporaryDir>
 #include <QTextStream>
 #include <gtest/gtest.h>
 #include <signal.h>
 
 #include <cmath>
+#include <random>
 
 #include "core/io/param_json.hpp"
 #include "core/link/canonical_json.hpp"
@@ -236,6 +239,34 @@ TEST(StudioLink, TheControllersRunIsOverlaidOnTheLocalSimulationAndRecorded) {
   EXPECT_TRUE(continuous);
 }
 
+TEST(StudioLink, ARunStoppedBeforeItsEndIsDrawnButNotMeasured) {
+  Controller c;
+  Studio s(c.port());
+  s.w->setSelectedModes({"awcs", "awca"});
+  ASSERT_TRUE(s.w.waitCurrent());
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(s.connected());
+  ASSERT_TRUE(s.upload().has_value());
+  s.panel->commandButton(link::MessageType::kArm)->click();
+  ASSERT_TRUE(s.state(link::ControllerState::kArmed));
+  s.panel->commandButton(link::MessageType::kStart)->click();
+  ASSERT_TRUE(s.state(link::ControllerState::kRunning));
+  TelemetryOverlay* ov = s.w->telemetryOverlay();
+  ASSERT_TRUE(waitFor([&] { return ov->trace() && ov->trace()->size() > 200; }, 5000));
+  s.panel->commandButton(link::MessageType::kStop)->click();
+  ASSERT_TRUE(waitFor([&] { return ov->finished(); }, 5000));
+  EXPECT_EQ(ov->incomplete().toStdString(), "stopped (commanded)");
+  const int lane = s.w->controllerLane();
+  ASSERT_GE(lane, 0);
+  const PlotLane& pl = s.w->comparisonPlot()->scene().lanes.at(static_cast<size_t>(lane));
+  EXPECT_TRUE(pl.finished);
+  EXPECT_FALSE(pl.error.empty());
+  EXPECT_TRUE(std::isnan(s.w->comparisonPlot()->barValue(lane, 0))) << "a partial run has no bars";
+  EXPECT_TRUE(s.panel->logText().contains("stopped (commanded)"));
+  // The local study is still on screen, with its runs.
+  EXPECT_TRUE(std::isfinite(s.w->comparisonPlot()->barValue(runIndex(*s.w->currentStudy(), "awca"), 0)));
+}
+
 TEST(StudioLink, AKilledControllerIsShownAndTheStudioReconnectsWhenItComesBack) {
   auto c = std::make_unique<Controller>();
   const quint16 port = c->port();
@@ -275,7 +306,11 @@ TEST(StudioLink, ASilentControllerTripsTheStudiosWatchdog) {
 TEST(StudioLink, AWrongSecretIsRefusedAndTheRightOneConnects) {
   QTemporaryDir dir;
   const QString secretPath = dir.filePath("secret");
-  const QByteArray secret = "0123456789abcdef0123456789abcdef";
+  // 32 random-looking bytes, not UTF-8 (as `head -c 32 /dev/urandom` makes them).
+  QByteArray secret;
+  for (int i = 0; i < 32; ++i) secret.append(static_cast<char>((i * 73 + 0xa5) & 0xff));
+  secret[5] = '\0';
+  secret[6] = static_cast<char>(0xff);
   {
     QFile f(secretPath);
     ASSERT_TRUE(f.open(QIODevice::WriteOnly));
@@ -297,8 +332,9 @@ TEST(StudioLink, AWrongSecretIsRefusedAndTheRightOneConnects) {
   s.panel->secretEdit()->setText("short");
   EXPECT_FALSE(s.panel->connectNow());
   EXPECT_TRUE(s.link->lastError().contains("at least 16 bytes")) << s.link->lastError().toStdString();
-  // The right one.
-  s.panel->secretEdit()->setText(QString::fromUtf8(secret));
+  // The right one, read from the controller's file byte for byte.
+  s.panel->secretEdit()->clear();
+  s.panel->setSecret(secret, secretPath);
   ASSERT_TRUE(s.panel->connectNow());
   EXPECT_TRUE(s.connected()) << s.link->statusText().toStdString();
 }
@@ -331,6 +367,70 @@ TEST(StudioLink, AnUploadOutsideTheEnvelopeIsRefusedWithTheFieldMarked) {
   s.link->requestParams();
   waitFor([] { return false; }, 300);
   EXPECT_EQ(s.link->controllerParamsHash(), hash);
+}
+
+}  // namespace
+}  // namespace fivebar::ui::test
+
+namespace fivebar::ui::test {
+namespace {
+
+/// A server that is not a fivebar-controller: it answers HELLO with what `reply` gives.
+struct FakeServer {
+  QTcpServer server;
+  std::function<QByteArray()> reply;
+  int connections = 0;
+  explicit FakeServer(std::function<QByteArray()> r) : reply(std::move(r)) {
+    server.listen(QHostAddress::LocalHost, 0);
+    QObject::connect(&server, &QTcpServer::newConnection, [this] {
+      while (QTcpSocket* s = server.nextPendingConnection()) {
+        ++connections;
+        QObject::connect(s, &QTcpSocket::readyRead, s, [this, s] {
+          s->readAll();
+          s->write(reply());
+        });
+      }
+    });
+  }
+  quint16 port() const { return server.serverPort(); }
+};
+
+TEST(StudioLink, AServerSendingGarbageIsDroppedWithTheReasonAndTriedAgain) {
+  std::mt19937 rng(7);
+  FakeServer fake([&] {
+    QByteArray junk(300, '\0');
+    for (auto& b : junk) b = static_cast<char>(rng() & 0xff);
+    return junk;
+  });
+  Studio s(fake.port());
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Lost; }, 5000)) << s.link->statusText().toStdString();
+  EXPECT_TRUE(s.link->lastError().contains("protocol error")) << s.link->lastError().toStdString();
+  // It keeps trying (the server may be a controller restarting), never connected.
+  ASSERT_TRUE(waitFor([&] { return fake.connections >= 2; }, 5000));
+  EXPECT_NE(s.link->status(), Status::Connected);
+  s.link->disconnectFrom();
+  EXPECT_EQ(s.link->status(), Status::Disconnected);
+}
+
+TEST(StudioLink, AWelcomeOfAnotherProtocolVersionIsRefused) {
+  FakeServer fake([] {
+    link::Welcome w;
+    w.protocolVersion = 2;
+    w.serverName = "future-controller";
+    w.robot.id = "x";
+    w.sampleTime = 0.00025;
+    w.traceColumns = {"t"};
+    w.traceUnits = {"s"};
+    w.paramsHash = std::string(64, '0');
+    const link::Bytes b = link::encodeMessage(w, 0);
+    return QByteArray(reinterpret_cast<const char*>(b.data()), static_cast<qsizetype>(b.size()));
+  });
+  Studio s(fake.port());
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Disconnected; }, 5000)) << s.link->statusText().toStdString();
+  EXPECT_TRUE(s.link->lastError().contains("protocol version 2")) << s.link->lastError().toStdString();
+  EXPECT_EQ(fake.connections, 1) << "a version refusal is final: no reconnection";
 }
 
 }  // namespace

@@ -106,7 +106,9 @@ ControllerLink::ControllerLink(QObject* parent)
   connect(socket_, &QTcpSocket::connected, this, &ControllerLink::onConnected);
   connect(socket_, &QTcpSocket::readyRead, this, &ControllerLink::onReadyRead);
   connect(socket_, &QTcpSocket::disconnected, this, &ControllerLink::onSocketClosed);
-  connect(socket_, &QTcpSocket::errorOccurred, this, [this](QAbstractSocket::SocketError) {
+  connect(socket_, &QTcpSocket::errorOccurred, this, [this](QAbstractSocket::SocketError e) {
+    // waitForReadyRead(0) in onTick() reports "timed out" when nothing is waiting: no error.
+    if (e == QAbstractSocket::SocketTimeoutError) return;
     if (status_ == Status::Connecting || status_ == Status::Handshake || status_ == Status::Connected)
       lose(socket_->errorString());
   });
@@ -147,7 +149,9 @@ bool ControllerLink::connectTo(const LinkSettings& settings) {
   wanted_ = true;
   attempt_ = 0;
   sessions_ = 0;
+  gap_.reset();
   lostBefore_ = 0;
+  receivedBefore_ = 0;
   lastError_.clear();
   retry_->stop();
   open();
@@ -182,6 +186,7 @@ void ControllerLink::open() {
   probeSeq_.reset();
   subscribeSeq_.reset();
   lostBefore_ += gap_.rowsLost();
+  receivedBefore_ += gap_.rowsReceived();
   gap_.reset();
   decimation_ = 0;
   challenged_ = false;
@@ -402,7 +407,13 @@ void ControllerLink::onReadyRead() {
     rxClock_.start();  // the watchdog restarts on every frame that passed the checks
     const Decoded<Message> m = decodeMessage(f);
     if (!m) {
-      onFrameError(FrameError{m.error().code, m.error().message, 0, false});
+      if (f.type == static_cast<std::uint8_t>(MessageType::kError)) {
+        // A malformed ERROR is logged, never answered (no error loops, section 4).
+        emit logMessage(tr("malformed ERROR from the controller: %1").arg(q(m.error().message)), true);
+        if (status_ == Status::Handshake) lose(tr("malformed ERROR from the controller in the handshake"));
+        continue;
+      }
+      onFrameError(FrameError{m.error().code, m.error().message, 0, false}, f.sequence);
       continue;
     }
     if (status_ == Status::Handshake)
@@ -412,7 +423,7 @@ void ControllerLink::onReadyRead() {
   }
 }
 
-void ControllerLink::onFrameError(const FrameError& e) {
+void ControllerLink::onFrameError(const FrameError& e, std::uint32_t requestSeq) {
   const std::string text = "studio: " + e.message;
   if (status_ != Status::Connected || e.fatal) {
     sendError(e.code, true, kNoRequest, text);
@@ -425,7 +436,7 @@ void ControllerLink::onFrameError(const FrameError& e) {
     lose(tr("too many protocol errors from the controller"));
     return;
   }
-  sendError(e.code, false, kNoRequest, text);
+  sendError(e.code, false, requestSeq, text);
 }
 
 void ControllerLink::handleHandshake(const Message& m) {
@@ -524,7 +535,7 @@ void ControllerLink::established(const Welcome& w) {
   pending_[*probeSeq_] = pd;
 }
 
-void ControllerLink::handle(const Message& m, std::uint32_t) {
+void ControllerLink::handle(const Message& m, std::uint32_t seq) {
   if (const auto* hb = std::get_if<Heartbeat>(&m)) {
     peerSentNs_ = hb->sentNs;
     return;
@@ -545,6 +556,11 @@ void ControllerLink::handle(const Message& m, std::uint32_t) {
       pending_.erase(it);
     }
     const bool changed = !state_ || *state_ != s->state || s->reason != StateReason::kReport;
+    if (s->reason == StateReason::kReport && state_ && *state_ != s->state) {
+      // A change we did not see (a lost STATE): the old reason and cycle no longer hold.
+      reason_.reset();
+      stateCycle_ = s->cycle;
+    }
     state_ = s->state;
     if (s->reason != StateReason::kReport) {
       reason_ = s->reason;
@@ -570,13 +586,14 @@ void ControllerLink::handle(const Message& m, std::uint32_t) {
       r.message = tr("the controller accepted a different set: hash %1…, sent %2…")
                       .arg(q(a->hash.substr(0, 12)), q(uploadHash_.substr(0, 12)));
       finishUpload(r);
+      requestParams();  // what does it run, then?
       return;
     }
-    const std::uint32_t seq = send(GetParams{});
-    verifySeq_ = seq;
+    const std::uint32_t getSeq = send(GetParams{});
+    verifySeq_ = getSeq;
     Pending pd{MessageType::kGetParams, {}, kRequestTimeoutMs};
     pd.sent.start();
-    pending_[seq] = pd;
+    pending_[getSeq] = pd;
     return;
   }
   if (const auto* r = std::get_if<ParamsRejected>(&m)) {
@@ -602,6 +619,7 @@ void ControllerLink::handle(const Message& m, std::uint32_t) {
     pending_.erase(s->requestSeq);
     if (subscribeSeq_ && *subscribeSeq_ == s->requestSeq) subscribeSeq_.reset();
     lostBefore_ += gap_.rowsLost();
+    receivedBefore_ += gap_.rowsReceived();
     gap_.reset();
     decimation_ = s->decimation;
     emit statsChanged();
@@ -613,8 +631,9 @@ void ControllerLink::handle(const Message& m, std::uint32_t) {
     if (it != pending_.end()) {
       const MessageType type = it->second.type;
       pending_.erase(it);
-      if (uploadSeq_ && *uploadSeq_ == e->requestSeq) {
+      if ((uploadSeq_ && *uploadSeq_ == e->requestSeq) || (verifySeq_ && *verifySeq_ == e->requestSeq)) {
         uploadSeq_.reset();
+        verifySeq_.reset();
         UploadResult r;
         r.message = tr("upload failed: %1").arg(text);
         finishUpload(r);
@@ -635,9 +654,10 @@ void ControllerLink::handle(const Message& m, std::uint32_t) {
     lose(tr("the controller said BYE%1").arg(b->text.empty() ? QString() : QStringLiteral(": ") + q(b->text)));
     return;
   }
-  // A valid message that a server must not send (HELLO, SET_PARAMS, ...): non-fatal.
-  sendError(ErrorCode::kUnexpectedMessage, false, kNoRequest,
-            "studio: unexpected " + std::string(messageTypeName(messageTypeOf(m))) + " from the server");
+  // A valid message that a server must not send (HELLO, SET_PARAMS, ...): non-fatal, counted.
+  onFrameError(FrameError{ErrorCode::kUnexpectedMessage,
+                          "unexpected " + std::string(messageTypeName(messageTypeOf(m))) + " from the server", 0, false},
+               seq);
 }
 
 void ControllerLink::onParams(const Params& p) {
@@ -696,8 +716,10 @@ void ControllerLink::onTelemetry(const Telemetry& t) {
     s.row.fill(std::numeric_limits<double>::quiet_NaN());
     for (size_t c = 0; c < cols; ++c)
       if (columnMap_[c] >= 0) s.row[static_cast<size_t>(columnMap_[c])] = row[c];
-    if (cycleColumn_ >= 0 && static_cast<size_t>(cycleColumn_) < row.size() && Ts > 0)
-      s.cycle = static_cast<std::uint64_t>(std::llround(row[static_cast<size_t>(cycleColumn_)] / Ts));
+    if (cycleColumn_ >= 0 && static_cast<size_t>(cycleColumn_) < row.size() && Ts > 0) {
+      const double tc = row[static_cast<size_t>(cycleColumn_)];
+      if (std::isfinite(tc) && tc >= 0 && tc < 1e12) s.cycle = static_cast<std::uint64_t>(std::llround(tc / Ts));
+    }
     batch_.push_back(s);
     if (recorder_) {
       QByteArray line = QByteArray::number(static_cast<qulonglong>(s.rowSeq));
@@ -707,8 +729,13 @@ void ControllerLink::onTelemetry(const Telemetry& t) {
         line += buf;
       }
       line += '\n';
-      recorder_->file.write(line);
-      ++recorder_->rows;
+      if (recorder_->file.write(line) != line.size()) {
+        const QString why = tr("recording: writing %1 failed: %2").arg(recorder_->file.fileName(), recorder_->file.errorString());
+        recorder_.reset();  // the rows so far stay in the .part file
+        emit logMessage(why, true);
+      } else {
+        ++recorder_->rows;
+      }
     }
   }
   if (!batch_.empty()) last_ = batch_.back();
@@ -725,6 +752,12 @@ void ControllerLink::onTick() {
     return;
   }
   if (status_ != Status::Connected) return;
+  // After a stall of the GUI thread, frames may be waiting in the socket: read them before
+  // judging the watchdog and the requests.
+  if (rxClock_.elapsed() > watchdogMs_ / 2 || !pending_.empty()) {
+    socket_->waitForReadyRead(0);
+    if (status_ != Status::Connected) return;
+  }
   if (rxClock_.elapsed() > watchdogMs_) {
     sendError(ErrorCode::kWatchdogTimeout, true, kNoRequest,
               "studio: no frame from the controller within " + std::to_string(watchdogMs_) + " ms");

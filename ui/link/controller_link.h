@@ -117,7 +117,8 @@ class ControllerLink : public QObject {
   double rttMaxMs() const;
   /// Telemetry of the current subscription: rows received and rows lost (gaps in the row
   /// sequence), and the decimation in force (0: not subscribed).
-  std::uint64_t rowsReceived() const { return gap_.rowsReceived(); }
+  /// Both count from connectTo(), over every subscription and reconnection since.
+  std::uint64_t rowsReceived() const { return gap_.rowsReceived() + receivedBefore_; }
   std::uint64_t rowsLost() const { return gap_.rowsLost() + lostBefore_; }
   int decimationInForce() const { return decimation_; }
   /// Connections made since connectTo() (1 after the first WELCOME, 2 after a reconnection).
@@ -184,7 +185,7 @@ class ControllerLink : public QObject {
   void handle(const link::Message& m, std::uint32_t seq);
   void handleHandshake(const link::Message& m);
   void established(const link::Welcome& w);
-  void onFrameError(const link::FrameError& e);
+  void onFrameError(const link::FrameError& e, std::uint32_t requestSeq = link::kNoRequest);
   /// The link is gone: close, show why, schedule a reconnection unless `final`.
   void lose(const QString& why, bool final = false);
   void setStatus(Status s);
@@ -248,6 +249,7 @@ class ControllerLink : public QObject {
   std::optional<std::uint32_t> subscribeSeq_;
   link::TelemetryGapDetector gap_;
   std::uint64_t lostBefore_ = 0;   // rows lost in earlier subscriptions of this connectTo()
+  std::uint64_t receivedBefore_ = 0;
   std::vector<int> columnMap_;     // WELCOME column -> Col, -1 if unknown
   int cycleColumn_ = -1;           // the WELCOME column "t"
   std::vector<TelemetrySample> batch_;

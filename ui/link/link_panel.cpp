@@ -6,6 +6,7 @@
 #include <QDialogButtonBox>
 #include <QFile>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QGridLayout>
 #include <QGroupBox>
@@ -196,6 +197,11 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
       link_->disconnectFrom();
   });
   connect(secretFile, &QPushButton::clicked, this, &LinkPanel::loadSecretFile);
+  connect(secret_, &QLineEdit::textEdited, this, [this] {
+    // A typed secret replaces the file's.
+    fileSecret_.clear();
+    secret_->setPlaceholderText(tr("none (loopback)"));
+  });
   connect(upload_, &QPushButton::clicked, this, &LinkPanel::uploadNow);
   connect(arm_, &QPushButton::clicked, this, [this] { link_->sendCommand(MessageType::kArm); });
   connect(start_, &QPushButton::clicked, this, [this] { link_->sendCommand(MessageType::kStart); });
@@ -215,6 +221,19 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
     refresh();
   });
   connect(doc_, &StudioDocument::paramsChanged, this, &LinkPanel::refresh);
+  connect(overlay_, &TelemetryOverlay::runFinished, this, [this] {
+    const Metrics& m = overlay_->metrics();
+    QString text = tr("controller run %1: %2 rows").arg(overlay_->runs()).arg(overlay_->trace() ? overlay_->trace()->size() : 0);
+    if (m.diverged) text += tr(", %1 at t = %2 s").arg(QString::fromStdString(m.reason)).arg(m.t_diverged, 0, 'f', 3);
+    else text += tr(", d_max %1 mm, Δ_A %2 mm², lateral %3 mm, cycle time %4 s")
+                     .arg(m.d_max * 1e3, 0, 'f', 3)
+                     .arg(m.area * 1e6, 0, 'f', 2)
+                     .arg(m.d_lat_max * 1e3, 0, 'f', 3)
+                     .arg(m.cycle_time, 0, 'f', 3);
+    if (!overlay_->incomplete().isEmpty()) text += QStringLiteral(" (") + overlay_->incomplete() + QStringLiteral(")");
+    appendLog(text, m.diverged);
+    if (!overlay_->note().isEmpty()) appendLog(overlay_->note(), true);
+  });
   // The counters at 5 Hz: they change with every telemetry frame.
   statsTimer_ = new QTimer(this);
   statsTimer_->setInterval(200);
@@ -259,7 +278,7 @@ bool LinkPanel::connectNow() {
   LinkSettings s;
   s.host = host_->text().trimmed();
   s.port = static_cast<quint16>(port_->value());
-  s.secret = secret_->text().toUtf8();
+  s.secret = secret_->text().isEmpty() ? fileSecret_ : secret_->text().toUtf8();
   s.reconnect = reconnect_->isChecked();
   s.decimation = rate_->currentData().toInt();
   saveFields();
@@ -276,9 +295,15 @@ void LinkPanel::loadSecretFile() {
     appendLog(tr("secret: cannot read %1: %2").arg(path, f.errorString()), true);
     return;
   }
-  // As the controller reads it: the whole file.
-  secret_->setText(QString::fromUtf8(f.readAll()));
-  appendLog(tr("secret read from %1 (%2 bytes)").arg(path).arg(secret_->text().toUtf8().size()), false);
+  // As the controller reads it: the whole file, byte for byte.
+  setSecret(f.readAll(), path);
+}
+
+void LinkPanel::setSecret(const QByteArray& secret, const QString& from) {
+  fileSecret_ = secret;
+  secret_->clear();
+  secret_->setPlaceholderText(tr("from %1 (%2 bytes)").arg(QFileInfo(from).fileName()).arg(secret.size()));
+  appendLog(tr("secret read from %1 (%2 bytes)").arg(from).arg(secret.size()), false);
 }
 
 std::vector<JsonDifference> LinkPanel::differences() const {
@@ -431,7 +456,8 @@ void LinkPanel::refreshStats() {
   } else {
     telemetryLabel_->setText(QStringLiteral("—"));
   }
-  if (link_->recording()) record_->setText(tr("Stop recording (%1 rows)").arg(link_->recordedRows()));
+  record_->setChecked(link_->recording());
+  record_->setText(link_->recording() ? tr("Stop recording (%1 rows)").arg(link_->recordedRows()) : tr("Record CSV…"));
 }
 
 }  // namespace fivebar::ui

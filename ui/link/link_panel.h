@@ -62,6 +62,9 @@ class LinkPanel : public QWidget {
   QLabel* setLabel() const { return setLabel_; }
   QString logText() const;
 
+  /// A secret as bytes (a file's content: it may be binary). Typing in the field replaces it.
+  void setSecret(const QByteArray& secret, const QString& from);
+
   /// Restores host, port and the reconnect choice of the last session; from then on they are
   /// remembered (QSettings) on every connection.
   void restoreSettings();
@@ -91,6 +94,7 @@ class LinkPanel : public QWidget {
   StudioDocument* doc_;
   Confirmer confirm_;
   bool remember_ = false;
+  QByteArray fileSecret_;  // the secret read from a file (raw bytes), empty if typed
 
   QLineEdit* host_ = nullptr;
   QSpinBox* port_ = nullptr;

@@ -32,23 +32,25 @@ void TelemetryOverlay::onState() {
     Ts_ = link_->sampleTime();
     startCycle_ = link_->stateCycle();
     endCycle_.reset();
+    endReason_.reset();
+    incomplete_.clear();
+    note_.clear();
     faulted_ = false;
     params_.reset();
     trajectory_.reset();
     approach_ = 0;
     if (const ParamSet* p = link_->controllerParams()) {
       params_ = *p;
-      // Where the robot stood at START: the newest row before it.
-      Vec2 from(std::nan(""), std::nan(""));
-      for (const auto& s : recent_)
-        if (s.cycle <= startCycle_) from = Vec2(s.row[kX], s.row[kY]);
       try {
         trajectory_ = Trajectory::fromScenario(p->scenario);
-        if (from.allFinite()) (void)Trajectory::fromScenario(p->scenario, from, &approach_);
       } catch (const std::exception&) {
         trajectory_.reset();  // the controller accepted it, so this should not happen
       }
     }
+    // The approach (if any) is known once the row before START is: the controller started
+    // the run from the position it measured in that cycle. Rows in flight may still bring it.
+    startPending_ = true;
+    before_.reset();
     trace_ = std::make_shared<Trace>();
     metrics_ = Metrics{};
     active_ = true;
@@ -62,13 +64,36 @@ void TelemetryOverlay::onState() {
   if (active_ && *st != ControllerState::kRunning && !endCycle_) {
     // The run ended at this cycle; its last rows may still be on the way.
     endCycle_ = link_->stateCycle();
+    endReason_ = reason;
     faulted_ = *st == ControllerState::kFault;
     finishTimer_->start(300);
   }
 }
 
+void TelemetryOverlay::resolveStart(const TelemetrySample& first) {
+  startPending_ = false;
+  approach_ = 0;
+  // The newest row before START (the one of cycle start - 1 at full rate); without it, the
+  // first row of the run (the robot is at rest when it starts).
+  const TelemetrySample& at = before_ ? *before_ : first;
+  const Vec2 from(at.row[kX], at.row[kY]);
+  if (params_ && from.allFinite()) {
+    try {
+      (void)Trajectory::fromScenario(params_->scenario, from, &approach_);
+    } catch (const std::exception&) {
+      approach_ = 0;
+    }
+  }
+  if (!before_) note_ = tr("no telemetry before START: the approach, if any, is estimated from the first row");
+}
+
 void TelemetryOverlay::append(const TelemetrySample& s) {
-  if (!active_ || s.cycle < startCycle_) return;
+  if (!active_) return;
+  if (s.cycle < startCycle_) {
+    if (startPending_ && (!before_ || s.cycle > before_->cycle)) before_ = s;
+    return;
+  }
+  if (startPending_) resolveStart(s);
   if (endCycle_ && s.cycle >= *endCycle_) return;
   const double t = static_cast<double>(s.cycle - startCycle_) * Ts_ - approach_;
   if (t < -1e-12) return;  // the approach to the scenario's start
@@ -80,6 +105,14 @@ void TelemetryOverlay::append(const TelemetrySample& s) {
     const Reference ref = trajectory_->eval(t);
     r[kSegment] = ref.segment;
     r[kPart] = ref.part;
+    // The controller's reference must be the scenario's at the same time, else the time axis
+    // is off (an approach the studio did not foresee).
+    const double mismatch = std::hypot(r[kXref] - ref.x.x(), r[kYref] - ref.x.y());
+    if (std::isfinite(mismatch) && mismatch > 1e-6 && note_.isEmpty())
+      note_ = tr("the controller's reference differs from the scenario's by %1 mm at t = %2 s: "
+                 "the time axis may be shifted")
+                  .arg(mismatch * 1e3, 0, 'g', 3)
+                  .arg(t, 0, 'f', 4);
   } else {
     r[kSegment] = 0;
     r[kPart] = 0;
@@ -87,7 +120,7 @@ void TelemetryOverlay::append(const TelemetrySample& s) {
   if (params_ && params_->saturation.mode == "static") {
     r[kUmaxX] = params_->saturation.u_max[0];
     r[kUmaxY] = params_->saturation.u_max[1];
-  }
+  }  // eq. (24) bounds depend on the state: not in the telemetry, t_sat unknown (NaN)
   trace_->rows.push_back(r);
 }
 
@@ -96,7 +129,8 @@ void TelemetryOverlay::onRows() {
   const double keep = link_->sampleTime() > 0 ? 0.5 / link_->sampleTime() : 2000;
   for (const auto& s : rows) {
     recent_.push_back(s);
-    while (!recent_.empty() && static_cast<double>(s.cycle - std::min(s.cycle, recent_.front().cycle)) > keep)
+    while (!recent_.empty() && (static_cast<double>(s.cycle - std::min(s.cycle, recent_.front().cycle)) > keep ||
+                                recent_.size() > kRecentMax))
       recent_.pop_front();
   }
   if (!active_) return;
@@ -116,6 +150,11 @@ void TelemetryOverlay::finish() {
   } else {
     metrics_.reason = "no run to measure";
   }
+  if (params_ && params_->saturation.mode != "static") metrics_.t_sat = std::nan("");
+  if (endReason_ && *endReason_ != link::StateReason::kRunComplete && !faulted_)
+    incomplete_ = tr("stopped (%1)").arg(QString::fromUtf8(link::stateReasonName(*endReason_).data()));
+  else if (!endReason_ && !faulted_)
+    incomplete_ = tr("cut off (link lost)");
   if (faulted_) {
     // The controller stopped the run (tracking error, torque, plant): as a diverged lane.
     metrics_.diverged = true;

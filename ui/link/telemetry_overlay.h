@@ -40,8 +40,14 @@ class TelemetryOverlay : public QObject {
   double approachDuration() const { return approach_; }
   /// Number of runs seen.
   int runs() const { return runs_; }
+  /// Why the finished run is not a whole run ("stopped (commanded)", "cut off (link lost)"),
+  /// empty for a run that ended by itself (run_complete) or by a fault.
+  const QString& incomplete() const { return incomplete_; }
+  /// A doubt about the time axis, empty if none.
+  const QString& note() const { return note_; }
   /// The most rows a run keeps (beyond: the overlay stops growing and says so).
-  static constexpr size_t kMaxRows = 2'000'000;
+  static constexpr size_t kMaxRows = 600'000;  // 150 s at 4 kHz, 10 min at 1 kHz (~140 MB)
+  static constexpr size_t kRecentMax = 8192;
 
  signals:
   /// A run started: trace() is new (and empty or nearly so).
@@ -55,6 +61,7 @@ class TelemetryOverlay : public QObject {
   void onState();
   void onRows();
   void append(const TelemetrySample& s);
+  void resolveStart(const TelemetrySample& first);
   void finish();
 
   ControllerLink* link_;
@@ -68,6 +75,10 @@ class TelemetryOverlay : public QObject {
   std::optional<std::uint64_t> endCycle_;
   bool active_ = false;
   bool faulted_ = false;
+  bool startPending_ = false;
+  std::optional<TelemetrySample> before_;  // the newest row before START
+  std::optional<link::StateReason> endReason_;
+  QString incomplete_, note_;
   int runs_ = 0;
   std::deque<TelemetrySample> recent_;  // the last 0.5 s: rows that came before the STATE
   QTimer* finishTimer_ = nullptr;       // rows after the end may never come (unsubscribed)

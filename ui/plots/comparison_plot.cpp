@@ -151,7 +151,7 @@ void ComparisonPlot::rebuild() {
     bars->setPen(QPen(pl.color.darker(125), 1));
     bars->setBrush(pl.color);
     QString name = pl.label;
-    if (!pl.error.empty()) name += tr(" (not run)");
+    if (!pl.error.empty()) name += pl.trace ? QStringLiteral(" (%1)").arg(QString::fromStdString(pl.error)) : tr(" (not run)");
     else if (pl.metrics.diverged && pl.finished) name += tr(" (diverged)");
     else if (!pl.finished) name += tr(" (running)");
     bars->setName(name);
