@@ -107,6 +107,13 @@ struct Studio {
   bool state(link::ControllerState s, int timeoutMs = 5000) {
     return waitFor([&] { return link->controllerState() == s; }, timeoutMs);
   }
+  /// Compares awcs and awca locally, connects, and makes the controller run the studio's set.
+  bool readyWithTheStudiosSet() {
+    w->setSelectedModes({"awcs", "awca"});
+    if (!w.waitCurrent() || !panel->connectNow() || !connected()) return false;
+    const auto up = upload();
+    return up && up->ok;
+  }
 };
 
 TEST(StudioLink, UploadShowsTheDiffAndReadsBackTheSameSetAndHash) {
@@ -158,14 +165,9 @@ TEST(StudioLink, UploadShowsTheDiffAndReadsBackTheSameSetAndHash) {
 TEST(StudioLink, TheControllersRunIsOverlaidOnTheLocalSimulationAndRecorded) {
   Controller c;
   Studio s(c.port());
-  s.w->setSelectedModes({"awcs", "awca"});
-  ASSERT_TRUE(s.w.waitCurrent());
-  ASSERT_TRUE(s.panel->connectNow());
-  ASSERT_TRUE(s.connected());
+  ASSERT_TRUE(s.readyWithTheStudiosSet()) << s.panel->logText().toStdString();
   s.link->setDecimation(1);  // full rate
   ASSERT_TRUE(waitFor([&] { return s.link->decimationInForce() == 1; }, 3000));
-  const auto up = s.upload();
-  ASSERT_TRUE(up && up->ok) << (up ? up->message.toStdString() : "no answer");
 
   QTemporaryDir dir;
   const QString csv = dir.filePath("run.csv");
@@ -242,11 +244,7 @@ TEST(StudioLink, TheControllersRunIsOverlaidOnTheLocalSimulationAndRecorded) {
 TEST(StudioLink, ARunStoppedBeforeItsEndIsDrawnButNotMeasured) {
   Controller c;
   Studio s(c.port());
-  s.w->setSelectedModes({"awcs", "awca"});
-  ASSERT_TRUE(s.w.waitCurrent());
-  ASSERT_TRUE(s.panel->connectNow());
-  ASSERT_TRUE(s.connected());
-  ASSERT_TRUE(s.upload().has_value());
+  ASSERT_TRUE(s.readyWithTheStudiosSet()) << s.panel->logText().toStdString();
   s.panel->commandButton(link::MessageType::kArm)->click();
   ASSERT_TRUE(s.state(link::ControllerState::kArmed));
   s.panel->commandButton(link::MessageType::kStart)->click();
