@@ -22,15 +22,16 @@ if(NOT FIVEBAR_CORE_ONLY)
   fivebar_area_test(ui fivebar_ui Qt6::Test)
 endif()
 # The studio's link panel against real fivebar-controller processes (QProcess, loopback).
-if(NOT FIVEBAR_CORE_ONLY AND TARGET fivebar-controller AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/studio_link)
+if(NOT FIVEBAR_CORE_ONLY AND TARGET fivebar-controller AND TARGET fivebar-studio AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/studio_link)
   file(GLOB _studio_link_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/studio_link/*.cpp)
   add_executable(test_studio_link ${_studio_link_src} ${CMAKE_CURRENT_SOURCE_DIR}/ui/qt_environment.cpp)
   target_link_libraries(test_studio_link PRIVATE fivebar_ui Qt6::Test GTest::gtest GTest::gtest_main fivebar_warnings)
   target_compile_definitions(test_studio_link PRIVATE
     FIVEBAR_CONTROLLER="$<TARGET_FILE:fivebar-controller>"
+    FIVEBAR_STUDIO="$<TARGET_FILE:fivebar-studio>"
     FIVEBAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FIVEBAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  add_dependencies(test_studio_link fivebar-controller)
+  add_dependencies(test_studio_link fivebar-controller fivebar-studio)
   gtest_discover_tests(test_studio_link DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS "ui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 endif()

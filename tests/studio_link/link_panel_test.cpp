@@ -285,6 +285,42 @@ TEST(StudioLink, AKilledControllerIsShownAndTheStudioReconnectsWhenItComesBack) 
   EXPECT_TRUE(s.panel->linkLabel()->text().contains("connected"));
 }
 
+TEST(StudioLink, TheStudioProcessKilledLeavesTheControllerInItsSafeState) {
+  // The real studio (a process) connects, uploads, arms and starts the controller; it is
+  // killed while the robot moves. An observer session sees the controller hold the robot.
+  Controller c;
+  QProcess studio;
+  QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+  env.insert("QT_QPA_PLATFORM", "offscreen");
+  studio.setProcessEnvironment(env);
+  QTemporaryDir dir;
+  // A slow scenario (speed factor 0.1: about 13 s) so that it is still running when killed.
+  ParamSet slow;
+  slow.scenario.speed_factor = 0.1;
+  writeParamsFile(dir.filePath("slow.json").toStdString(), slow);
+  studio.start(QStringLiteral(FIVEBAR_STUDIO),
+               {"--screenshot", dir.filePath("shot.png"), "--size", "1280x800", "--connect",
+                QStringLiteral("127.0.0.1:%1").arg(c.port()), "--controller-run", dir.filePath("slow.json")});
+  ASSERT_TRUE(studio.waitForStarted(5000));
+  ControllerLink observer;
+  LinkSettings st;
+  st.port = c.port();
+  st.decimation = 0;
+  st.clientName = "observer";
+  ASSERT_TRUE(observer.connectTo(st));
+  ASSERT_TRUE(waitFor([&] { return observer.controllerState() == link::ControllerState::kRunning; }, 30000))
+      << "the studio did not start the run: " << studio.readAllStandardError().toStdString();
+  ::kill(static_cast<pid_t>(studio.processId()), SIGKILL);
+  QElapsedTimer clock;
+  clock.start();
+  ASSERT_TRUE(waitFor([&] { return observer.controllerState() == link::ControllerState::kSafeHold; }, 3000));
+  const qint64 ms = clock.elapsed();
+  std::cout << "studio killed while running: safe_hold seen by an observer after " << ms << " ms ("
+            << link::stateReasonName(*observer.controllerReason()) << ")\n";
+  EXPECT_LE(ms, 500 + 200) << "within the watchdog time (500 ms)";
+  studio.waitForFinished(5000);
+}
+
 TEST(StudioLink, ASilentControllerTripsTheStudiosWatchdog) {
   Controller c;
   Studio s(c.port());
