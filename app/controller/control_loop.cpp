@@ -277,7 +277,7 @@ void ControlLoop::cycleOnce() {
       setState(ControllerState::kFault, StateReason::kFaultDetected, -1, link::kNoRequest);
       active = false;
     } else {
-      co = set_->controller->step(ref, q_, qd_);
+      co = set_->controller->step(ref, q_, qd_, kin);  // kin: the controller model's, at q_
       const double err = (x_ - ref.x).norm();
       if (!co.ok || !co.tau.allFinite() || !(err <= set_->params.simulation.diverge_error)) {
         faultWhy_ = "tracking error or non-finite controller output";

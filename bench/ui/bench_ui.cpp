@@ -14,6 +14,7 @@
 #include <QTimer>
 #include <algorithm>
 #include <benchmark/benchmark.h>
+#include <qcustomplot.h>
 #include <memory>
 #include <vector>
 
@@ -88,6 +89,9 @@ void StudioParamChangeToRedraw(benchmark::State& state) {
     state.counters["min_ms"] = ms.front();
   }
   state.counters["sim_ms"] = w->currentStudy()->elapsedMs;
+  // Where the GUI thread's part goes: each plot's replot, averaged by QCustomPlot.
+  for (auto* p : w->plots())
+    if (p->isVisible()) state.counters["replot_ms_" + p->id().toStdString()] = p->plot()->replotTime(true);
 }
 BENCHMARK(StudioParamChangeToRedraw)->Iterations(40)->UseRealTime()->Unit(benchmark::kMillisecond);
 

@@ -57,6 +57,15 @@ ControllerOutput Controller::step(const Reference& ref, const Vec2& q, const Vec
   return finish(ref, o, qd);
 }
 
+ControllerOutput Controller::step(const Reference& ref, const Vec2& q, const Vec2& qd, const Kinematics& atQ) {
+  (void)q;  // atQ.q == q
+  ControllerOutput o;
+  o.kin = atQ;
+  o.x = o.kin.E;
+  o.xd = o.kin.J * qd;
+  return finish(ref, o, qd);
+}
+
 ControllerOutput Controller::stepCartesian(const Reference& ref, const Vec2& x, const Vec2& xd,
                                            const Vec2& q, const Vec2& qd) {
   ControllerOutput o;

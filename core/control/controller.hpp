@@ -35,6 +35,10 @@ class Controller {
   void reset();
   /// One sample from the encoders q, qd (direct kinematics gives x, xd = J qd).
   ControllerOutput step(const Reference& ref, const Vec2& q, const Vec2& qd);
+  /// The same with the kinematics at q already computed (by a plant whose robot has this
+  /// controller's geometry, FiveBar::sameGeometry): the result is identical, one direct
+  /// kinematics cheaper.
+  ControllerOutput step(const Reference& ref, const Vec2& q, const Vec2& qd, const Kinematics& atQ);
   /// One sample with the Cartesian state measured directly (the ideal plant); q, qd are still
   /// used for the torque of eq. (9).
   ControllerOutput stepCartesian(const Reference& ref, const Vec2& x, const Vec2& xd,

@@ -40,6 +40,12 @@ class FiveBar {
  public:
   explicit FiveBar(RobotParams params = {});
   const RobotParams& params() const { return p_; }
+  /// Whether `other` has this robot's geometry (axes, link lengths, working and assembly
+  /// modes): then kinematics() gives the same result for both.
+  bool sameGeometry(const RobotParams& other) const noexcept {
+    return p_.A == other.A && p_.crank == other.crank && p_.rod == other.rod &&
+           p_.working_mode == other.working_mode && p_.assembly_mode == other.assembly_mode;
+  }
 
   // ---- kinematics --------------------------------------------------------------------------
   /// Analytic direct kinematics: E from q (intersection of the two rod circles, in the

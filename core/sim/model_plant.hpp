@@ -16,6 +16,9 @@ class ModelPlant final : public Plant {
   void setState(const Vec2& q, const Vec2& qd, const Vec2& tau = Vec2::Zero());
   void step(const PlantCommand& cmd, double Ts) override;
   const PlantOutput& output() const override { return out_; }
+  const Kinematics* kinematicsFor(const RobotParams& geometry) const override {
+    return out_.ok && robot_.sameGeometry(geometry) ? &k_ : nullptr;
+  }
   const FiveBar& robot() const { return robot_; }
 
   /// State derivative (q, qd, tau) -> (qd, qdd, taud) for a torque command held: RK4's f.

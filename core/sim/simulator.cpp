@@ -50,9 +50,14 @@ bool Simulation::step() {
     fail(po.error);
     return false;
   }
-  const ControllerOutput co = plant_->takesTorque()
-                                  ? ctrl_->step(ref, po.q, po.qd)
-                                  : ctrl_->stepCartesian(ref, po.x, po.xd, po.q, po.qd);
+  ControllerOutput co;
+  if (!plant_->takesTorque()) {
+    co = ctrl_->stepCartesian(ref, po.x, po.xd, po.q, po.qd);
+  } else if (const Kinematics* k = plant_->kinematicsFor(ctrl_->model().params())) {
+    co = ctrl_->step(ref, po.q, po.qd, *k);  // the plant's kinematics at q: identical, cheaper
+  } else {
+    co = ctrl_->step(ref, po.q, po.qd);
+  }
   const double err = (po.x - ref.x).norm();
   const PathProjection pp = traj_.project(ref.part, po.x);
   Trace::Row row;

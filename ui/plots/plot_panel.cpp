@@ -160,7 +160,10 @@ QCPGraph* PlotPanel::addLaneGraph(QCPAxis* key, QCPAxis* value, int lane, const 
 void PlotPanel::setScene(const PlotScene& scene) {
   scene_ = scene;
   legendDirty_ = true;
-  plot_->clearItems();
+  for (int i = plot_->itemCount() - 1; i >= 0; --i) {
+    QCPAbstractItem* item = plot_->item(i);
+    if (std::find(keptItems_.begin(), keptItems_.end(), item) == keptItems_.end()) plot_->removeItem(item);
+  }
   cursorLines_.clear();
   cursorTexts_.clear();
   tracers_.clear();

@@ -13,6 +13,7 @@
 #include "ui/plots/plot_scene.h"
 
 class QCustomPlot;
+class QCPAbstractItem;
 class QCPAxis;
 class QCPAxisRect;
 class QCPGraph;
@@ -76,6 +77,9 @@ class PlotPanel : public QWidget {
 
  protected:
   QHBoxLayout* header() const { return header_; }
+  /// An item that outlives scenes (setScene removes every other item): a static background
+  /// whose rendering is cached, e.g. the scaled workspace picture.
+  void keepItem(QCPAbstractItem* item) { keptItems_.push_back(item); }
   /// Marks the plot as a time plot: the x axis of each axis rect is time, hovering emits
   /// timeHovered and the cursor shows every graph's value at t.
   void setTimeAxis(bool on) { timeAxis_ = on; }
@@ -132,6 +136,7 @@ class PlotPanel : public QWidget {
   std::vector<QCPItemText*> cursorTexts_;
   std::vector<QCPItemTracer*> tracers_;
   QCPItemText* pointText_ = nullptr;
+  std::vector<QCPAbstractItem*> keptItems_;
   long replots_ = 0;
   bool legendOnTop_ = false;
   bool legendDirty_ = true;

@@ -70,6 +70,7 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
   liveTime_ = hoverTime_ = mechTime_ = nan();
 
   // The workspace: where poseOk holds (shaded) and its boundary.
+  if (shade_) shade_->setVisible(false);
   if (scene.boundary && scene.boundary->nx > 0) {
     const WorkspaceBoundary& w = *scene.boundary;
     if (regionOf_ != &w || region_.isNull()) {
@@ -82,12 +83,21 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
       region_ = QPixmap::fromImage(cells.scaled(4 * w.nx, 4 * w.ny, Qt::IgnoreAspectRatio, Qt::SmoothTransformation));
       regionOf_ = &w;
     }
-    auto* shade = new QCPItemPixmap(p);
-    shade->setPixmap(region_);
-    shade->setScaled(true, Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
-    shade->topLeft->setCoords(w.x0 - 0.5 * w.dx, w.y0 + (w.ny - 0.5) * w.dy);
-    shade->bottomRight->setCoords(w.x0 + (w.nx - 0.5) * w.dx, w.y0 - 0.5 * w.dy);
-    shade->setLayer("background");  // beneath the grid and every curve
+    // One item for all scenes: it keeps its scaled picture while the view's scale stays
+    // (a new item would rescale the whole picture smoothly at every parameter change).
+    if (!shade_) {
+      shade_ = new QCPItemPixmap(p);
+      shade_->setScaled(true, Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
+      shade_->setLayer("background");  // beneath the grid and every curve
+      keepItem(shade_);
+    }
+    if (shadeOf_ != &w) {
+      shade_->setPixmap(region_);
+      shade_->topLeft->setCoords(w.x0 - 0.5 * w.dx, w.y0 + (w.ny - 0.5) * w.dy);
+      shade_->bottomRight->setCoords(w.x0 + (w.nx - 0.5) * w.dx, w.y0 - 0.5 * w.dy);
+      shadeOf_ = &w;
+    }
+    shade_->setVisible(true);
     bool first = true;
     for (const auto& full : w.polylines) {
       auto* c = makeCurve(p, QPen(QColor(0x6a, 0x8c, 0xb0), 1.0), tr("workspace boundary"), first);

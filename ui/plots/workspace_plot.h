@@ -10,6 +10,7 @@
 #include "ui/plots/plot_panel.h"
 
 class QCPCurve;
+class QCPItemPixmap;
 class QComboBox;
 
 namespace fivebar::ui {
@@ -43,6 +44,8 @@ class WorkspacePlot : public PlotPanel {
   // frame, where a colour map would be rescaled every replot).
   QPixmap region_;
   const WorkspaceBoundary* regionOf_ = nullptr;
+  QCPItemPixmap* shade_ = nullptr;            // kept across scenes (keepItem)
+  const WorkspaceBoundary* shadeOf_ = nullptr;
   std::vector<QCPCurve*> paths_;       // per lane
   std::vector<Vec2> lastKept_;         // per lane: decimation
   QCPCurve* links_ = nullptr;          // A0 - B0 - E - B1 - A1
