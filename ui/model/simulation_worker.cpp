@@ -114,8 +114,8 @@ void SimulationWorker::runMode(const std::shared_ptr<Job>& job, size_t i) {
     if (!sim.done()) {
       job->cancelled = true;
     } else {
-      run.trace = std::make_shared<const Trace>(sim.trace());
-      run.metrics = sim.metrics();
+      run.metrics = sim.metrics();  // from the trace: before it is moved out
+      run.trace = std::make_shared<const Trace>(sim.takeTrace());
     }
   } catch (const ParamError& e) {
     run.error = e.what();
