@@ -17,7 +17,7 @@ class ModelPlant final : public Plant {
   void step(const PlantCommand& cmd, double Ts) override;
   const PlantOutput& output() const override { return out_; }
   const Kinematics* kinematicsFor(const RobotParams& geometry) const override {
-    return out_.ok && robot_.sameGeometry(geometry) ? &k_ : nullptr;
+    return robot_.sameGeometry(geometry) ? &k_ : nullptr;
   }
   const FiveBar& robot() const { return robot_; }
 

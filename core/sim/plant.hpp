@@ -43,8 +43,9 @@ class Plant {
   /// Integrate over Ts with the command held (zero-order hold).
   virtual void step(const PlantCommand& cmd, double Ts) = 0;
   virtual const PlantOutput& output() const = 0;
-  /// The plant's own kinematics at output().q, when its robot has the geometry of `geometry`
-  /// (a controller's model): the controller need not compute them again. Null otherwise.
+  /// The plant's own kinematics, when its robot has the geometry of `geometry` (a controller's
+  /// model): the controller need not compute them again. Null otherwise. The pointer stays
+  /// valid for the plant's life and holds the kinematics at output().q while output().ok.
   virtual const Kinematics* kinematicsFor(const RobotParams& geometry) const {
     (void)geometry;
     return nullptr;

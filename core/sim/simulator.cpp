@@ -23,6 +23,8 @@ Simulation::Simulation(const ParamSet& p, std::string mode, std::string plant, b
   plant_ = makePlant(p_, p_.plant.type);
   const Reference r0 = traj_.eval(0);
   plant_->reset(r0.x);
+  // Decided once: the same geometry gives the controller the plant's kinematics every sample.
+  sharedKin_ = plant_->takesTorque() ? plant_->kinematicsFor(ctrl_->model().params()) : nullptr;
   Ts_ = p_.controller.Ts;
   tEnd_ = p_.simulation.t_end > 0 ? p_.simulation.t_end : traj_.duration();
   nEnd_ = static_cast<long>(std::floor(tEnd_ / Ts_ + 1e-9));
@@ -53,8 +55,8 @@ bool Simulation::step() {
   ControllerOutput co;
   if (!plant_->takesTorque()) {
     co = ctrl_->stepCartesian(ref, po.x, po.xd, po.q, po.qd);
-  } else if (const Kinematics* k = plant_->kinematicsFor(ctrl_->model().params())) {
-    co = ctrl_->step(ref, po.q, po.qd, *k);  // the plant's kinematics at q: identical, cheaper
+  } else if (sharedKin_) {
+    co = ctrl_->step(ref, po.q, po.qd, *sharedKin_);  // the plant's kinematics at q: identical, cheaper
   } else {
     co = ctrl_->step(ref, po.q, po.qd);
   }

@@ -59,6 +59,7 @@ class Simulation {
   Trajectory traj_;
   std::unique_ptr<Controller> ctrl_;
   std::unique_ptr<Plant> plant_;
+  const Kinematics* sharedKin_ = nullptr;  // the plant's, when it has the controller's geometry
   Trace trace_;
   double Ts_ = 0, tEnd_ = 0;
   long n_ = 0, nEnd_ = 0;

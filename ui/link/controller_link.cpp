@@ -241,8 +241,9 @@ void ControllerLink::lose(const QString& why, bool final) {
   } else {
     wanted_ = false;
   }
-  status_ = wasConnected ? Status::Connected : Status::Connecting;  // so that setStatus() emits
-  setStatus(next);
+  status_ = next;
+  emit statusChanged(next);
+  emit statsChanged();
   emit logMessage(tr("link lost: %1").arg(why), true);
 }
 
@@ -294,6 +295,12 @@ QString ControllerLink::statusText() const {
 
 // ---------------------------------------------------------------- sending
 
+void ControllerLink::track(std::uint32_t seq, MessageType type, int timeoutMs) {
+  Pending pd{type, {}, timeoutMs};
+  pd.sent.start();
+  pending_[seq] = pd;
+}
+
 std::uint32_t ControllerLink::send(const Message& m) {
   const std::uint32_t seq = txSeq_++;
   const Bytes bytes = encodeMessage(m, seq);
@@ -339,9 +346,7 @@ bool ControllerLink::upload(const ParamSet& p) {
   uploadResult_ = UploadResult{};
   const std::uint32_t seq = send(sp);
   uploadSeq_ = seq;
-  Pending pd{MessageType::kSetParams, {}, kUploadTimeoutMs};
-  pd.sent.start();
-  pending_[seq] = pd;
+  track(seq, MessageType::kSetParams, kUploadTimeoutMs);
   emit logMessage(tr("uploading the set (hash %1…)").arg(q(uploadHash_.substr(0, 12))), false);
   return true;
 }
@@ -349,9 +354,7 @@ bool ControllerLink::upload(const ParamSet& p) {
 void ControllerLink::requestParams() {
   if (status_ != Status::Connected) return;
   const std::uint32_t seq = send(GetParams{});
-  Pending pd{MessageType::kGetParams, {}, kRequestTimeoutMs};
-  pd.sent.start();
-  pending_[seq] = pd;
+  track(seq, MessageType::kGetParams, kRequestTimeoutMs);
 }
 
 bool ControllerLink::sendCommand(MessageType command) {
@@ -368,9 +371,7 @@ bool ControllerLink::sendCommand(MessageType command) {
     case MessageType::kResetFault: seq = send(ResetFault{}); break;
     default: return false;
   }
-  Pending pd{command, {}, kRequestTimeoutMs};
-  pd.sent.start();
-  pending_[seq] = pd;
+  track(seq, command, kRequestTimeoutMs);
   return true;
 }
 
@@ -386,9 +387,7 @@ void ControllerLink::setDecimation(int decimation) {
     seq = send(s);
   }
   subscribeSeq_ = seq;
-  Pending pd{MessageType::kSubscribe, {}, kRequestTimeoutMs};
-  pd.sent.start();
-  pending_[seq] = pd;
+  track(seq, MessageType::kSubscribe, kRequestTimeoutMs);
 }
 
 // ---------------------------------------------------------------- receiving
@@ -530,9 +529,7 @@ void ControllerLink::established(const Welcome& w) {
   if (settings_.decimation > 0) setDecimation(settings_.decimation);
   probeClock_.start();
   probeSeq_ = send(GetState{});
-  Pending pd{MessageType::kGetState, {}, kRequestTimeoutMs};
-  pd.sent.start();
-  pending_[*probeSeq_] = pd;
+  track(*probeSeq_, MessageType::kGetState, kRequestTimeoutMs);
 }
 
 void ControllerLink::handle(const Message& m, std::uint32_t seq) {
@@ -591,9 +588,7 @@ void ControllerLink::handle(const Message& m, std::uint32_t seq) {
     }
     const std::uint32_t getSeq = send(GetParams{});
     verifySeq_ = getSeq;
-    Pending pd{MessageType::kGetParams, {}, kRequestTimeoutMs};
-    pd.sent.start();
-    pending_[getSeq] = pd;
+    track(getSeq, MessageType::kGetParams, kRequestTimeoutMs);
     return;
   }
   if (const auto* r = std::get_if<ParamsRejected>(&m)) {
@@ -774,9 +769,7 @@ void ControllerLink::onTick() {
     probeClock_.start();
     const std::uint32_t seq = send(GetState{});
     probeSeq_ = seq;
-    Pending pd{MessageType::kGetState, {}, kRequestTimeoutMs};
-    pd.sent.start();
-    pending_[seq] = pd;
+    track(seq, MessageType::kGetState, kRequestTimeoutMs);
   }
 }
 

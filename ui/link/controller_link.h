@@ -190,6 +190,8 @@ class ControllerLink : public QObject {
   void lose(const QString& why, bool final = false);
   void setStatus(Status s);
   std::uint32_t send(const link::Message& m);
+  /// A request in flight: answered within timeoutMs, or the link counts as failed.
+  void track(std::uint32_t seq, link::MessageType type, int timeoutMs);
   void sendError(link::ErrorCode code, bool fatal, std::uint32_t requestSeq, const std::string& text);
   void onTelemetry(const link::Telemetry& t);
   void onParams(const link::Params& p);

@@ -344,31 +344,23 @@ bool LinkPanel::uploadNow() {
 
 bool LinkPanel::recordTo(const QString& path) {
   QString err;
-  if (!link_->startRecording(path, &err)) {
-    appendLog(err, true);
-    record_->setChecked(false);
-    return false;
-  }
-  record_->setChecked(true);
-  refresh();
-  return true;
+  const bool ok = link_->startRecording(path, &err);
+  if (!ok) appendLog(err, true);
+  refreshStats();  // the button follows link_->recording()
+  return ok;
 }
 
 void LinkPanel::onRecordClicked() {
   if (link_->recording()) {
     link_->stopRecording();
-    record_->setChecked(false);
-    refresh();
+    refreshStats();
     return;
   }
   const QString path = QFileDialog::getSaveFileName(
       this, tr("Record telemetry"), QStringLiteral("telemetry-%1.csv").arg(QTime::currentTime().toString("HHmmss")),
       tr("CSV (*.csv)"));
-  if (path.isEmpty()) {
-    record_->setChecked(false);
-    return;
-  }
-  recordTo(path);
+  if (path.isEmpty()) refreshStats();  // unchecks the button again
+  else recordTo(path);
 }
 
 void LinkPanel::appendLog(const QString& text, bool error) {
@@ -407,7 +399,6 @@ void LinkPanel::refresh() {
   disarm_->setEnabled(up);
   reset_->setEnabled(up && st && *st == ControllerState::kFault);
   upload_->setEnabled(up && !link_->uploading());
-  record_->setText(link_->recording() ? tr("Stop recording (%1 rows)").arg(link_->recordedRows()) : tr("Record CSV…"));
   const double Ts = link_->sampleTime() > 0 ? link_->sampleTime() : 0.00025;
   for (int i = 0; i < rate_->count(); ++i) {
     const int d = rate_->itemData(i).toInt();

@@ -6,7 +6,6 @@
 // When the run ends, the paper's benchmarks are computed from it (computeMetrics) so that the
 // comparison plot shows the controller beside the simulated modes.
 
-#include <QElapsedTimer>
 #include <QObject>
 #include <deque>
 #include <memory>
