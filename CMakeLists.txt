@@ -19,6 +19,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Warnings)
 include(Sanitizers)
 include(Dependencies)
+include(EmbedFile)
 
 enable_testing()
 add_subdirectory(core)

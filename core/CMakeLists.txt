@@ -12,3 +12,5 @@ target_link_libraries(fivebar_core
   PRIVATE fivebar_warnings)
 find_package(OpenSSL REQUIRED)
 target_link_libraries(fivebar_core PUBLIC OpenSSL::Crypto)
+# The c export's reference implementation, a C file, embedded into core/io/export_c.cpp.
+fivebar_embed_file(fivebar_core ${PROJECT_SOURCE_DIR}/resources/export/fivebar_aw_reference.c kFivebarAwReferenceC STRIP_THROUGH "the export starts on the next line")
