@@ -373,6 +373,81 @@ TEST(ExportC, HeaderCompilesAsStrictC99) {
   }
 }
 
+// The reference implementation's source: resources/export/fivebar_aw_reference.c, embedded by the
+// build (cmake/EmbedFile.cmake) from the line after its note for readers.
+const fs::path kReferenceFile =
+    fs::path(FIVEBAR_SOURCE_DIR) / "resources" / "export" / "fivebar_aw_reference.c";
+const char* const kReferenceMarker = "the export starts on the next line";  // core/CMakeLists.txt
+
+/// The part of the reference file that the export embeds (empty if the marker is missing).
+std::string referenceText() {
+  const std::string f = test::readText(kReferenceFile);
+  const size_t at = f.find(kReferenceMarker);
+  if (at == std::string::npos) return {};
+  const size_t eol = f.find('\n', at);
+  return eol == std::string::npos ? std::string() : f.substr(eol + 1);
+}
+
+std::vector<ParamSet> referenceSets() {
+  std::vector<ParamSet> sets(3);
+  sets[1].controller.discretization = "backward_euler";
+  sets[1].anti_windup.mode = "awcs";
+  sets[2].anti_windup.mode = "vector";
+  sets[2].saturation.mode = "torque";
+  sets[2].controller.velocity_feedforward = false;
+  return sets;
+}
+
+TEST(ExportC, HeaderHoldsTheReferenceFileVerbatim) {
+  const std::string ref = referenceText();
+  ASSERT_GT(ref.size(), 1000u) << kReferenceFile << " lacks the marker \"" << kReferenceMarker
+                               << "\" or the implementation after it";
+  EXPECT_EQ(ref.rfind("/* ==== Reference implementation", 0), 0u) << "the note is exported";
+  for (const ParamSet& p : referenceSets()) {
+    const std::string h = exportParams(p, "c");
+    const size_t at = h.find(ref);
+    ASSERT_NE(at, std::string::npos) << "the header does not hold " << kReferenceFile;
+    // The file comes last, after the set's definitions; only the closing of the header follows.
+    EXPECT_EQ(h.substr(at + ref.size()),
+              "\n#ifdef __cplusplus\n}\n#endif\n\n#endif /* FIVEBAR_CONTROLLER_H */\n");
+    EXPECT_EQ(h.find(kReferenceMarker), std::string::npos);
+    EXPECT_NE(h.rfind("#define FIVEBAR_AW_L0 ", at), std::string::npos);
+  }
+}
+
+// The file itself compiles as strict C99 (and C++), preceded by what the export writes before it:
+// an #include of the source between the generated head and tail, so that a diagnostic names the
+// file and line to fix in resources/export.
+TEST(ExportC, ReferenceFileCompilesInTheGeneratedHeader) {
+  ASSERT_TRUE(test::haveCommand("cc")) << "no C compiler (cc) on this machine";
+  const std::string ref = referenceText();
+  ASSERT_FALSE(ref.empty());
+  const fs::path root = test::scratchDir();
+  int n = 0;
+  for (const ParamSet& p : referenceSets()) {
+    const std::string h = exportParams(p, "c");
+    const size_t at = h.find(ref);
+    ASSERT_NE(at, std::string::npos);
+    const fs::path dir = root / std::to_string(n++);
+    fs::create_directories(dir);
+    std::string unit = h.substr(0, at);
+    unit += "#include \"" + kReferenceFile.string() + "\"\n";
+    unit += h.substr(at + ref.size());
+    unit += "int main(void) { return 0; }\n";
+    test::writeText(dir / "unit.c", unit);
+    EXPECT_EQ(shell(std::string("cc ") + kCFlags + " -c -o " + quote(dir / "unit.o") + " " +
+                    quote(dir / "unit.c") + " 2> " + quote(dir / "cc.log")),
+              0)
+        << test::readText(dir / "cc.log");
+    if (test::haveCommand("c++")) {
+      EXPECT_EQ(shell("c++ -x c++ -std=c++17 -Wall -Wextra -Werror -pedantic -fsyntax-only " +
+                      quote(dir / "unit.c") + " 2> " + quote(dir / "cxx.log")),
+                0)
+          << test::readText(dir / "cxx.log");
+    }
+  }
+}
+
 TEST(ExportC, HeaderHoldsTheSet) {
   ASSERT_TRUE(test::haveCommand("cc"));
   ParamSet p;
