@@ -91,6 +91,15 @@ Metrics computeMetrics(const Trace& tr, const Trajectory& traj, double tol) {
   return m;
 }
 
+std::array<double, 2> axisSaturationTime(const Trace& tr, double Ts) {
+  std::array<long, 2> rows{0, 0};
+  for (const Trace::Row& r : tr.rows) {
+    if (std::abs(r[kUx]) > r[kUmaxX]) ++rows[0];
+    if (std::abs(r[kUy]) > r[kUmaxY]) ++rows[1];
+  }
+  return {static_cast<double>(rows[0]) * Ts, static_cast<double>(rows[1]) * Ts};
+}
+
 nlohmann::json toJson(const Metrics& m) {
   const auto val = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   nlohmann::json parts = nlohmann::json::array();

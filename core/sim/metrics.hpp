@@ -5,6 +5,7 @@
 //   the lateral part of the distortion (distance to x*_traj), |Delta xdot|_max, |delta|_max,
 //   the cycle time and the time in saturation.
 
+#include <array>
 #include <limits>
 #include <string>
 #include <vector>
@@ -44,6 +45,9 @@ std::string metricUnit(const std::string& name);
 std::string metricLabel(const std::string& name);
 
 Metrics computeMetrics(const Trace& tr, const Trajectory& traj, double settle_tolerance);
+/// The time each axis (x, y) spends saturated, |u_i| > u_max,i, each row counting one sample
+/// period Ts. Per axis, unlike Metrics::t_sat (either axis, held until the next row's time).
+std::array<double, 2> axisSaturationTime(const Trace& tr, double Ts);
 nlohmann::json toJson(const Metrics& m);
 
 }  // namespace fivebar
