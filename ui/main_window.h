@@ -6,37 +6,33 @@
 //
 // Model: StudioDocument (the ParamSet and its undo stack) is the document; SimulationWorker
 // produces immutable StudyResults on a thread pool (newest request wins); RealtimeRunner steps
-// simulations on a 60 Hz timer; the plots only draw what they are given.
+// simulations on a 60 Hz timer; the plots only draw what they are given (PlotSceneBuilder).
+// The window wires these together and runs them; its parts live elsewhere: the docks, actions,
+// menus and toolbars in main_window_layout.cpp, the files and settings in DocumentFiles, the
+// status bar in StudioStatusBar, the controller's run on the plots in ControllerLane.
 
-#include <QElapsedTimer>
 #include <QMainWindow>
 #include <QMap>
-#include <QPointer>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "ui/document_files.h"
 #include "ui/model/study.h"
-#include "ui/plots/plot_scene.h"
 
 class QAction;
 class QActionGroup;
 class QComboBox;
 class QDockWidget;
-class QLabel;
-class QMenu;
-class QTimer;
-class QUndoView;
 
 namespace fivebar::ui {
 
 class ActuationPlot;
-class Autosave;
-class ControllerLink;
-class LinkPanel;
-class TelemetryOverlay;
 class ComparisonPlot;
+class ControllerLane;
+class ControllerLink;
 class DistortionPlot;
+class LinkPanel;
 class NyquistPlot;
 class ParamPanel;
 class PlotPanel;
@@ -44,16 +40,10 @@ class PositionPlot;
 class RealtimeRunner;
 class SimulationWorker;
 class StudioDocument;
+class StudioStatusBar;
+class TelemetryOverlay;
 class VelocityLocusPlot;
 class WorkspacePlot;
-
-struct StudioOptions {
-  bool useSettings = true;    ///< restore and keep the layout, last parameters, recent files
-  bool autosave = true;       ///< write every change to the autosave file
-  bool offerRestore = true;   ///< ask to restore an autosave after an unclean exit
-  bool confirmClose = true;   ///< ask before discarding unsaved changes
-  QString autosaveDir;        ///< empty: QStandardPaths::AppDataLocation
-};
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -80,9 +70,9 @@ class MainWindow : public QMainWindow {
   /// Brings the link panel's tab to the front.
   void showLinkPanel();
   /// The plot lane of the controller's run (-1: none on screen).
-  int controllerLane() const { return ctlLane_; }
+  int controllerLane() const;
   /// Rows of the controller's run handed to the plots.
-  size_t controllerRowsShown() const { return ctlAppended_; }
+  size_t controllerRowsShown() const;
 
   /// The study on screen (instant mode), null before the first.
   StudyPtr currentStudy() const { return study_; }
@@ -97,7 +87,8 @@ class MainWindow : public QMainWindow {
   /// Opens a parameter file; on failure shows the error (naming the field) and returns false.
   bool openFile(const QString& path, QString* error = nullptr);
   bool saveFile(const QString& path, QString* error = nullptr);
-  /// Writes one CSV per mode of the current study: <base>-<mode>.csv. Returns the files.
+  /// Writes one CSV per mode on screen (real time: the runs so far): <base>-<mode>.csv.
+  /// Returns the files.
   QStringList exportTraces(const QString& basePath, QString* error = nullptr);
   /// Writes the parameter set for a real controller (json, c, octave, yaml).
   bool exportParameters(const QString& path, const QString& format, QString* error = nullptr);
@@ -106,8 +97,9 @@ class MainWindow : public QMainWindow {
   /// Starts an instant run of the document now.
   void rerun();
 
-  /// The last run message of the status bar ("4 modes in 23 ms", "saturated: diverged at t = ...").
-  QString runMessage() const { return runMessage_; }
+  /// The last run message of the status bar ("4 modes simulated in 23 ms (analysis 5 ms)",
+  /// "saturated diverged at t = 1.234 s").
+  QString runMessage() const;
   QString statusSaturation() const;
   QString statusVerdict() const;
   QString statusRealtime() const;
@@ -123,12 +115,14 @@ class MainWindow : public QMainWindow {
   void closeEvent(QCloseEvent* event) override;
 
  private:
+  // main_window_layout.cpp
+  void buildDocks();
+  QDockWidget* addPlotDock(PlotPanel* plot, const QString& title);
   void buildActions();
   void buildMenus();
   void buildToolbars();
-  void buildDocks();
-  void buildStatusBar();
-  QDockWidget* addPlotDock(PlotPanel* plot, const QString& title);
+  void showShortcuts();
+  void showAbout();
 
   void onParamsChanged(const QString& field);
   void onStudyFinished(StudyPtr result);
@@ -137,41 +131,25 @@ class MainWindow : public QMainWindow {
   void showStudy(const StudyPtr& result, bool keepView = false);
   void showAnalysis(const StudyResult& r, bool toPlot = true);
   void configureRealtime();
-  void onRealtimeConfigured();
   void buildRealtimeScene(bool keepView);
   void onRealtimeFrame();
+  /// The scene on screen again, with the controller's lane as it is now.
+  void rebuildScene();
   void updateRunActions();
   void updateTitle();
   void updateStatusSaturation();
-  void setRunMessage(const QString& text, bool error);
+  /// The focus mode's trace on screen (real time: so far), null if none.
+  const Trace* focusTrace() const;
   void requestRun();
-  // The controller's run (telemetry) as one more lane of every plot.
-  void addControllerLane(PlotScene& scene);
-  void appendControllerRows(PlotPanel* p, size_t from, size_t to);
-  void rebuildScene();
-  void flushControllerRows();
-  void onControllerRunFinished();
-
-  void openDialog();
-  bool saveDialog(bool saveAs);
-  void exportPlotDialog(PlotPanel* plot);
-  void exportAllPlotsDialog();
-  void exportTracesDialog();
-  void exportParametersDialog(const QString& format);
-  void addRecent(const QString& path);
-  void rebuildRecentMenu();
-  void showShortcuts();
-  void showAbout();
-  bool confirmDiscard();
   void restoreSettings();
   void saveSettings();
-  void offerAutosaveRestore();
 
   StudioOptions options_;
   StudioDocument* doc_ = nullptr;
   SimulationWorker* worker_ = nullptr;
   RealtimeRunner* runner_ = nullptr;
-  std::unique_ptr<Autosave> autosave_;
+  DocumentFiles* files_ = nullptr;
+  StudioStatusBar* status_ = nullptr;
   ParamPanel* panel_ = nullptr;
 
   WorkspacePlot* workspace_ = nullptr;
@@ -189,21 +167,15 @@ class MainWindow : public QMainWindow {
   ControllerLink* link_ = nullptr;
   TelemetryOverlay* overlay_ = nullptr;
   LinkPanel* linkPanel_ = nullptr;
-  std::shared_ptr<const Trace> ctlTrace_;  // the trace of the controller lane on screen
-  int ctlLane_ = -1;
-  size_t ctlAppended_ = 0;
-  QTimer* ctlFlush_ = nullptr;
+  ControllerLane* ctlLane_ = nullptr;
 
   StudyPtr study_;
   std::shared_ptr<const analysis::AnalysisResult> analysis_;
   QString analysisError_;
   int studiesShown_ = 0;
   RunMode runMode_ = RunMode::Instant;
-  std::vector<size_t> appended_;     // real time: rows handed to the plots, per lane
+  std::vector<size_t> appended_;  // real time: rows handed to the plots, per lane
   std::vector<bool> laneDone_;
-  QElapsedTimer statusClock_;  // real time: when the status bar was last updated
-  QString runMessage_;
-  bool runMessageError_ = false;
 
   // actions
   QAction* openAct_ = nullptr;
@@ -220,18 +192,8 @@ class MainWindow : public QMainWindow {
   QAction* resetAct_ = nullptr;
   QActionGroup* speedGroup_ = nullptr;
   QMap<std::string, QAction*> modeActs_;
-  QMenu* recentMenu_ = nullptr;
-  QMenu* viewMenu_ = nullptr;
   QComboBox* speedCombo_ = nullptr;
   QComboBox* presetCombo_ = nullptr;
-
-  // status bar
-  QLabel* modeLabel_ = nullptr;
-  QLabel* rtfLabel_ = nullptr;
-  QLabel* timeLabel_ = nullptr;
-  QLabel* satLabel_ = nullptr;
-  QLabel* verdictLabel_ = nullptr;
-  QLabel* messageLabel_ = nullptr;
 };
 
 }  // namespace fivebar::ui

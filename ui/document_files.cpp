@@ -1,0 +1,264 @@
+#include "ui/document_files.h"
+
+#include <QDir>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QMap>
+#include <QMenu>
+#include <QMessageBox>
+#include <QSettings>
+
+#include "core/common/error.hpp"
+#include "core/io/export.hpp"
+#include "core/io/param_json.hpp"
+#include "ui/model/autosave.h"
+#include "ui/model/param_fields.h"
+#include "ui/model/studio_document.h"
+#include "ui/plots/plot_panel.h"
+
+namespace fivebar::ui {
+namespace {
+
+constexpr int kMaxRecent = 8;
+
+QString q(const std::string& s) {
+  return QString::fromStdString(s);
+}
+
+}  // namespace
+
+DocumentFiles::DocumentFiles(QWidget* window, StudioDocument* doc, StudioOptions options,
+                             std::vector<PlotPanel*> plots, std::function<NamedTraces()> traces)
+    : QObject(window),
+      window_(window),
+      doc_(doc),
+      options_(std::move(options)),
+      plots_(std::move(plots)),
+      traces_(std::move(traces)) {
+  if (options_.autosave) autosave_ = std::make_unique<Autosave>(options_.autosaveDir);
+}
+
+DocumentFiles::~DocumentFiles() = default;
+
+bool DocumentFiles::openFile(const QString& path, QString* error) {
+  try {
+    doc_->open(path);
+    addRecent(path);
+    return true;
+  } catch (const ParamError& e) {
+    const QString msg = tr("%1\n\nField %2: expected %3, got %4.")
+                            .arg(friendlyError(QString::fromUtf8(e.what())), q(e.field()),
+                                 q(e.bound()), q(e.value()));
+    if (error)
+      *error = QString::fromUtf8(e.what());
+    else
+      QMessageBox::critical(window_, tr("Cannot open %1").arg(QFileInfo(path).fileName()), msg);
+  } catch (const std::exception& e) {
+    if (error)
+      *error = QString::fromUtf8(e.what());
+    else
+      QMessageBox::critical(window_, tr("Cannot open %1").arg(QFileInfo(path).fileName()),
+                            QString::fromUtf8(e.what()));
+  }
+  return false;
+}
+
+bool DocumentFiles::saveFile(const QString& path, QString* error) {
+  try {
+    doc_->saveAs(path);  // the title follows the document's signals
+    addRecent(path);
+    return true;
+  } catch (const std::exception& e) {
+    if (error)
+      *error = QString::fromUtf8(e.what());
+    else
+      QMessageBox::critical(window_, tr("Cannot save"), QString::fromUtf8(e.what()));
+    return false;
+  }
+}
+
+void DocumentFiles::openDialog() {
+  if (!confirmDiscard()) return;
+  const QString path = QFileDialog::getOpenFileName(window_, tr("Open parameter set"), QString(),
+                                                    tr("Parameter sets (*.json);;All files (*)"));
+  if (!path.isEmpty()) openFile(path);
+}
+
+bool DocumentFiles::saveDialog(bool saveAs) {
+  QString path = doc_->filePath();
+  if (saveAs || path.isEmpty()) {
+    path = QFileDialog::getSaveFileName(window_, tr("Save parameter set"),
+                                        path.isEmpty() ? "fivebar.json" : path,
+                                        tr("Parameter sets (*.json)"));
+    if (path.isEmpty()) return false;
+    if (QFileInfo(path).suffix().isEmpty()) path += ".json";
+  }
+  return saveFile(path);
+}
+
+void DocumentFiles::exportPlotDialog(PlotPanel* p) {
+  const QString path = QFileDialog::getSaveFileName(
+      window_, tr("Export %1").arg(p->title()), p->id() + ".png",
+      tr("PNG image (*.png);;PDF document (*.pdf);;SVG drawing (*.svg)"));
+  if (path.isEmpty()) return;
+  QString err;
+  if (!p->exportImage(path, &err))
+    QMessageBox::warning(window_, tr("Export failed"), err);
+  else
+    emit wrote(tr("Wrote %1").arg(path));
+}
+
+void DocumentFiles::exportAllPlotsDialog() {
+  const QString dir =
+      QFileDialog::getExistingDirectory(window_, tr("Export all plots (PNG, PDF, SVG) to"));
+  if (dir.isEmpty()) return;
+  QStringList failed;
+  for (PlotPanel* p : plots_)
+    for (const char* ext : {"png", "pdf", "svg"}) {
+      const QString path = QDir(dir).filePath(p->id() + "." + ext);
+      if (!p->exportImage(path)) failed << path;
+    }
+  if (failed.isEmpty())
+    emit wrote(tr("Wrote %1 plots to %2").arg(plots_.size() * 3).arg(dir));
+  else
+    QMessageBox::warning(window_, tr("Export failed"), failed.join('\n'));
+}
+
+QStringList DocumentFiles::exportTraces(const QString& basePath, QString* error) {
+  QStringList files;
+  QString base = basePath;
+  if (base.endsWith(".csv", Qt::CaseInsensitive)) base.chop(4);
+  const NamedTraces traces = traces_();
+  if (traces.empty()) {
+    if (error) *error = tr("No trace to export yet");
+    return files;
+  }
+  try {
+    for (const auto& [mode, trace] : traces) {
+      const QString path = base + "-" + q(mode) + ".csv";
+      trace->writeCsv(path.toStdString());
+      files << path;
+    }
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromUtf8(e.what());
+  }
+  return files;
+}
+
+void DocumentFiles::exportTracesDialog() {
+  const QString path = QFileDialog::getSaveFileName(
+      window_, tr("Export traces: one CSV per mode (<name>-<mode>.csv)"), "trace.csv",
+      tr("CSV files (*.csv)"));
+  if (path.isEmpty()) return;
+  QString err;
+  const QStringList files = exportTraces(path, &err);
+  if (!err.isEmpty())
+    QMessageBox::warning(window_, tr("Export failed"), err);
+  else
+    emit wrote(tr("Wrote %1").arg(files.join(", ")));
+}
+
+bool DocumentFiles::exportParameters(const QString& path, const QString& format, QString* error) {
+  try {
+    writeFileAtomic(path.toStdString(), exportParams(doc_->params(), format.toStdString()));
+    return true;
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromUtf8(e.what());
+    return false;
+  }
+}
+
+void DocumentFiles::exportParametersDialog(const QString& format) {
+  const QMap<QString, QString> ext{{"c", "h"}, {"octave", "m"}, {"yaml", "yaml"}, {"json", "json"}};
+  const QString suffix = ext.value(format);
+  const QString path = QFileDialog::getSaveFileName(
+      window_, tr("Export parameters (%1)").arg(format), "fivebar_aw." + suffix,
+      tr("%1 files (*.%2)").arg(format, suffix));
+  if (path.isEmpty()) return;
+  QString err;
+  if (!exportParameters(path, format, &err))
+    QMessageBox::warning(window_, tr("Export failed"), friendlyError(err));
+  else
+    emit wrote(tr("Wrote %1").arg(path));
+}
+
+void DocumentFiles::setRecentMenu(QMenu* menu) {
+  recentMenu_ = menu;
+  rebuildRecentMenu();
+}
+
+void DocumentFiles::addRecent(const QString& path) {
+  if (!options_.useSettings) return;
+  QSettings s;
+  QStringList recent = s.value("files/recent").toStringList();
+  const QString abs = QFileInfo(path).absoluteFilePath();
+  recent.removeAll(abs);
+  recent.prepend(abs);
+  while (recent.size() > kMaxRecent) recent.removeLast();
+  s.setValue("files/recent", recent);
+  rebuildRecentMenu();
+}
+
+void DocumentFiles::rebuildRecentMenu() {
+  if (!recentMenu_) return;
+  recentMenu_->clear();
+  const QStringList recent =
+      options_.useSettings ? QSettings().value("files/recent").toStringList() : QStringList();
+  for (int i = 0; i < recent.size(); ++i) {
+    const QString path = recent[i];
+    auto* a = recentMenu_->addAction(
+        QStringLiteral("&%1 %2").arg(i + 1).arg(QFileInfo(path).fileName()), this, [this, path] {
+          if (confirmDiscard()) openFile(path);
+        });
+    a->setToolTip(path);
+  }
+  if (recent.isEmpty()) recentMenu_->addAction(tr("(none)"))->setEnabled(false);
+}
+
+bool DocumentFiles::confirmDiscard() {
+  if (!options_.confirmClose || !doc_->modified()) return true;
+  const auto b = QMessageBox::question(
+      window_, tr("Unsaved changes"), tr("The parameter set has unsaved changes. Save them?"),
+      QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel);
+  if (b == QMessageBox::Save) return saveDialog(false);
+  return b == QMessageBox::Discard;
+}
+
+void DocumentFiles::beginAutosave() {
+  if (!autosave_) return;
+  if (options_.offerRestore && autosave_->hasRecoverable()) {
+    if (const auto p = autosave_->recover()) {
+      const auto b = QMessageBox::question(
+          window_, tr("Restore autosave?"),
+          tr("The studio did not exit cleanly last time. Restore the parameter set autosaved at "
+             "%1?")
+              .arg(QFileInfo(autosave_->autosavePath()).lastModified().toString(Qt::TextDate)),
+          QMessageBox::Yes | QMessageBox::No, QMessageBox::Yes);
+      if (b == QMessageBox::Yes) doc_->change(*p, tr("Restore autosave"));
+    }
+  }
+  autosave_->begin();
+}
+
+void DocumentFiles::autosave() {
+  if (autosave_) autosave_->write(doc_->params());
+}
+
+void DocumentFiles::cleanExit() {
+  if (autosave_) autosave_->cleanExit();
+}
+
+void DocumentFiles::restoreLastParams(const QSettings& s) {
+  if (!s.contains("params/last")) return;
+  try {
+    doc_->reset(paramsFromText(s.value("params/last").toString().toStdString(), "settings"));
+  } catch (const std::exception&) {
+    // An unreadable last set: start from the defaults.
+  }
+}
+
+void DocumentFiles::saveLastParams(QSettings& s) const {
+  s.setValue("params/last", q(toJson(doc_->params()).dump()));
+}
+
+}  // namespace fivebar::ui

@@ -1,0 +1,435 @@
+// The furniture of the main window: the docks and their default arrangement, the actions, the
+// menus and the toolbars, and the help boxes. What the actions do is the window's (runs) or
+// DocumentFiles' (files).
+
+#include "ui/main_window.h"
+
+#include <QAction>
+#include <QActionGroup>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QScrollArea>
+#include <QStyle>
+#include <QToolBar>
+#include <QUndoView>
+#include <algorithm>
+
+#include "ui/link/controller_lane.h"
+#include "ui/link/controller_link.h"
+#include "ui/link/link_panel.h"
+#include "ui/link/telemetry_overlay.h"
+#include "ui/model/mode_style.h"
+#include "ui/model/param_fields.h"
+#include "ui/model/realtime_runner.h"
+#include "ui/model/studio_document.h"
+#include "ui/plots/actuation_plot.h"
+#include "ui/plots/comparison_plot.h"
+#include "ui/plots/distortion_plot.h"
+#include "ui/plots/nyquist_plot.h"
+#include "ui/plots/position_plot.h"
+#include "ui/plots/velocity_locus_plot.h"
+#include "ui/plots/workspace_plot.h"
+#include "ui/widgets/param_panel.h"
+
+namespace fivebar::ui {
+namespace {
+
+const std::vector<std::string> kDefaultModes{"linear", "saturated", "awcs", "awca"};
+
+}  // namespace
+
+QDockWidget* MainWindow::addPlotDock(PlotPanel* plot, const QString& title) {
+  auto* dock = new QDockWidget(title, this);
+  dock->setObjectName("dock_" + plot->id());
+  dock->setWidget(plot);
+  dock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable |
+                    QDockWidget::DockWidgetClosable);
+  docks_[plot->id()] = dock;
+  return dock;
+}
+
+void MainWindow::buildDocks() {
+  setDockNestingEnabled(true);
+  setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowNestedDocks |
+                 QMainWindow::AllowTabbedDocks | QMainWindow::GroupedDragging);
+  setCorner(Qt::BottomLeftCorner, Qt::LeftDockWidgetArea);
+  setCorner(Qt::BottomRightCorner, Qt::RightDockWidgetArea);
+  setCorner(Qt::TopLeftCorner, Qt::LeftDockWidgetArea);
+  setCorner(Qt::TopRightCorner, Qt::RightDockWidgetArea);
+
+  // Panels scroll vertically and take the dock's width.
+  const auto scrolled = [](QWidget* w) {
+    auto* scroll = new QScrollArea;
+    scroll->setWidget(w);
+    scroll->setWidgetResizable(true);
+    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    scroll->setFrameShape(QFrame::NoFrame);
+    return scroll;
+  };
+  panel_ = new ParamPanel(doc_);
+  QScrollArea* scroll = scrolled(panel_);
+  paramsDock_ = new QDockWidget(tr("Parameters"), this);
+  paramsDock_->setObjectName("dock_params");
+  paramsDock_->setWidget(scroll);
+  paramsDock_->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
+  scroll->setMinimumWidth(panel_->sizeHint().width() + 16);
+
+  historyDock_ = new QDockWidget(tr("History"), this);
+  historyDock_->setObjectName("dock_history");
+  auto* history = new QUndoView(doc_->undoStack());
+  history->setEmptyLabel(tr("<opened parameter set>"));
+  historyDock_->setWidget(history);
+
+  link_ = new ControllerLink(this);
+  overlay_ = new TelemetryOverlay(link_, this);
+  linkPanel_ = new LinkPanel(link_, overlay_, doc_);
+  if (options_.useSettings) linkPanel_->restoreSettings();
+  linkDock_ = new QDockWidget(tr("Controller link"), this);
+  linkDock_->setObjectName("dock_link");
+  linkDock_->setWidget(scrolled(linkPanel_));
+
+  workspace_ = new WorkspacePlot;
+  actuation_ = new ActuationPlot;
+  distortion_ = new DistortionPlot;
+  positions_ = new PositionPlot;
+  locus_ = new VelocityLocusPlot;
+  nyquist_ = new NyquistPlot;
+  comparison_ = new ComparisonPlot;
+  plots_ = {workspace_, actuation_, distortion_, positions_, locus_, nyquist_, comparison_};
+  setCentralWidget(workspace_);
+  addPlotDock(actuation_, tr("Actuation u, v (Fig. 11)"));
+  addPlotDock(distortion_, tr("Distortion d (Fig. 12)"));
+  addPlotDock(positions_, tr("Positions (Fig. 10)"));
+  addPlotDock(locus_, tr("Velocity locus (Fig. 13)"));
+  addPlotDock(nyquist_, tr("Nyquist (Fig. 6)"));
+  addPlotDock(comparison_, tr("Comparison (Fig. 14)"));
+  ctlLane_ = new ControllerLane(overlay_, linkPanel_, plots_, this);
+}
+
+void MainWindow::applyDefaultLayout() {
+  for (QDockWidget* d : docks_) {
+    removeDockWidget(d);
+    d->setFloating(false);
+    d->show();
+  }
+  removeDockWidget(paramsDock_);
+  removeDockWidget(historyDock_);
+  addDockWidget(Qt::LeftDockWidgetArea, paramsDock_);
+  paramsDock_->show();
+  addDockWidget(Qt::LeftDockWidgetArea, historyDock_);
+  tabifyDockWidget(paramsDock_, historyDock_);
+  historyDock_->hide();
+  removeDockWidget(linkDock_);
+  addDockWidget(Qt::LeftDockWidgetArea, linkDock_);
+  tabifyDockWidget(paramsDock_, linkDock_);
+  linkDock_->show();
+  paramsDock_->raise();
+
+  QDockWidget* act = docks_["actuation"];
+  QDockWidget* dist = docks_["distortion"];
+  QDockWidget* pos = docks_["positions"];
+  QDockWidget* loc = docks_["velocity_locus"];
+  QDockWidget* nyq = docks_["nyquist"];
+  QDockWidget* cmp = docks_["comparison"];
+  const int w = width();
+  addDockWidget(Qt::BottomDockWidgetArea, cmp);
+  addDockWidget(Qt::RightDockWidgetArea, act);
+  const int panelW = std::clamp(paramsDock_->widget()->minimumWidth(), 300, 380);
+  if (w >= 1600) {
+    // Two columns of plots right of the workspace.
+    splitDockWidget(act, nyq, Qt::Horizontal);
+    splitDockWidget(act, dist, Qt::Vertical);
+    splitDockWidget(dist, pos, Qt::Vertical);
+    splitDockWidget(nyq, loc, Qt::Vertical);
+    const int rest = w - panelW;
+    const int col = static_cast<int>(rest * 0.31);
+    resizeDocks({paramsDock_, act, nyq}, {panelW, col, col}, Qt::Horizontal);
+    resizeDocks({act, dist, pos}, {1, 1, 1}, Qt::Vertical);
+    resizeDocks({nyq, loc}, {1, 1}, Qt::Vertical);
+  } else {
+    // One column; plots share it as tabs.
+    splitDockWidget(act, nyq, Qt::Vertical);
+    tabifyDockWidget(act, pos);
+    tabifyDockWidget(act, dist);
+    tabifyDockWidget(nyq, loc);
+    act->raise();
+    nyq->raise();
+    const int col = static_cast<int>((w - panelW) * 0.5);
+    resizeDocks({paramsDock_, act}, {panelW, col}, Qt::Horizontal);
+  }
+  resizeDocks({cmp}, {static_cast<int>(height() * 0.30)}, Qt::Vertical);
+}
+
+void MainWindow::showLinkPanel() {
+  linkDock_->show();
+  linkDock_->raise();
+}
+
+void MainWindow::buildActions() {
+  QStyle* st = style();
+  openAct_ = new QAction(st->standardIcon(QStyle::SP_DialogOpenButton), tr("&Open…"), this);
+  openAct_->setShortcut(QKeySequence::Open);
+  openAct_->setToolTip(tr("Open a parameter set (Ctrl+O)"));
+  connect(openAct_, &QAction::triggered, files_, &DocumentFiles::openDialog);
+  saveAct_ = new QAction(st->standardIcon(QStyle::SP_DialogSaveButton), tr("&Save"), this);
+  saveAct_->setShortcut(QKeySequence::Save);
+  saveAct_->setToolTip(tr("Save the parameter set (Ctrl+S)"));
+  connect(saveAct_, &QAction::triggered, files_, [this] { files_->saveDialog(false); });
+  saveAsAct_ = new QAction(tr("Save &As…"), this);
+  saveAsAct_->setShortcut(QKeySequence::SaveAs);
+  connect(saveAsAct_, &QAction::triggered, files_, [this] { files_->saveDialog(true); });
+  quitAct_ = new QAction(tr("&Quit"), this);
+  quitAct_->setShortcut(QKeySequence::Quit);
+  connect(quitAct_, &QAction::triggered, this, &QWidget::close);
+
+  undoAct_ = doc_->undoStack()->createUndoAction(this, tr("&Undo"));
+  undoAct_->setShortcuts({QKeySequence(Qt::CTRL | Qt::Key_Z)});
+  undoAct_->setIcon(st->standardIcon(QStyle::SP_ArrowBack));
+  redoAct_ = doc_->undoStack()->createRedoAction(this, tr("&Redo"));
+  redoAct_->setShortcuts(
+      {QKeySequence(Qt::CTRL | Qt::Key_Y), QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z)});
+  redoAct_->setIcon(st->standardIcon(QStyle::SP_ArrowForward));
+
+  auto* runGroup = new QActionGroup(this);
+  instantAct_ = new QAction(tr("&Instant"), runGroup);
+  instantAct_->setCheckable(true);
+  instantAct_->setChecked(true);
+  instantAct_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_1));
+  instantAct_->setToolTip(
+      tr("Instant: every change re-simulates the whole scenario for every mode (Ctrl+1)"));
+  realtimeAct_ = new QAction(tr("&Real time"), runGroup);
+  realtimeAct_->setCheckable(true);
+  realtimeAct_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_2));
+  realtimeAct_->setToolTip(
+      tr("Real time: the simulation runs at the chosen speed, the mechanism moves (Ctrl+2)"));
+  connect(instantAct_, &QAction::triggered, this, [this] { setRunMode(RunMode::Instant); });
+  connect(realtimeAct_, &QAction::triggered, this, [this] { setRunMode(RunMode::Realtime); });
+
+  rerunAct_ = new QAction(st->standardIcon(QStyle::SP_BrowserReload), tr("Re-&run"), this);
+  rerunAct_->setShortcut(QKeySequence(Qt::Key_F5));
+  rerunAct_->setToolTip(tr("Simulate again (F5)"));
+  connect(rerunAct_, &QAction::triggered, this, [this] {
+    if (runMode_ == RunMode::Instant)
+      rerun();
+    else
+      configureRealtime();
+  });
+  playAct_ = new QAction(st->standardIcon(QStyle::SP_MediaPlay), tr("&Play"), this);
+  playAct_->setShortcut(QKeySequence(Qt::Key_Space));
+  playAct_->setShortcutContext(Qt::WindowShortcut);
+  playAct_->setToolTip(tr("Play / pause the real-time run (Space)"));
+  connect(playAct_, &QAction::triggered, this, [this] {
+    if (runMode_ != RunMode::Realtime) setRunMode(RunMode::Realtime);
+    if (runner_->finished()) configureRealtime();
+    runner_->togglePlay();
+  });
+  stepAct_ = new QAction(st->standardIcon(QStyle::SP_MediaSkipForward), tr("&Step"), this);
+  stepAct_->setShortcut(QKeySequence(Qt::Key_Period));
+  stepAct_->setToolTip(tr("One controller sample of every mode (.)"));
+  connect(stepAct_, &QAction::triggered, this, [this] {
+    if (runMode_ != RunMode::Realtime) setRunMode(RunMode::Realtime);
+    runner_->stepOnce();
+  });
+  resetAct_ = new QAction(st->standardIcon(QStyle::SP_MediaSkipBackward), tr("R&eset"), this);
+  resetAct_->setShortcut(QKeySequence(Qt::Key_Home));
+  resetAct_->setToolTip(tr("Back to t = 0 (Home)"));
+  connect(resetAct_, &QAction::triggered, this, [this] {
+    if (runMode_ == RunMode::Realtime) configureRealtime();
+  });
+
+  speedGroup_ = new QActionGroup(this);
+  for (const auto& [label, speed] :
+       std::vector<std::pair<QString, double>>{{tr("0.1×"), 0.1},
+                                               {tr("0.5×"), 0.5},
+                                               {tr("1×"), 1.0},
+                                               {tr("As fast as possible"), 0.0}}) {
+    auto* a = new QAction(label, speedGroup_);
+    a->setCheckable(true);
+    a->setData(speed);
+    a->setChecked(speed == 1.0);
+    connect(a, &QAction::triggered, this, [this, speed] {
+      runner_->setSpeed(speed);
+      if (speedCombo_) speedCombo_->setCurrentIndex(speedCombo_->findData(speed));
+    });
+  }
+
+  for (const auto& m : allModes()) {
+    auto* a = new QAction(modeIcon(m), modeLabel(m), this);
+    a->setCheckable(true);
+    a->setChecked(std::find(kDefaultModes.begin(), kDefaultModes.end(), m) != kDefaultModes.end());
+    a->setToolTip(tr("%1: %2").arg(modeLabel(m), modeStyle(m).description));
+    a->setObjectName("mode_" + QString::fromStdString(m));
+    connect(a, &QAction::toggled, this, [this] {
+      if (runMode_ == RunMode::Instant)
+        requestRun();
+      else
+        configureRealtime();
+    });
+    modeActs_[m] = a;
+  }
+}
+
+void MainWindow::buildMenus() {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  file->addAction(openAct_);
+  QMenu* recent = file->addMenu(tr("Open &Recent"));
+  file->addAction(saveAct_);
+  file->addAction(saveAsAct_);
+  file->addSeparator();
+  QMenu* plotsMenu = file->addMenu(tr("Export &Plot"));
+  for (PlotPanel* p : plots_)
+    plotsMenu->addAction(p->title() + QStringLiteral("…"), files_,
+                         [this, p] { files_->exportPlotDialog(p); });
+  file->addAction(tr("Export &All Plots…"), files_, &DocumentFiles::exportAllPlotsDialog);
+  auto* traces =
+      file->addAction(tr("Export &Traces (CSV)…"), files_, &DocumentFiles::exportTracesDialog);
+  traces->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_T));
+  QMenu* exportMenu = file->addMenu(tr("&Export Parameters"));
+  exportMenu->setToolTip(tr("The parameter set for a real controller"));
+  for (const auto& [fmt, label] :
+       std::vector<std::pair<QString, QString>>{{"c", tr("C header (.h)…")},
+                                                {"octave", tr("Octave script (.m)…")},
+                                                {"yaml", tr("ROS 2 parameters (.yaml)…")},
+                                                {"json", tr("JSON with design (.json)…")}})
+    exportMenu->addAction(label, files_, [this, fmt] { files_->exportParametersDialog(fmt); });
+  file->addSeparator();
+  file->addAction(quitAct_);
+  files_->setRecentMenu(recent);
+
+  QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+  edit->addAction(undoAct_);
+  edit->addAction(redoAct_);
+  edit->addSeparator();
+  QMenu* presets = edit->addMenu(tr("&Presets"));
+  for (const auto& [id, label] :
+       std::vector<std::pair<QString, QString>>{{"paper", tr("The paper's experiment")},
+                                                {"mild", tr("Mild (no saturation reached)")},
+                                                {"severe", tr("Severe overload")},
+                                                {"nosat", tr("No saturation (u_max huge)")}})
+    presets->addAction(label, this, [this, id] { applyPreset(id); });
+  edit->addAction(tr("Reset to &Defaults"), this,
+                  [this] { doc_->change(ParamSet{}, tr("Reset to defaults")); });
+
+  QMenu* run = menuBar()->addMenu(tr("&Run"));
+  run->addAction(instantAct_);
+  run->addAction(realtimeAct_);
+  run->addSeparator();
+  run->addAction(rerunAct_);
+  run->addAction(playAct_);
+  run->addAction(stepAct_);
+  run->addAction(resetAct_);
+  QMenu* speed = run->addMenu(tr("&Speed"));
+  speed->addActions(speedGroup_->actions());
+  run->addSeparator();
+  QMenu* modes = run->addMenu(tr("&Modes"));
+  for (const auto& m : allModes()) modes->addAction(modeActs_[m]);
+
+  QMenu* view = menuBar()->addMenu(tr("&View"));
+  view->addAction(paramsDock_->toggleViewAction());
+  view->addAction(historyDock_->toggleViewAction());
+  view->addAction(linkDock_->toggleViewAction());
+  for (QDockWidget* d : docks_) view->addAction(d->toggleViewAction());
+  view->addSeparator();
+  view->addAction(tr("&Reset Layout"), this, &MainWindow::applyDefaultLayout);
+
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  auto* keys = help->addAction(tr("&Keyboard Shortcuts"), this, &MainWindow::showShortcuts);
+  keys->setShortcut(QKeySequence::HelpContents);
+  help->addAction(tr("&About"), this, &MainWindow::showAbout);
+}
+
+void MainWindow::buildToolbars() {
+  QToolBar* tb = addToolBar(tr("Main"));
+  tb->setObjectName("toolbar_main");
+  tb->setMovable(false);
+  tb->setIconSize(QSize(18, 18));
+  tb->addAction(openAct_);
+  tb->addAction(saveAct_);
+  tb->addSeparator();
+  tb->addAction(undoAct_);
+  tb->addAction(redoAct_);
+  tb->addSeparator();
+  tb->addWidget(new QLabel(tr(" Preset: ")));
+  presetCombo_ = new QComboBox;
+  presetCombo_->setObjectName("preset_combo");
+  presetCombo_->addItem(tr("— choose —"), QString());
+  presetCombo_->addItem(tr("Paper's experiment"), "paper");
+  presetCombo_->addItem(tr("Mild"), "mild");
+  presetCombo_->addItem(tr("Severe overload"), "severe");
+  presetCombo_->addItem(tr("No saturation"), "nosat");
+  presetCombo_->setToolTip(tr("Presets change the scenario and the saturation (one undo step)"));
+  connect(presetCombo_, &QComboBox::activated, this, [this](int i) {
+    const QString id = presetCombo_->itemData(i).toString();
+    presetCombo_->setCurrentIndex(0);
+    if (!id.isEmpty()) applyPreset(id);
+  });
+  tb->addWidget(presetCombo_);
+  tb->addSeparator();
+  tb->addWidget(new QLabel(tr(" Run: ")));
+  tb->addAction(instantAct_);
+  tb->addAction(realtimeAct_);
+  tb->addSeparator();
+  tb->addAction(rerunAct_);
+  tb->addAction(resetAct_);
+  tb->addAction(playAct_);
+  tb->addAction(stepAct_);
+  speedCombo_ = new QComboBox;
+  speedCombo_->setObjectName("speed_combo");
+  speedCombo_->setSizeAdjustPolicy(QComboBox::AdjustToContents);
+  speedCombo_->setToolTip(tr("Speed of the real-time run (simulated time per wall-clock time)"));
+  for (QAction* a : speedGroup_->actions()) speedCombo_->addItem(a->text(), a->data());
+  speedCombo_->setCurrentIndex(speedCombo_->findData(1.0));
+  connect(speedCombo_, &QComboBox::activated, this, [this](int i) {
+    const double s = speedCombo_->itemData(i).toDouble();
+    runner_->setSpeed(s);
+    for (QAction* a : speedGroup_->actions())
+      if (a->data().toDouble() == s) a->setChecked(true);
+  });
+  tb->addWidget(speedCombo_);
+
+  addToolBarBreak();
+  QToolBar* mt = addToolBar(tr("Modes"));
+  mt->setObjectName("toolbar_modes");
+  mt->setMovable(false);
+  mt->setIconSize(QSize(14, 14));
+  mt->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
+  auto* lbl = new QLabel(tr(" Compare: "));
+  lbl->setToolTip(tr("The modes simulated and overlaid in every plot (same colour everywhere)"));
+  mt->addWidget(lbl);
+  for (const auto& m : allModes()) mt->addAction(modeActs_[m]);
+}
+
+void MainWindow::showShortcuts() {
+  QMessageBox::information(
+      this, tr("Keyboard shortcuts"),
+      tr("<table cellspacing='4'>"
+         "<tr><td><b>Ctrl+O</b></td><td>open a parameter set</td></tr>"
+         "<tr><td><b>Ctrl+S</b> / <b>Ctrl+Shift+S</b></td><td>save / save as</td></tr>"
+         "<tr><td><b>Ctrl+Z</b> / <b>Ctrl+Y</b></td><td>undo / redo (one slider drag is one "
+         "step)</td></tr>"
+         "<tr><td><b>Ctrl+T</b></td><td>export the traces (CSV)</td></tr>"
+         "<tr><td><b>Ctrl+1</b> / <b>Ctrl+2</b></td><td>instant / real-time runs</td></tr>"
+         "<tr><td><b>F5</b></td><td>run again</td></tr>"
+         "<tr><td><b>Space</b></td><td>play / pause (real time)</td></tr>"
+         "<tr><td><b>.</b></td><td>single step (one controller sample)</td></tr>"
+         "<tr><td><b>Home</b></td><td>back to t = 0</td></tr>"
+         "<tr><td><b>F1</b></td><td>this list</td></tr>"
+         "<tr><td>wheel / drag / double-click</td><td>zoom / pan / fit a plot</td></tr>"
+         "</table>"));
+}
+
+void MainWindow::showAbout() {
+  QMessageBox::about(
+      this, tr("About FIVEBAR Anti-Windup Studio"),
+      tr("<b>FIVEBAR Anti-Windup Studio</b><br>Anti-windup design for trajectory tracking of a "
+         "planar parallel robot, after F. Wobbe, D. H. Nguyen, W. Schumacher: <i>Anti-Windup "
+         "Design "
+         "for Trajectory Tracking of a Parallel Robot – an Holistic Approach</i>.<br><br>"
+         "Qt %1, QCustomPlot 2.1.")
+          .arg(QString::fromLatin1(qVersion())));
+}
+
+}  // namespace fivebar::ui
