@@ -2,6 +2,8 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+# The ROS 2 parameter file's reader (core/io/export_yaml.cpp); its target is yaml-cpp (0.7).
+find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Bullet's double-precision build: plain find_package(Bullet) gives the float one.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)

@@ -12,3 +12,4 @@ target_link_libraries(fivebar_core
   PRIVATE fivebar_warnings)
 find_package(OpenSSL REQUIRED)
 target_link_libraries(fivebar_core PUBLIC OpenSSL::Crypto)
+target_link_libraries(fivebar_core PRIVATE yaml-cpp)

@@ -23,8 +23,14 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <cstdint>
+#include <map>
 #include <sstream>
+#include <vector>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/exceptions.h>
+#include <yaml-cpp/mark.h>
+#include <yaml-cpp/parser.h>
 
 #include "core/common/error.hpp"
 #include "core/io/export.hpp"
@@ -280,141 +286,31 @@ void emitMap(const json& obj, int indent, const std::string& path, std::ostrings
 
 // ---- reader ---------------------------------------------------------------------------------
 
-struct Line {
-  int no = 0;
-  int indent = 0;
-  std::string text;  ///< after the indentation, comment removed, right-trimmed
-};
+// The reader takes yaml-cpp's parse events (not its Node tree): the tree is built here, on an
+// explicit stack, so that the nesting bound, duplicate keys, anchors and the line of every value
+// are checked as the parser goes, and a scalar's style (plain or quoted) is still known.
+
+/// Nesting bound (maps and sequences, the node and ros__parameters included). The export nests
+/// 5 deep; yaml-cpp recurses once per level, and the handler stops it at this depth.
+constexpr size_t kMaxDepth = 64;
+/// Longest scalar (key or value): the longest the export writes is a mass's name.
+constexpr size_t kMaxScalar = 4096;
 
 std::string lineField(int no) {
   return "yaml line " + std::to_string(no);
 }
 
-/// Index just past the closing quote of the double-quoted string starting at s[i] == '"'.
-size_t quotedEnd(const std::string& s, size_t i, int no) {
-  for (size_t j = i + 1; j < s.size(); ++j) {
-    if (s[j] == '\\')
-      ++j;
-    else if (s[j] == '"')
-      return j + 1;
-  }
-  throw ParamError(lineField(no), "a closing '\"'", s.substr(i));
+std::string lineOf(const YAML::Mark& m) {
+  return "line " + std::to_string(m.line + 1);
 }
 
-void appendUtf8(std::string& o, uint32_t cp) {
-  if (cp < 0x80) {
-    o += static_cast<char>(cp);
-  } else if (cp < 0x800) {
-    o += static_cast<char>(0xC0 | (cp >> 6));
-    o += static_cast<char>(0x80 | (cp & 0x3F));
-  } else if (cp < 0x10000) {
-    o += static_cast<char>(0xE0 | (cp >> 12));
-    o += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-    o += static_cast<char>(0x80 | (cp & 0x3F));
-  } else {
-    o += static_cast<char>(0xF0 | (cp >> 18));
-    o += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
-    o += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-    o += static_cast<char>(0x80 | (cp & 0x3F));
-  }
+/// A scalar's text for an error message, shortened as show() shortens json.
+std::string shown(const std::string& s) {
+  return show(json(s.size() > 80 ? s.substr(0, 80) : s));
 }
 
-/// The value of the double-quoted string s (quotes included).
-std::string unquote(const std::string& s, int no) {
-  std::string o;
-  for (size_t i = 1; i + 1 < s.size(); ++i) {
-    if (s[i] != '\\') {
-      o += s[i];
-      continue;
-    }
-    const char e = s[++i];
-    const auto hexDigits = [&](size_t n) {
-      if (i + n >= s.size())
-        throw ParamError(lineField(no), std::to_string(n) + " hex digits after \\", s);
-      uint32_t v = 0;
-      const auto r = std::from_chars(s.data() + i + 1, s.data() + i + 1 + n, v, 16);
-      if (r.ptr != s.data() + i + 1 + n)
-        throw ParamError(lineField(no), std::to_string(n) + " hex digits after \\", s);
-      i += n;
-      return v;
-    };
-    switch (e) {
-      case '"':
-        o += '"';
-        break;
-      case '\\':
-        o += '\\';
-        break;
-      case '/':
-        o += '/';
-        break;
-      case 'n':
-        o += '\n';
-        break;
-      case 'r':
-        o += '\r';
-        break;
-      case 't':
-        o += '\t';
-        break;
-      case 'b':
-        o += '\b';
-        break;
-      case 'f':
-        o += '\f';
-        break;
-      case '0':
-        o += '\0';
-        break;
-      case 'x':
-        appendUtf8(o, hexDigits(2));
-        break;
-      case 'u': {
-        const uint32_t cp = hexDigits(4);
-        if (cp >= 0xD800 && cp <= 0xDFFF)
-          throw ParamError(lineField(no), "a code point outside the surrogates", s);
-        appendUtf8(o, cp);
-        break;
-      }
-      default:
-        throw ParamError(lineField(no),
-                         "a known escape (\\\" \\\\ \\/ \\n \\r \\t \\b \\f \\0 \\x \\u)", s);
-    }
-  }
-  return o;
-}
-
-std::vector<Line> splitLines(const std::string& text) {
-  std::vector<Line> lines;
-  std::istringstream in(text);
-  std::string raw;
-  int no = 0;
-  while (std::getline(in, raw)) {
-    ++no;
-    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
-    size_t ind = 0;
-    while (ind < raw.size() && raw[ind] == ' ') ++ind;
-    if (ind < raw.size() && raw[ind] == '\t')
-      throw ParamError(lineField(no), "indentation by spaces", "a tab");
-    std::string t = raw.substr(ind);
-    for (size_t i = 0; i < t.size(); ++i) {  // strip the comment, outside quotes
-      if (t[i] == '"')
-        i = quotedEnd(t, i, no) - 1;
-      else if (t[i] == '#' && (i == 0 || t[i - 1] == ' ' || t[i - 1] == '\t')) {
-        t.resize(i);
-        break;
-      }
-    }
-    while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.pop_back();
-    if (t.empty()) continue;
-    if (t == "---" || t == "...")
-      throw ParamError(lineField(no), "one document without markers", t);
-    lines.push_back({no, static_cast<int>(ind), t});
-  }
-  return lines;
-}
-
-bool isFloatText(const std::string& s, bool& isInt) {
+/// YAML 1.2 core schema number: [-+]? digits, or a decimal float with '.' and/or an exponent.
+bool isNumberText(const std::string& s, bool& isInt) {
   size_t i = 0;
   if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
   size_t digits = 0, frac = 0;
@@ -438,145 +334,224 @@ bool isFloatText(const std::string& s, bool& isInt) {
   return i == s.size();
 }
 
-json plainScalar(const std::string& s, const std::string& path, int no) {
-  if (s == "true") return true;
-  if (s == "false") return false;
+/// A plain (unquoted) scalar typed as ROS 2 types it: integer, double, bool, else a string.
+/// NaN and infinities are refused here, since no parameter may be non-finite and a string
+/// would hide the cause.
+json plainScalar(const std::string& s, const std::string& path, const YAML::Mark& m) {
+  if (s == "true" || s == "True" || s == "TRUE") return true;
+  if (s == "false" || s == "False" || s == "FALSE") return false;
   bool isInt = false;
-  if (isFloatText(s, isInt)) {
+  if (isNumberText(s, isInt)) {
     const char* b = s.data() + (s[0] == '+' ? 1 : 0);
     const char* e = s.data() + s.size();
     if (isInt) {
       long long v = 0;
       const auto r = std::from_chars(b, e, v);
       if (r.ec != std::errc() || r.ptr != e)
-        throw ParamError(path, "an integer within 64 bits", s, "line " + std::to_string(no));
+        throw ParamError(path, "an integer within 64 bits", shown(s), lineOf(m));
       return v;
     }
     double v = 0;
     const auto r = std::from_chars(b, e, v);
     if (r.ec != std::errc() || r.ptr != e || !std::isfinite(v))
-      throw ParamError(path, "a finite number", s, "line " + std::to_string(no));
+      throw ParamError(path, "a finite number", shown(s), lineOf(m));
     return v;
   }
   std::string low;
   for (char c : s) low += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   for (const char* nf : {".nan", "nan", ".inf", "+.inf", "-.inf", "inf", "+inf", "-inf"})
-    if (low == nf) throw ParamError(path, "a finite number", s, "line " + std::to_string(no));
-  throw ParamError(
-      path, "a number, true, false or a double-quoted string (the YAML subset of the export)", s,
-      "line " + std::to_string(no));
+    if (low == nf) throw ParamError(path, "a finite number", s, lineOf(m));
+  return s;
 }
 
-json value(const std::string& rest, const std::string& path, int no) {
-  if (rest[0] == '"') {
-    const size_t end = quotedEnd(rest, 0, no);
-    if (end != rest.size())
-      throw ParamError(path, "one quoted string", rest, "line " + std::to_string(no));
-    return unquote(rest, no);
-  }
-  if (rest[0] == '{' || rest[0] == '&' || rest[0] == '*' || rest[0] == '|' || rest[0] == '>' ||
-      rest[0] == '!')
-    throw ParamError(path, "a scalar or a one-line [sequence] (the YAML subset of the export)",
-                     rest, "line " + std::to_string(no));
-  if (rest[0] != '[') return plainScalar(rest, path, no);
-  json a = json::array();
-  size_t i = 1;
-  const auto skip = [&] {
-    while (i < rest.size() && rest[i] == ' ') ++i;
+/// Builds the parameter tree from the parse events. Levels: 0 the file's map (one node),
+/// 1 the node's map (ros__parameters alone), 2 and deeper the parameters; the paths of the
+/// errors are the parameter set's own ("controller.Ts"), without the two outer levels.
+class TreeBuilder final : public YAML::EventHandler {
+ public:
+  struct Frame {
+    bool map = false;
+    bool flow = false;
+    std::string path;  ///< the parameter path of this map or sequence ("" above level 2)
+    json value;
+    bool hasKey = false;  ///< a map's key read, its value not yet
+    std::string key;
+    YAML::Mark keyMark;
+    std::map<std::string, int> keyLines;  ///< for the duplicate's message
   };
-  skip();
-  if (i < rest.size() && rest[i] == ']') {
-    if (i + 1 != rest.size())
-      throw ParamError(path, "nothing after ']'", rest, "line " + std::to_string(no));
-    return a;
-  }
-  for (;;) {
-    skip();
-    if (i >= rest.size())
-      throw ParamError(path, "a closing ']' on the same line", rest, "line " + std::to_string(no));
-    const std::string ip = path + "[" + std::to_string(a.size()) + "]";
-    if (rest[i] == '"') {
-      const size_t end = quotedEnd(rest, i, no);
-      a.push_back(unquote(rest.substr(i, end - i), no));
-      i = end;
-    } else {
-      if (rest[i] == '[' || rest[i] == '{')
-        throw ParamError(ip, "a scalar (nested sequences are flattened in the export)", rest,
-                         "line " + std::to_string(no));
-      size_t j = i;
-      while (j < rest.size() && rest[j] != ',' && rest[j] != ']') ++j;
-      std::string tok = rest.substr(i, j - i);
-      while (!tok.empty() && tok.back() == ' ') tok.pop_back();
-      if (tok.empty()) throw ParamError(ip, "a value", "nothing", "line " + std::to_string(no));
-      a.push_back(plainScalar(tok, ip, no));
-      i = j;
-    }
-    skip();
-    if (i < rest.size() && rest[i] == ',') {
-      ++i;
-      continue;
-    }
-    if (i < rest.size() && rest[i] == ']') {
-      if (i + 1 != rest.size())
-        throw ParamError(path, "nothing after ']'", rest, "line " + std::to_string(no));
-      return a;
-    }
-    throw ParamError(path, "',' or ']'", rest.substr(i), "line " + std::to_string(no));
-  }
-}
 
-/// "key: rest" -> key, rest (rest empty for "key:").
-void splitKey(const Line& l, std::string& key, std::string& rest) {
-  const std::string& t = l.text;
-  size_t colon;
-  if (t[0] == '"') {
-    const size_t end = quotedEnd(t, 0, l.no);
-    key = unquote(t.substr(0, end), l.no);
-    colon = end;
-    if (colon >= t.size() || t[colon] != ':')
-      throw ParamError(lineField(l.no), "':' after the key", t);
-  } else {
-    colon = t.find(':');
-    while (colon != std::string::npos && colon + 1 < t.size() && t[colon + 1] != ' ')
-      colon = t.find(':', colon + 1);
-    if (colon == std::string::npos)
-      throw ParamError(lineField(l.no), "a \"key: value\" or \"key:\" line", t);
-    key = t.substr(0, colon);
-    if (!plainKey(key))
-      throw ParamError(lineField(l.no), "a key of [A-Za-z0-9_./*-] or a double-quoted key", key);
+  void OnDocumentStart(const YAML::Mark& m) override {
+    if (++documents_ > 1)
+      throw ParamError(lineField(m.line + 1), "one document (ROS 2 reads one per file)",
+                       "a second document");
   }
-  rest = t.substr(colon + 1);
-  const size_t b = rest.find_first_not_of(' ');
-  rest = b == std::string::npos ? std::string{} : rest.substr(b);
-}
+  void OnDocumentEnd() override {}
 
-json block(const std::vector<Line>& lines, size_t& i, int indent, const std::string& path) {
-  json obj = json::object();
-  while (i < lines.size() && lines[i].indent >= indent) {
-    const Line& l = lines[i];
-    if (l.indent > indent)
-      throw ParamError(
-          lineField(l.no),
-          "an indentation of " + std::to_string(indent) + " spaces (as the map's first entry)",
-          std::to_string(l.indent) + " spaces");
-    std::string key, rest;
-    splitKey(l, key, rest);
-    const std::string p = path.empty() ? key : path + "." + key;
-    if (obj.contains(key))
-      throw ParamError(p, "one entry per key", "a second \"" + key + "\"",
-                       "line " + std::to_string(l.no));
-    ++i;
-    if (rest.empty()) {
-      if (i >= lines.size() || lines[i].indent <= indent)
-        throw ParamError(p, "a value or an indented map", "nothing",
-                         "line " + std::to_string(l.no));
-      obj[key] = block(lines, i, lines[i].indent, p);
+  void OnNull(const YAML::Mark& m, YAML::anchor_t anchor) override {
+    if (anchor != YAML::NullAnchor) refuseAnchor(m);
+    if (stack_.empty()) return;  // an empty document: root_ stays null
+    Frame& f = stack_.back();
+    if (f.map && !f.hasKey)
+      throw ParamError(lineField(m.line + 1), "a key", "an empty or null key");
+    if (level() == 2) {  // "ros__parameters:" with nothing below: no parameters
+      add(json::object());
+      return;
+    }
+    const YAML::Mark at = f.map ? f.keyMark : m;  // a missing value's mark is the next line's
+    checkStructure(at, "nothing");
+    throw ParamError(slotPath(), "a value", "nothing (null)", lineOf(at));
+  }
+
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override {
+    throw ParamError(lineField(m.line + 1), "no aliases (ROS 2 refuses them)", "an alias (*)");
+  }
+
+  void OnAnchor(const YAML::Mark& m, const std::string&) override { refuseAnchor(m); }
+
+  void OnScalar(const YAML::Mark& m, const std::string& tag, YAML::anchor_t anchor,
+                const std::string& value) override {
+    // yaml-cpp tags an untagged plain scalar "?" and an untagged quoted or block one "!".
+    if (tag != "?" && tag != "!") refuseTag(m, tag);
+    if (anchor != YAML::NullAnchor) refuseAnchor(m);
+    if (!stack_.empty() && stack_.back().map && !stack_.back().hasKey) {
+      readKey(m, value);
+      return;
+    }
+    checkStructure(m, shown(value));
+    if (value.size() > kMaxScalar)
+      throw ParamError(slotPath(), "a value of at most " + std::to_string(kMaxScalar) + " bytes",
+                       std::to_string(value.size()) + " bytes, starting " + shown(value),
+                       lineOf(m));
+    add(tag == "?" ? plainScalar(value, slotPath(), m) : json(value));
+  }
+
+  void OnSequenceStart(const YAML::Mark& m, const std::string& tag, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value style) override {
+    if (anchor != YAML::NullAnchor) refuseAnchor(m);
+    open(m, tag, false, style == YAML::EmitterStyle::Flow);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& m, const std::string& tag, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value style) override {
+    if (anchor != YAML::NullAnchor) refuseAnchor(m);
+    open(m, tag, true, style == YAML::EmitterStyle::Flow);
+  }
+  void OnMapEnd() override { close(); }
+
+  const json& root() const { return root_; }
+  /// The parameter path of the innermost flow collection still open ("" if none): a syntax
+  /// error inside "[...]" is an error of that parameter.
+  std::string openFlowPath() const {
+    for (auto it = stack_.rbegin(); it != stack_.rend(); ++it)
+      if (it->flow) return it->path;
+    return {};
+  }
+
+ private:
+  /// Level of the next value: 0 the file, 1 a node's map, 2 ros__parameters' value, ...
+  size_t level() const { return stack_.size(); }
+
+  /// Path of the slot the next value fills: the pending key, or the sequence's next index.
+  std::string slotPath() const {
+    const Frame& f = stack_.back();
+    if (!f.map) return f.path + "[" + std::to_string(f.value.size()) + "]";
+    if (level() < 3) return lineField(f.keyMark.line + 1);
+    return f.path.empty() ? f.key : f.path + "." + f.key;
+  }
+
+  [[noreturn]] static void refuseAnchor(const YAML::Mark& m) {
+    throw ParamError(lineField(m.line + 1), "no anchors (their aliases are refused, as by ROS 2)",
+                     "an anchor (&)");
+  }
+
+  [[noreturn]] void refuseTag(const YAML::Mark& m, const std::string& tag) const {
+    throw ParamError(stack_.empty() || level() < 3 ? lineField(m.line + 1) : slotPath(),
+                     "a value without a tag (ROS 2 types a parameter by its text)",
+                     shown(tag), lineOf(m));
+  }
+
+  /// The two outer levels hold maps: a scalar or sequence there is a malformed file.
+  void checkStructure(const YAML::Mark& m, const std::string& got) const {
+    if (level() == 0)
+      throw ParamError(lineField(m.line + 1), "a node holding ros__parameters", got);
+    if (level() == 1)
+      throw ParamError(lineField(m.line + 1), "\"ros__parameters:\" indented below the node",
+                       got);
+    if (level() == 2)
+      throw ParamError(lineField(m.line + 1), "the parameters, a map below ros__parameters", got);
+  }
+
+  void readKey(const YAML::Mark& m, const std::string& key) {
+    Frame& f = stack_.back();
+    const std::string path = f.path.empty() ? key : f.path + "." + key;
+    if (key.size() > kMaxScalar)
+      throw ParamError(level() < 3 ? lineField(m.line + 1) : f.path + ".(a key)",
+                       "a key of at most " + std::to_string(kMaxScalar) + " bytes",
+                       std::to_string(key.size()) + " bytes, starting " + shown(key), lineOf(m));
+    if (level() == 1 && !f.value.empty())
+      throw ParamError(lineField(m.line + 1),
+                       "nothing after the node's ros__parameters (one node per file)",
+                       shown(key) + ":");
+    if (level() == 2 && (key != "ros__parameters" || !f.value.empty()))
+      throw ParamError(lineField(m.line + 1), "\"ros__parameters:\" alone in the node",
+                       shown(key) + ":");
+    if (const auto first = f.keyLines.find(key); first != f.keyLines.end())
+      throw ParamError(level() < 3 ? lineField(m.line + 1) : path, "one entry per key",
+                       "a second " + shown(key),
+                       lineOf(m) + ", the first on line " + std::to_string(first->second));
+    f.keyLines.emplace(key, m.line + 1);
+    f.hasKey = true;
+    f.key = key;
+    f.keyMark = m;
+  }
+
+  void open(const YAML::Mark& m, const std::string& tag, bool map, bool flow) {
+    if (tag != "?" && tag != "!" && !tag.empty()) refuseTag(m, tag);
+    if (stack_.size() >= kMaxDepth)  // checked before yaml-cpp recurses one level deeper
+      throw ParamError(lineField(m.line + 1),
+                       "a nesting of at most " + std::to_string(kMaxDepth) + " maps and sequences",
+                       "a deeper one");
+    Frame f;
+    f.map = map;
+    f.flow = flow;
+    if (!stack_.empty()) {
+      const Frame& top = stack_.back();
+      if (top.map && !top.hasKey)
+        throw ParamError(lineField(m.line + 1), "a scalar key", map ? "a map" : "a sequence");
+      if (!top.map)
+        throw ParamError(slotPath(), "a scalar (a ROS 2 array holds scalars)",
+                         map ? "a map" : "a sequence", lineOf(m));
+      if (level() >= 3) f.path = slotPath();
+    }
+    if (!map && level() <= 2) checkStructure(m, "a sequence");
+    f.value = map ? json::object() : json::array();
+    stack_.push_back(std::move(f));
+  }
+
+  void close() {
+    json v = std::move(stack_.back().value);
+    stack_.pop_back();
+    add(std::move(v));
+  }
+
+  void add(json v) {
+    if (stack_.empty()) {
+      root_ = std::move(v);
+      return;
+    }
+    Frame& f = stack_.back();
+    if (f.map) {
+      f.value[f.key] = std::move(v);
+      f.hasKey = false;
     } else {
-      obj[key] = value(rest, p, l.no);
+      f.value.push_back(std::move(v));
     }
   }
-  return obj;
-}
+
+  std::vector<Frame> stack_;
+  json root_;
+  int documents_ = 0;
+};
 
 }  // namespace
 
@@ -591,33 +566,27 @@ std::string yamlFromTree(const json& tree, const std::string& header_comment) {
 }
 
 json treeFromYaml(const std::string& text) {
-  const std::vector<Line> lines = splitLines(text);
-  if (lines.empty()) throw ParamError("yaml", "a node holding ros__parameters", "an empty file");
-  // The node's name is free (fivebar_controller, /**, ...); the paths of the errors below are
-  // the parameter set's own ("controller.Ts"), without the two outer levels.
-  std::string node, rest;
-  if (lines[0].indent != 0)
-    throw ParamError(lineField(lines[0].no), "no indentation on the node's line",
-                     std::to_string(lines[0].indent) + " spaces");
-  splitKey(lines[0], node, rest);
-  if (!rest.empty())
-    throw ParamError(lineField(lines[0].no), "a node line such as \"" + std::string(kNode) + ":\"",
-                     lines[0].text);
-  std::string rp;
-  if (lines.size() < 2 || lines[1].indent == 0)
-    throw ParamError(node, "ros__parameters: indented below the node",
-                     lines.size() < 2 ? "nothing" : lines[1].text);
-  splitKey(lines[1], rp, rest);
-  if (rp != "ros__parameters" || !rest.empty())
-    throw ParamError(lineField(lines[1].no), "\"ros__parameters:\"", lines[1].text);
-  size_t i = 2;
-  json params = json::object();
-  if (i < lines.size() && lines[i].indent > lines[1].indent)
-    params = block(lines, i, lines[i].indent, "");
-  if (i < lines.size())
-    throw ParamError(lineField(lines[i].no),
-                     "nothing after the node's ros__parameters (one node per file)", lines[i].text);
-  return unrosify(params);
+  std::istringstream in(text);
+  TreeBuilder b;
+  try {
+    YAML::Parser parser(in);
+    while (parser.HandleNextDocument(b)) {
+    }
+  } catch (const YAML::Exception& e) {
+    // yaml-cpp's messages are fixed texts ("end of sequence flow not found"), never the input.
+    const std::string at =
+        "line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1);
+    const std::string flow = b.openFlowPath();
+    if (!flow.empty()) throw ParamError(flow, "valid YAML", e.msg, at);
+    throw ParamError("yaml " + at, "valid YAML", e.msg);
+  }
+  const json& root = b.root();
+  if (root.is_null() || root.empty())
+    throw ParamError("yaml", "a node holding ros__parameters", "an empty file");
+  const json& node = root.begin().value();
+  if (!node.contains("ros__parameters"))
+    throw ParamError("yaml line 1", "\"ros__parameters:\" indented below the node", "nothing");
+  return unrosify(node.at("ros__parameters"));
 }
 
 }  // namespace fivebar
