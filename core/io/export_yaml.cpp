@@ -466,8 +466,8 @@ class TreeBuilder final : public YAML::EventHandler {
 
   [[noreturn]] void refuseTag(const YAML::Mark& m, const std::string& tag) const {
     throw ParamError(stack_.empty() || level() < 3 ? lineField(m.line + 1) : slotPath(),
-                     "a value without a tag (ROS 2 types a parameter by its text)",
-                     shown(tag), lineOf(m));
+                     "a value without a tag (ROS 2 types a parameter by its text)", shown(tag),
+                     lineOf(m));
   }
 
   /// The two outer levels hold maps: a scalar or sequence there is a malformed file.
@@ -475,8 +475,7 @@ class TreeBuilder final : public YAML::EventHandler {
     if (level() == 0)
       throw ParamError(lineField(m.line + 1), "a node holding ros__parameters", got);
     if (level() == 1)
-      throw ParamError(lineField(m.line + 1), "\"ros__parameters:\" indented below the node",
-                       got);
+      throw ParamError(lineField(m.line + 1), "\"ros__parameters:\" indented below the node", got);
     if (level() == 2)
       throw ParamError(lineField(m.line + 1), "the parameters, a map below ros__parameters", got);
   }
