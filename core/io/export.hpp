@@ -7,7 +7,7 @@
 //           importer checks it against the imported set and strips it.
 //   yaml    a ROS 2 parameter file (fivebar_controller: ros__parameters: ...): the same tree,
 //           with the nested arrays (robot.A, robot.masses, scenario.segments) flattened into
-//           parallel arrays. Emitted and read by a hand-written subset (see export.cpp).
+//           parallel arrays. Written by hand, read with yaml-cpp (see export_yaml.cpp).
 //   c       one self-contained C99 header: the parameters, the discrete coefficients and a
 //           reference implementation of one controller sample (static inline, fivebar_*).
 //   octave  a .m script (control package): continuous and discrete transfer functions, the
@@ -66,14 +66,15 @@ const std::vector<std::pair<std::string, std::string>>& exportUnits();
 /// Octave and YAML see a floating-point literal): 25 -> "25.0", 1e-05 -> "1.0e-05".
 std::string exactLiteral(double v);
 
-// ---- the YAML subset (exposed for the tests) ------------------------------------------------
+// ---- the ROS 2 parameter file (exposed for the tests) ---------------------------------------
 
 /// The ROS 2 parameter file of a JSON tree of the studio's format (with the "export" key):
 /// nested arrays flattened into parallel arrays, a unit comment after each value, and
 /// `header_comment` as "# " lines on top.
 std::string yamlFromTree(const nlohmann::json& tree, const std::string& header_comment);
-/// The inverse: parses the subset yamlFromTree emits (see export_yaml.cpp) and rebuilds the
-/// nested arrays. Throws ParamError naming the field (or "yaml line N").
+/// The inverse: parses a ROS 2 parameter file with yaml-cpp (typing scalars as ROS 2 does, see
+/// export_yaml.cpp) and rebuilds the nested arrays. Throws ParamError naming the field and the
+/// line (or "yaml line N").
 nlohmann::json treeFromYaml(const std::string& text);
 
 }  // namespace fivebar

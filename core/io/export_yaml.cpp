@@ -1,20 +1,17 @@
 // The ROS 2 parameter file (yaml export) and its reader.
 //
-// Why hand-written: the project's dependency set (cmake/Dependencies.cmake) has no YAML
-// library, and the file is a small, fixed shape. The emitter writes, and the reader reads,
-// exactly this subset of YAML 1.2 (block style):
-//   - comments: '#' to the end of the line (outside a quoted string), blank lines;
-//   - nesting: "key:" alone opens a map whose entries are indented further (spaces only, the
-//     same indentation for every entry of one map);
-//   - "key: scalar" and "key: [scalar, scalar, ...]" (a one-line flow sequence of scalars);
-//   - keys: plain [A-Za-z0-9_./*-]+ or a double-quoted string;
-//   - scalars: double-quoted strings (escapes \" \\ \/ \n \r \t \b \f \0 \xNN \uNNNN), true,
-//     false, integers, and decimal floating-point numbers (no .nan/.inf: a parameter must be
-//     finite). Unquoted strings, flow maps, anchors, multi-line scalars and several documents
-//     are not part of the subset and are rejected with the line.
-// Numbers: integers stay integers; doubles are written as the shortest text that reads back
-// exactly, always with a '.' (ROS 2 types a parameter by its text: "25" is an integer, "25.0"
-// a double), so the file round-trips the parameter set bit for bit.
+// The emitter is hand-written: it writes block maps, one-line flow sequences of scalars and
+// double-quoted strings, with each value's unit as a comment. Numbers: integers stay integers;
+// doubles are written as the shortest text that reads back exactly, always with a '.' (ROS 2
+// types a parameter by its text: "25" is an integer, "25.0" a double), so the file round-trips
+// the parameter set bit for bit. yaml-cpp's emitter is not used: it writes the double 25.0 as
+// "25", an integer to ROS 2, so every number would go through exactLiteral anyway.
+// The reader is yaml-cpp (any YAML people write: comments, flow or block collections, plain or
+// quoted strings), driven through its event interface, and typed strictly as ROS 2 does: a plain
+// scalar is an integer, a double, true/false, or else a string; a quoted one is a string. It
+// refuses what a parameter file cannot mean and yaml-cpp lets through: NaN and infinities,
+// duplicate keys, anchors/aliases, several documents, nested sequences, more than kMaxDepth
+// levels, scalars over kMaxScalar bytes. Errors name the parameter path and the line.
 // ROS 2 parameters are scalars, arrays of one scalar type, or nested maps: the studio's nested
 // arrays are flattened into parallel arrays (robot.A -> A.x/A.y, robot.masses -> masses.name,
 // .body, .leg, .s, .m; scenario.segments -> segments.type, .to_x, ..., with 0.0 / "" where a
@@ -202,7 +199,9 @@ json unrosify(json t) {
 // ---- emitter --------------------------------------------------------------------------------
 
 bool plainKey(const std::string& k) {
-  if (k.empty()) return false;
+  // '*' or '-' first would read as an alias or a sequence entry, "null" as no key.
+  if (k.empty() || k[0] == '*' || k[0] == '-' || k == "null" || k == "Null" || k == "NULL")
+    return false;
   for (char c : k)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '/' ||
           c == '*' || c == '-'))
