@@ -290,7 +290,7 @@ void emitMap(const json& obj, int indent, const std::string& path, std::ostrings
 // are checked as the parser goes, and a scalar's style (plain or quoted) is still known.
 
 /// Nesting bound (maps and sequences, the node and ros__parameters included). The export nests
-/// 5 deep; yaml-cpp recurses once per level, and the handler stops it at this depth.
+/// 7 deep (export.design.K_A.a); yaml-cpp recurses per level, and the handler stops it here.
 constexpr size_t kMaxDepth = 64;
 /// Longest scalar (key or value): the longest the export writes is a mass's name.
 constexpr size_t kMaxScalar = 4096;
