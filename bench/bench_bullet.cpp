@@ -32,7 +32,7 @@ void plantStepBullet(benchmark::State& state) {
     qref[i] = robot.inverse(Vec2(0.0, 0.32) + Vec2(0.08 * std::sin(ph), 0.05 * std::sin(2 * ph)));
   }
   fivebar::ParamSet p;
-  auto plant = fivebar::makePlant(p, "bullet");
+  auto plant = fivebar::makePlant(p, fivebar::PlantType::Bullet);
   auto* bp = dynamic_cast<fivebar::BulletPlant*>(plant.get());
   bp->setState(qref[0], Vec2(1.5, -1.0), Vec2(0.2, -0.1));
   const double Kp = 20.0, Kd = 0.8;  // N m/rad, N m s/rad: ~30 rad/s closed loop
@@ -50,11 +50,11 @@ void plantStepBullet(benchmark::State& state) {
 
 void closedLoopStepBullet(benchmark::State& state) {
   fivebar::ParamSet p;
-  auto sim = std::make_unique<fivebar::Simulation>(p, "awca", "bullet");
+  auto sim = std::make_unique<fivebar::Simulation>(p, fivebar::AwMode::Awca, fivebar::PlantType::Bullet);
   for (auto _ : state) {
     if (!sim->step()) {
       state.PauseTiming();
-      sim = std::make_unique<fivebar::Simulation>(p, "awca", "bullet");
+      sim = std::make_unique<fivebar::Simulation>(p, fivebar::AwMode::Awca, fivebar::PlantType::Bullet);
       state.ResumeTiming();
     }
   }

@@ -11,10 +11,9 @@
 #include <benchmark/benchmark.h>
 
 #include <optional>
-#include <string>
 #include <vector>
 
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/sim/simulator.hpp"
 
 namespace {
@@ -22,7 +21,7 @@ namespace {
 using fivebar::ParamSet;
 using fivebar::Simulation;
 
-void closedLoopStep(benchmark::State& state, const std::string& plant) {
+void closedLoopStep(benchmark::State& state, fivebar::PlantType plant) {
   ParamSet p;
   p.plant.type = plant;
   std::optional<Simulation> sim;
@@ -38,12 +37,13 @@ void closedLoopStep(benchmark::State& state, const std::string& plant) {
   benchmark::DoNotOptimize(sim->trace().rows.back());
 }
 
-void closedLoopStepModel(benchmark::State& state) { closedLoopStep(state, "model"); }
-void closedLoopStepIdeal(benchmark::State& state) { closedLoopStep(state, "ideal"); }
+void closedLoopStepModel(benchmark::State& state) { closedLoopStep(state, fivebar::PlantType::Model); }
+void closedLoopStepIdeal(benchmark::State& state) { closedLoopStep(state, fivebar::PlantType::Ideal); }
 
 void compare4Modes(benchmark::State& state) {
   const ParamSet p;
-  const std::vector<std::string> modes{"linear", "saturated", "awcs", "awca"};
+  const std::vector<fivebar::AwMode> modes{fivebar::AwMode::Linear, fivebar::AwMode::Saturated,
+                                          fivebar::AwMode::Awcs, fivebar::AwMode::Awca};
   for (auto _ : state) {
     const auto runs = fivebar::simulateModes(p, modes, {}, 2);
     benchmark::DoNotOptimize(runs.data());

@@ -12,6 +12,7 @@ set_target_properties(PkgConfig::BULLET PROPERTIES
   INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${BULLET_INCLUDE_DIRS}")
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)
 if(FIVEBAR_BENCH)
   find_package(benchmark REQUIRED)
 endif()

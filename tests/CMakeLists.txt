@@ -15,7 +15,7 @@ function(fivebar_area_test area)
     PROPERTIES LABELS "${area}" ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 endfunction()
 
-foreach(area model control analysis sim io link)
+foreach(area model params control analysis sim io link)
   fivebar_area_test(${area} fivebar_core)
 endforeach()
 if(NOT FIVEBAR_CORE_ONLY)
@@ -43,3 +43,15 @@ endif()
 if(FIVEBAR_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
+# The core's layering: an include that runs upward does not resolve (tests/layers).
+add_test(NAME CoreLayering
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.sh ${CMAKE_CXX_COMPILER}
+    ${PROJECT_BINARY_DIR}/core/layers ${PROJECT_SOURCE_DIR}
+    "-I$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,;-I>"
+    "-I$<JOIN:$<TARGET_PROPERTY:nlohmann_json::nlohmann_json,INTERFACE_INCLUDE_DIRECTORIES>,;-I>"
+    "-I$<JOIN:${BULLET_INCLUDE_DIRS},;-I>"
+  COMMAND_EXPAND_LISTS)
+set_tests_properties(CoreLayering PROPERTIES LABELS "layers")
+# The code follows .clang-format (tests/format; scripts/format rewrites it).
+add_test(NAME Formatting COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(Formatting PROPERTIES LABELS "format")

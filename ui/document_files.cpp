@@ -10,7 +10,9 @@
 
 #include "core/common/error.hpp"
 #include "core/io/export.hpp"
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/io/trace_file.hpp"
+#include "core/params/param_json.hpp"
 #include "ui/model/autosave.h"
 #include "ui/model/param_fields.h"
 #include "ui/model/studio_document.h"
@@ -136,7 +138,7 @@ QStringList DocumentFiles::exportTraces(const QString& basePath, QString* error)
   try {
     for (const auto& [mode, trace] : traces) {
       const QString path = base + "-" + q(mode) + ".csv";
-      trace->writeCsv(path.toStdString());
+      writeTraceCsv(path.toStdString(), *trace);
       files << path;
     }
   } catch (const std::exception& e) {

@@ -1,3 +1,4 @@
+#include "core/params/presets.hpp"
 #include "ui/main_window.h"
 
 #include <QAction>
@@ -121,15 +122,15 @@ size_t MainWindow::controllerRowsShown() const {
 std::vector<std::string> MainWindow::selectedModes() const {
   std::vector<std::string> out;
   for (const auto& m : allModes())
-    if (modeActs_.value(m) && modeActs_.value(m)->isChecked()) out.push_back(m);
+    if (modeActs_.value(name(m)) && modeActs_.value(name(m))->isChecked()) out.push_back(name(m));
   return out;
 }
 
 void MainWindow::setSelectedModes(const std::vector<std::string>& modes) {
   for (const auto& m : allModes()) {
-    QAction* a = modeActs_.value(m);
+    QAction* a = modeActs_.value(name(m));
     const QSignalBlocker block(a);
-    a->setChecked(std::find(modes.begin(), modes.end(), m) != modes.end());
+    a->setChecked(std::find(modes.begin(), modes.end(), name(m)) != modes.end());
   }
   if (runMode_ == RunMode::Instant)
     requestRun();
@@ -199,7 +200,7 @@ void MainWindow::showAnalysis(const StudyResult& r, bool toPlot) {
     nyquist_->fitAll();
     nyquist_->redraw();
   }
-  status_->showVerdict(analysis_.get(), analysisError_, doc_->params().anti_windup.mode);
+  status_->showVerdict(analysis_.get(), analysisError_, name(doc_->params().anti_windup.mode));
 }
 
 void MainWindow::showStudy(const StudyPtr& result, bool keepView) {
@@ -323,7 +324,7 @@ void MainWindow::onRealtimeFrame() {
     p->followTime(t);
     if (p->changedByFrame()) p->redrawFrame();
   }
-  status_->showFrame(doc_->params().anti_windup.mode, focusTrace());
+  status_->showFrame(name(doc_->params().anti_windup.mode), focusTrace());
 }
 
 QString MainWindow::runMessage() const {
@@ -337,11 +338,11 @@ QString MainWindow::statusSaturation() const {
 }
 QString MainWindow::statusVerdict() const {
   return StudioStatusBar::verdictText(analysis_.get(), analysisError_,
-                                      doc_->params().anti_windup.mode);
+                                      name(doc_->params().anti_windup.mode));
 }
 
 const Trace* MainWindow::focusTrace() const {
-  const std::string& focus = doc_->params().anti_windup.mode;
+  const std::string& focus = name(doc_->params().anti_windup.mode);
   const Trace* trace = nullptr;
   if (runMode_ == RunMode::Realtime) {
     for (const auto& l : runner_->lanes())
@@ -354,7 +355,7 @@ const Trace* MainWindow::focusTrace() const {
 }
 
 void MainWindow::updateStatusSaturation() {
-  status_->showSaturation(doc_->params().anti_windup.mode, focusTrace(),
+  status_->showSaturation(name(doc_->params().anti_windup.mode), focusTrace(),
                           runMode_ == RunMode::Realtime, doc_->params().controller.Ts);
 }
 
@@ -375,26 +376,19 @@ void MainWindow::updateTitle() {
                      .arg(name, doc_->modified() ? QStringLiteral(" *") : QString()));
 }
 
-void MainWindow::applyPreset(const QString& name) {
-  ParamSet p = doc_->params();
-  QString label;
-  if (name == "paper" || name == "mild" || name == "severe") {
-    p.scenario.builtin = name.toStdString();
-    p.scenario.file.clear();
-    p.scenario.speed_factor = 1.0;
-    p.saturation.u_max = {25.0, 25.0};
-    p.saturation.mode = "static";
-    p.robot.tau_max = ParamSet{}.robot.tau_max;
-    label = name == "paper" ? tr("Preset: the paper's experiment")
-                            : (name == "mild" ? tr("Preset: mild") : tr("Preset: severe overload"));
-  } else if (name == "nosat") {
-    p.saturation.u_max = {1e6, 1e6};
-    p.saturation.mode = "static";
-    p.robot.tau_max = {1e6, 1e6};
-    label = tr("Preset: no saturation");
-  } else {
+void MainWindow::applyPreset(const QString& presetName) {
+  // Presets are named partial sets of the core (core/params/presets.cpp), the same as
+  // `fivebar params --preset NAME`.
+  const Preset* preset = findPreset(presetName.toStdString());
+  if (!preset) return;
+  ParamSet p;
+  try {
+    p = fivebar::applyPreset(doc_->params(), preset->name);
+  } catch (const ParamError& e) {
+    statusBar()->showMessage(tr("Preset %1 not applied: %2").arg(presetName, QString::fromUtf8(e.what())), 8000);
     return;
   }
+  const QString label = tr("Preset: %1").arg(QString::fromStdString(preset->title));
   doc_->change(p, label);
 }
 
@@ -436,8 +430,8 @@ void MainWindow::restoreSettings() {
     std::vector<std::string> modes;
     for (const QString& m : s.value("run/modes").toStringList()) modes.push_back(m.toStdString());
     for (const auto& m : allModes()) {
-      const QSignalBlocker block(modeActs_[m]);
-      modeActs_[m]->setChecked(std::find(modes.begin(), modes.end(), m) != modes.end());
+      const QSignalBlocker block(modeActs_[name(m)]);
+      modeActs_[name(m)]->setChecked(std::find(modes.begin(), modes.end(), name(m)) != modes.end());
     }
   }
   const double speed = s.value("run/speed", 1.0).toDouble();

@@ -2,6 +2,7 @@
 // menus and the toolbars, and the help boxes. What the actions do is the window's (runs) or
 // DocumentFiles' (files).
 
+#include "core/params/presets.hpp"
 #include "ui/main_window.h"
 
 #include <QAction>
@@ -259,16 +260,16 @@ void MainWindow::buildActions() {
   for (const auto& m : allModes()) {
     auto* a = new QAction(modeIcon(m), modeLabel(m), this);
     a->setCheckable(true);
-    a->setChecked(std::find(kDefaultModes.begin(), kDefaultModes.end(), m) != kDefaultModes.end());
+    a->setChecked(std::find(kDefaultModes.begin(), kDefaultModes.end(), name(m)) != kDefaultModes.end());
     a->setToolTip(tr("%1: %2").arg(modeLabel(m), modeStyle(m).description));
-    a->setObjectName("mode_" + QString::fromStdString(m));
+    a->setObjectName("mode_" + QString::fromStdString(name(m)));
     connect(a, &QAction::toggled, this, [this] {
       if (runMode_ == RunMode::Instant)
         requestRun();
       else
         configureRealtime();
     });
-    modeActs_[m] = a;
+    modeActs_[name(m)] = a;
   }
 }
 
@@ -304,12 +305,14 @@ void MainWindow::buildMenus() {
   edit->addAction(redoAct_);
   edit->addSeparator();
   QMenu* presets = edit->addMenu(tr("&Presets"));
-  for (const auto& [id, label] :
-       std::vector<std::pair<QString, QString>>{{"paper", tr("The paper's experiment")},
-                                                {"mild", tr("Mild (no saturation reached)")},
-                                                {"severe", tr("Severe overload")},
-                                                {"nosat", tr("No saturation (u_max huge)")}})
-    presets->addAction(label, this, [this, id] { applyPreset(id); });
+  for (const Preset& pr : fivebar::presets()) {
+    const QString id = QString::fromStdString(pr.name);
+    QString title = QString::fromStdString(pr.title);
+    title[0] = title[0].toUpper();
+    QAction* a = presets->addAction(title, this, [this, id] { applyPreset(id); });
+    a->setToolTip(QString::fromStdString(pr.description));
+    a->setStatusTip(QString::fromStdString(pr.description));
+  }
   edit->addAction(tr("Reset to &Defaults"), this,
                   [this] { doc_->change(ParamSet{}, tr("Reset to defaults")); });
 
@@ -325,7 +328,7 @@ void MainWindow::buildMenus() {
   speed->addActions(speedGroup_->actions());
   run->addSeparator();
   QMenu* modes = run->addMenu(tr("&Modes"));
-  for (const auto& m : allModes()) modes->addAction(modeActs_[m]);
+  for (const auto& m : allModes()) modes->addAction(modeActs_[name(m)]);
 
   QMenu* view = menuBar()->addMenu(tr("&View"));
   view->addAction(paramsDock_->toggleViewAction());
@@ -356,10 +359,12 @@ void MainWindow::buildToolbars() {
   presetCombo_ = new QComboBox;
   presetCombo_->setObjectName("preset_combo");
   presetCombo_->addItem(tr("— choose —"), QString());
-  presetCombo_->addItem(tr("Paper's experiment"), "paper");
-  presetCombo_->addItem(tr("Mild"), "mild");
-  presetCombo_->addItem(tr("Severe overload"), "severe");
-  presetCombo_->addItem(tr("No saturation"), "nosat");
+  for (const Preset& pr : fivebar::presets()) {
+    QString title = QString::fromStdString(pr.title);
+    title[0] = title[0].toUpper();
+    presetCombo_->addItem(title, QString::fromStdString(pr.name));
+    presetCombo_->setItemData(presetCombo_->count() - 1, QString::fromStdString(pr.description), Qt::ToolTipRole);
+  }
   presetCombo_->setToolTip(tr("Presets change the scenario and the saturation (one undo step)"));
   connect(presetCombo_, &QComboBox::activated, this, [this](int i) {
     const QString id = presetCombo_->itemData(i).toString();
@@ -399,7 +404,7 @@ void MainWindow::buildToolbars() {
   auto* lbl = new QLabel(tr(" Compare: "));
   lbl->setToolTip(tr("The modes simulated and overlaid in every plot (same colour everywhere)"));
   mt->addWidget(lbl);
-  for (const auto& m : allModes()) mt->addAction(modeActs_[m]);
+  for (const auto& m : allModes()) mt->addAction(modeActs_[name(m)]);
 }
 
 void MainWindow::showShortcuts() {

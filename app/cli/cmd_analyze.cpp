@@ -7,7 +7,8 @@
 #include "app/cli/command.hpp"
 #include "core/analysis/analysis.hpp"
 #include "core/common/error.hpp"
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar::cli {
 namespace {
@@ -26,10 +27,7 @@ int doAnalyze(const AnalyzeOpts& o) {
   if (!o.modes.empty()) {
     ao.modes.clear();
     if (o.modes == "all") ao.modes = allModes();
-    else {
-      std::stringstream ss(o.modes);
-      for (std::string m; std::getline(ss, m, ',');) ao.modes.push_back(m);
-    }
+    else ao.modes = modeList(o.modes);
   }
   if (!o.direction.empty()) {
     if (o.direction.size() != 2)

@@ -4,7 +4,8 @@
 #include "app/cli/command.hpp"
 #include "core/common/error.hpp"
 #include "core/io/export.hpp"
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar::cli {
 namespace {

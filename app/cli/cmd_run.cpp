@@ -7,7 +7,11 @@
 
 #include "app/cli/command.hpp"
 #include "core/common/error.hpp"
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/io/trace_file.hpp"
+#include "core/params/param_json.hpp"
+#include "core/params/presets.hpp"
+#include "core/params/schema.hpp"
 #include "core/sim/simulator.hpp"
 
 namespace fivebar::cli {
@@ -22,8 +26,8 @@ struct CompareOpts {
 
 void applyScenario(ParamSet& p, const std::string& s) {
   if (s.empty()) return;
-  if (s == "paper" || s == "mild" || s == "severe") {
-    p.scenario.builtin = s;
+  if (const auto k = enumFromName<ScenarioKind>(s); k && *k != ScenarioKind::Custom) {
+    p.scenario.builtin = *k;
     p.scenario.file.clear();
   } else {
     p.scenario.file = s;  // a scenario file
@@ -39,16 +43,32 @@ std::string cell(double v, const std::string& name) {
   return s.str();
 }
 
-int doParams() {
-  std::cout << toJson(ParamSet{}).dump(2) << "\n";
+struct ParamsOpts {
+  std::string preset, params;
+  bool schema = false, markdown = false, presets = false;
+};
+
+int doParams(const ParamsOpts& o) {
+  if (o.schema) {
+    std::cout << schemaJson().dump(2) << "\n";
+  } else if (o.markdown) {
+    for (const std::string& sec : schemaSections())
+      std::cout << "### `" << (sec.empty() ? "(top level)" : sec) << "`\n\n" << schemaMarkdown(sec) << "\n";
+  } else if (o.presets) {
+    for (const Preset& pr : presets()) std::cout << pr.name << "\t" << pr.title << ": " << pr.description << "\n";
+  } else {
+    ParamSet p = loadParams(o.params);
+    if (!o.preset.empty()) p = applyPreset(p, o.preset);
+    std::cout << toJson(p).dump(2) << "\n";
+  }
   return kExitOk;
 }
 
 int doRun(const RunOpts& o) {
   ParamSet p = loadParams(o.params);
   applyScenario(p, o.scenario);
-  RunResult r = simulate(p, o.mode, o.plant);
-  if (!o.trace.empty()) r.trace.writeCsv(o.trace);
+  RunResult r = simulate(withScenarioInlined(p), modeOption(o.mode), plantOption(o.plant));
+  if (!o.trace.empty()) writeTraceCsv(o.trace, r.trace);
   const nlohmann::json mj = {{"mode", r.mode}, {"plant", r.plant}, {"params_hash", paramsHash(p)},
                              {"metrics", toJson(r.metrics)}};
   if (!o.metrics.empty()) writeFileAtomic(o.metrics, mj.dump(2) + "\n");
@@ -66,27 +86,23 @@ int doRun(const RunOpts& o) {
 int doCompare(const CompareOpts& o) {
   ParamSet p = loadParams(o.params);
   applyScenario(p, o.scenario);
-  std::vector<std::string> modes;
-  if (o.modes.empty()) modes = allModes();
-  else {
-    std::stringstream ss(o.modes);
-    for (std::string m; std::getline(ss, m, ',');) modes.push_back(m);
-  }
-  const auto runs = simulateModes(p, modes, o.plant);
+  const std::vector<AwMode> modes = o.modes.empty() ? allModes() : modeList(o.modes);
+  const AwMode normalize = parseEnum<AwMode>(o.normalize, "--normalize");
+  const auto runs = simulateModes(withScenarioInlined(p), modes, plantOption(o.plant));
   // Normalization reference (the paper's Fig. 14 normalizes to the saturated linear case (b)).
   int ref = -1;
   for (size_t i = 0; i < runs.size(); ++i)
-    if (runs[i].mode == o.normalize) ref = static_cast<int>(i);
+    if (runs[i].mode == normalize) ref = static_cast<int>(i);
   if (ref < 0) throw ParamError("--normalize", "one of the compared modes", "\"" + o.normalize + "\"");
   std::string note;
   if (runs[ref].metrics.diverged) {
     note = "(" + o.normalize + " diverged: normalized to linear instead)";
     for (size_t i = 0; i < runs.size(); ++i)
-      if (runs[i].mode == "linear" && !runs[i].metrics.diverged) ref = static_cast<int>(i);
+      if (runs[i].mode == AwMode::Linear && !runs[i].metrics.diverged) ref = static_cast<int>(i);
   }
-  const std::string plant = runs.front().plant;
+  const std::string& plant = name(runs.front().plant);
   std::cout << "FIVEBAR comparison (paper Fig. 14): scenario "
-            << (p.scenario.file.empty() ? p.scenario.builtin : p.scenario.file) << ", plant " << plant
+            << (p.scenario.file.empty() ? name(p.scenario.builtin) : p.scenario.file) << ", plant " << plant
             << ", normalized to " << runs[ref].mode << " " << note << "\n\n";
   std::cout << std::left << std::setw(24) << "metric [unit]";
   for (const auto& r : runs) std::cout << std::right << std::setw(19) << r.mode;
@@ -124,7 +140,7 @@ int doCompare(const CompareOpts& o) {
   std::cout << "\n";
   if (!o.json.empty()) {
     nlohmann::json j{{"plant", plant},
-                     {"scenario", p.scenario.file.empty() ? p.scenario.builtin : p.scenario.file},
+                     {"scenario", p.scenario.file.empty() ? name(p.scenario.builtin) : p.scenario.file},
                      {"normalized_to", runs[ref].mode},
                      {"params_hash", paramsHash(p)},
                      {"runs", jr}};
@@ -134,8 +150,15 @@ int doCompare(const CompareOpts& o) {
 }
 
 const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>& actions) {
-  static Action params = doParams;
-  actions.emplace_back(app.add_subcommand("params", "print the default parameter set (JSON)"), &params);
+  static ParamsOpts po;
+  static Action params = [] { return doParams(po); };
+  CLI::App* pa = app.add_subcommand("params", "print the default parameter set (JSON), a preset of it, or the schema");
+  pa->add_option("--params", po.params, "start from this parameter set instead of the defaults");
+  pa->add_option("--preset", po.preset, "apply a named preset (fivebar params --list-presets)");
+  pa->add_flag("--list-presets", po.presets, "list the presets: name, title, what they set");
+  pa->add_flag("--schema", po.schema, "print the parameter schema (every field: path, type, unit, default, bounds, equation, meaning) as JSON");
+  pa->add_flag("--schema-markdown", po.markdown, "print the schema as the field tables of docs/parameters.md");
+  actions.emplace_back(pa, &params);
 
   static RunOpts ro;
   static Action run = [] { return doRun(ro); };

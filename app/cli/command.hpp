@@ -3,12 +3,13 @@
 // command is a new file. Exit codes: 0 success, 2 bad input (with the message), 1 failure.
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar::cli {
 
@@ -29,5 +30,13 @@ struct Registrar {
 
 /// The parameter set of --params (or the defaults when the path is empty).
 ParamSet loadParams(const std::string& path);
+
+/// An option's mode or plant by name; nullopt for an empty string (the set's own). Throws
+/// ParamError naming the option for another name.
+std::optional<AwMode> modeOption(const std::string& s, const std::string& option = "--mode");
+std::optional<PlantType> plantOption(const std::string& s, const std::string& option = "--plant");
+/// A comma-separated list of modes ("awcs,awca"); an empty item or an unknown name is refused
+/// naming the option and the item.
+std::vector<AwMode> modeList(const std::string& list, const std::string& option = "--modes");
 
 }  // namespace fivebar::cli

@@ -4,7 +4,8 @@
 
 #include "app/cli/command.hpp"
 #include "core/common/error.hpp"
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar::cli {
 
@@ -14,6 +15,31 @@ std::vector<std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Actio
 }
 
 ParamSet loadParams(const std::string& path) { return path.empty() ? ParamSet{} : readParamsFile(path); }
+
+std::optional<AwMode> modeOption(const std::string& s, const std::string& option) {
+  if (s.empty()) return std::nullopt;
+  return parseEnum<AwMode>(s, option);
+}
+
+std::optional<PlantType> plantOption(const std::string& s, const std::string& option) {
+  if (s.empty()) return std::nullopt;
+  return parseEnum<PlantType>(s, option);
+}
+
+std::vector<AwMode> modeList(const std::string& list, const std::string& option) {
+  std::vector<AwMode> modes;
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = list.find(',', start);
+    const std::string item = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (item.empty())
+      throw ParamError(option, "a comma-separated list of " + enumNameList<AwMode>(), "an empty item in \"" + list + "\"");
+    modes.push_back(parseEnum<AwMode>(item, option));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return modes;
+}
 
 }  // namespace fivebar::cli
 

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 #include "core/sim/trace.hpp"
 
 namespace fivebar::controller {

@@ -21,7 +21,7 @@
 #include "app/controller/spsc_ring.hpp"
 #include "core/control/controller.hpp"
 #include "core/control/trajectory.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/link/controller_state.hpp"
 #include "core/link/protocol.hpp"
 #include "core/link/telemetry_messages.hpp"

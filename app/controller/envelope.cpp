@@ -5,7 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/common/error.hpp"
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar::controller {
 
@@ -55,7 +56,7 @@ Envelope Envelope::builtin() {
       {"scenario.speed_factor", {0.05, 4.0}},
       {"plant.substeps", {1.0, 8.0}},
   };
-  e.modes = allModes();
+  e.modes = enumNames<AwMode>();
   e.plants = {"model", "bullet"};
   return e;
 }
@@ -94,7 +95,7 @@ Envelope Envelope::fromFile(const std::string& path) {
       throw Error("envelope " + path + ": expected fields, modes or plants, got '" + key + "'");
     }
   }
-  if (e.modes.empty()) e.modes = allModes();
+  if (e.modes.empty()) e.modes = enumNames<AwMode>();
   if (e.plants.empty()) e.plants = {"model", "bullet"};
   return e;
 }
@@ -121,12 +122,14 @@ std::vector<link::ParamViolation> Envelope::check(const ParamSet& p) const {
       }
     }
   }
-  if (std::find(modes.begin(), modes.end(), p.anti_windup.mode) == modes.end())
-    out.push_back({"anti_windup.mode", oneOf(modes), nlohmann::json(p.anti_windup.mode).dump(),
-                   "expected anti_windup.mode " + oneOf(modes) + ", got " + p.anti_windup.mode});
-  if (std::find(plants.begin(), plants.end(), p.plant.type) == plants.end())
-    out.push_back({"plant.type", oneOf(plants), nlohmann::json(p.plant.type).dump(),
-                   "expected plant.type " + oneOf(plants) + ", got " + p.plant.type});
+  const std::string& mode = name(p.anti_windup.mode);
+  if (std::find(modes.begin(), modes.end(), mode) == modes.end())
+    out.push_back({"anti_windup.mode", oneOf(modes), nlohmann::json(mode).dump(),
+                   "expected anti_windup.mode " + oneOf(modes) + ", got " + mode});
+  const std::string& plant = name(p.plant.type);
+  if (std::find(plants.begin(), plants.end(), plant) == plants.end())
+    out.push_back({"plant.type", oneOf(plants), nlohmann::json(plant).dump(),
+                   "expected plant.type " + oneOf(plants) + ", got " + plant});
   return out;
 }
 

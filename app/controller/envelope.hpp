@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/link/params_messages.hpp"
 
 namespace fivebar::controller {

@@ -15,7 +15,8 @@
 #include "app/controller/control_loop.hpp"
 #include "app/controller/server.hpp"
 #include "core/common/error.hpp"
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/params/param_json.hpp"
 #include "core/link/challenge_response.hpp"
 
 namespace {
@@ -72,7 +73,8 @@ int main(int argc, char** argv) {
 
     const double Ts = 1.0 / rate;
     ParamSet p = paramsFile.empty() ? ParamSet{} : readParamsFile(paramsFile);
-    p.plant.type = plant;
+    resolveScenarioFile(p);  // the operator's own file, read once at start
+    p.plant.type = parseEnum<PlantType>(plant, "--plant");
     p.controller.Ts = Ts;
     validate(p);
     if (auto v = cfg.envelope.check(p); !v.empty())

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/model/fivebar.hpp"
 #include "core/sim/plant.hpp"
 #include "core/sim/plant_factory.hpp"
@@ -37,7 +37,7 @@ class RobotIo {
 class SimulatedRobotIo final : public RobotIo {
  public:
   SimulatedRobotIo(const ParamSet& p, const std::string& type, double Ts)
-      : plant_(makePlant(p, type)), Ts_(Ts) {}
+      : plant_(makePlant(p, parseEnum<PlantType>(type, "--plant"))), Ts_(Ts) {}
   void read(Vec2& q, Vec2& qd) override {
     const PlantOutput& o = plant_->output();
     q = o.q;

@@ -18,13 +18,13 @@
 #include <nlohmann/json.hpp>
 
 #include "core/common/error.hpp"
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 #include "core/link/canonical_json.hpp"
 #include "core/link/challenge_response.hpp"
 #include "core/link/frame_decoder.hpp"
 #include "core/link/heartbeat_negotiation.hpp"
 #include "core/link/message.hpp"
-#include "core/link/sha256.hpp"
+#include "core/common/sha256.hpp"
 
 namespace fivebar::controller {
 
@@ -520,10 +520,11 @@ void Server::setParams(Client& c, std::uint32_t seq, const std::string& json) {
                                 "expected controller.Ts equal to the loop's sample time " +
                                     nlohmann::json(loop_.Ts()).dump() + " s, got " + nlohmann::json(p.controller.Ts).dump()});
     }
-    if (p.plant.type != cfg_.plantType) {
+    if (name(p.plant.type) != cfg_.plantType) {
       rej.violations.push_back({"plant.type", "= " + cfg_.plantType + " (the controller's robot)",
                                 nlohmann::json(p.plant.type).dump(),
-                                "expected plant.type " + cfg_.plantType + " (the robot behind this controller), got " + p.plant.type});
+                                "expected plant.type " + cfg_.plantType + " (the robot behind this controller), got " +
+                                    name(p.plant.type)});
     }
     if (loop_.state() == ControllerState::kRunning && rej.violations.size() < kMaxViolations) {
       rej.violations.push_back({"", "only when not running", "null",

@@ -213,7 +213,7 @@ Verdict makeVerdict(const Locus& l, const std::function<cplx(double)>& f, bool a
 /// The verdict's sentence.
 void describe(Verdict& vd, double u_max, double w_end) {
   std::ostringstream s;
-  s << vd.mode << ", " << vd.view << " view" << (vd.sampled ? " (sampled)" : "") << ": ";
+  s << name(vd.mode) << ", " << vd.view << " view" << (vd.sampled ? " (sampled)" : "") << ": ";
   if (!vd.applicable) {
     s << "harmonic balance not applicable: clamping switches the integrator off while saturated, no LTI "
          "loop around the saturation (locus: the unclamped, linear loop)";
@@ -262,7 +262,7 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
   r.sampled = o.sampled;
 
   // Filters (eq. 11, 14), discretized as the controller does; the plant by zero-order hold.
-  const std::string& disc = p.controller.discretization;
+  const Discretization disc = p.controller.discretization;
   r.KA = d.KA();
   r.KD = d.KD();
   r.Kvel = d.Kvel();
@@ -278,7 +278,7 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
   // Frequency range: well below the slowest time constant, up to 10/T_el (continuous) or the
   // Nyquist frequency pi/Ts (sampled).
   bool backcalc = false;
-  for (const auto& m : o.modes) backcalc = backcalc || m == "backcalc" || m == "vector";
+  for (const auto& m : o.modes) backcalc = backcalc || m == AwMode::Backcalc || m == AwMode::Vector;
   const double slow = std::max({d.c.T_L, d.c.T_I, d.T1, backcalc ? p.anti_windup.T_t : 0.0});
   r.w_min = 0.01 / slow;
   r.w_max = 10.0 / std::min({d.T_el, r.plant_T_el, d.T2});
@@ -290,15 +290,15 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
   std::vector<bool> passes{false};
   if (o.sampled) passes.push_back(true);
   std::map<std::string, size_t> cache;  // loop -> index of its first locus in r.loci
-  const auto loopKey = [](const std::string& m) -> std::string {
-    if (m == "saturated" || m == "clamping") return "linear";
-    if (m == "vector") return "backcalc";
-    return m;
+  const auto loopKey = [](AwMode m) -> std::string {
+    if (m == AwMode::Saturated || m == AwMode::Clamping) return "linear";
+    if (m == AwMode::Vector) return "backcalc";
+    return name(m);
   };
   for (bool sampled : passes) {
     const Range& rg = sampled ? samp : cont;
     const PlantFilters plant(p, sampled);
-    for (const std::string& mode : o.modes) {
+    for (const AwMode mode : o.modes) {
       const ModeLoop loop(p, mode, sampled, o.realization, plant);
       for (View view : {View::Velocity, View::Full}) {
         Locus l;
@@ -306,18 +306,18 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
         l.view = viewName(view);
         l.sampled = sampled;
         std::function<cplx(double)> f;
-        if (mode == "awca") {
+        if (mode == AwMode::Awca) {
           // eq. (19), (20): eigenvalues of -L_v,k
           f = [&, view](double w) { return eigenvalues2(-loop.Lk(w, view, r.Gamma, r.k))[0]; };
           l.note = "lambda_1{-L_v,k} of eq. (19) for k = " + std::to_string(r.k) +
                    " and Gamma of the direction; eq. (20): both eigenvalues equal -L_v";
         } else {
           f = [&, view](double w) { return loop.minusL(w, view); };
-          if (mode == "clamping") l.note = "the linear loop (clamping is linear only while it does not clamp)";
-          else if (mode == "vector")
+          if (mode == AwMode::Clamping) l.note = "the linear loop (clamping is linear only while it does not clamp)";
+          else if (mode == AwMode::Vector)
             l.note = "back-calculation's loop (K_P K_A = 1/(T_t s)) around the direction-preserving saturation";
-          else if (mode == "backcalc") l.note = "K_P K_A = 1/(T_t s): L = 1 - (1 + K_P G')T_t s/(T_t s + 1)";
-          else if (mode == "linear" || mode == "saturated") l.note = "K_A = K_D = 0: L = -K_P G'";
+          else if (mode == AwMode::Backcalc) l.note = "K_P K_A = 1/(T_t s): L = 1 - (1 + K_P G')T_t s/(T_t s + 1)";
+          else if (mode == AwMode::Linear || mode == AwMode::Saturated) l.note = "K_A = K_D = 0: L = -K_P G'";
           else l.note = "eq. (14) realized by K_A with K_D = 0";
         }
         // Modes that share a loop (linear, saturated, clamping; backcalc, vector) share the grid.
@@ -331,7 +331,7 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
           adaptiveGrid(f, rg.lo, rg.hi, o.grid, l.w, l.value);
           cache[key] = r.loci.size();
         }
-        if (mode == "awca") {
+        if (mode == AwMode::Awca) {
           for (size_t i = 0; i < l.w.size(); ++i) {
             const auto ev = eigenvalues2(-loop.Lk(l.w[i], view, r.Gamma, r.k));
             const cplx ref = loop.minusL(l.w[i], view);
@@ -400,7 +400,7 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
   // Margins of the nominal loops (the linear controller's filters).
   for (bool sampled : passes) {
     const Range& rg = sampled ? samp : cont;
-    const ModeLoop lin(p, "linear", sampled, "KA", sampled ? sampledPlant : PlantFilters(p, false));
+    const ModeLoop lin(p, AwMode::Linear, sampled, "KA", sampled ? sampledPlant : PlantFilters(p, false));
     const auto margins = [&](const std::function<cplx(const LoopPoint&)>& g) {
       const auto L = [&](double w) { return g(lin.at(w)); };
       std::vector<double> w;
@@ -418,7 +418,7 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
     (sampled ? r.position_sampled : r.position) = mp;
     (sampled ? r.cascade_u_sampled : r.cascade_u) = mu;
     if (sampled) {
-      const ModeLoop aw(p, "awcs", true, o.realization, sampledPlant);
+      const ModeLoop aw(p, AwMode::Awcs, true, o.realization, sampledPlant);
       std::vector<double> w;
       std::vector<cplx> v;
       adaptiveGrid([&](double ww) { return aw.Hdelta(ww); }, rg.lo, rg.hi, o.grid, w, v);
@@ -514,7 +514,7 @@ nlohmann::json toJson(const AnalysisResult& r) {
     for (const Intersection& x : v.intersections)
       xs.push_back({{"w", x.w}, {"uhat_rel", x.uhat_rel}, {"re", x.point.real()}, {"im", x.point.imag()},
                     {"stable", x.stable}, {"residual", x.residual}});
-    vs.push_back({{"mode", v.mode}, {"view", v.view}, {"sampled", v.sampled}, {"applicable", v.applicable},
+    vs.push_back({{"mode", name(v.mode)}, {"view", v.view}, {"sampled", v.sampled}, {"applicable", v.applicable},
                   {"limit_cycle", v.limit_cycle}, {"intersections", xs}, {"margin", num(v.margin)},
                   {"w_closest", num(v.w_closest)}, {"min_re", num(v.min_re)}, {"text", v.text}});
   }
@@ -526,7 +526,7 @@ nlohmann::json toJson(const AnalysisResult& r) {
       re.push_back(z.real());
       im.push_back(z.imag());
     }
-    ls.push_back({{"mode", l.mode}, {"view", l.view}, {"sampled", l.sampled}, {"w", l.w}, {"re", re}, {"im", im},
+    ls.push_back({{"mode", name(l.mode)}, {"view", l.view}, {"sampled", l.sampled}, {"w", l.w}, {"re", re}, {"im", im},
                   {"eigen_spread", l.eigen_spread}, {"eigen_deviation", l.eigen_deviation}, {"note", l.note}});
   }
   j["loci"] = ls;
@@ -543,7 +543,7 @@ std::string lociCsv(const AnalysisResult& r) {
     for (size_t i = 0; i < l.w.size(); ++i) {
       std::snprintf(buf, sizeof buf, ",%d,%.17g,%.17g,%.17g\n", l.sampled ? 1 : 0, l.w[i], l.value[i].real(),
                     l.value[i].imag());
-      s += l.mode + "," + l.view + buf;
+      s += name(l.mode) + "," + l.view + buf;
     }
   return s;
 }
@@ -606,7 +606,7 @@ std::string report(const AnalysisResult& r) {
         << (x.stable ? "stable" : "unstable") << ", |eq. 16| = " << fmt("%.1e", x.residual) << "\n";
   }
   for (const Locus& l : r.loci)
-    if (l.mode == "awca")
+    if (l.mode == AwMode::Awca)
       s << "  awca (" << l.view << (l.sampled ? ", sampled" : "") << "): eq. (20) eigenvalues of -L_v,k: spread "
         << fmt("%.1e", l.eigen_spread) << ", deviation from -L_v " << fmt("%.1e", l.eigen_deviation) << "\n";
   return s.str();

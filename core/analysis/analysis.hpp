@@ -40,12 +40,13 @@
 #include "core/analysis/numerics.hpp"
 #include "core/control/design.hpp"
 #include "core/control/transfer_function.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar::analysis {
 
 struct Locus {
-  std::string mode, view;
+  AwMode mode = AwMode::Awca;
+  std::string view;
   bool sampled = false;
   std::vector<double> w;     ///< rad/s, increasing
   std::vector<cplx> value;   ///< -L_v(jw) (awca: the eigenvalue lambda_1{-L_v,k}, eq. 20)
@@ -70,7 +71,8 @@ struct Intersection {
 };
 
 struct Verdict {
-  std::string mode, view;
+  AwMode mode = AwMode::Awca;
+  std::string view;
   bool sampled = false;
   bool applicable = true;  ///< false: no LTI loop around the saturation (clamping)
   bool limit_cycle = false;
@@ -134,7 +136,7 @@ struct AnalysisResult {
 };
 
 struct AnalysisOptions {
-  std::vector<std::string> modes{"linear", "awcs", "awca"};
+  std::vector<AwMode> modes{AwMode::Linear, AwMode::Awcs, AwMode::Awca};
   bool sampled = false;  ///< also the sampled loci, verdicts and margins
   Vec2 direction{0.3, 0.15};  ///< direction of motion for Gamma (the paper's part 2)
   std::string realization = "KA";  ///< "KA" (K_D = 0, as the controller) or "KD" (K_A = 0)

@@ -20,26 +20,28 @@ PlantFilters::PlantFilters(const ParamSet& p, bool sampled) {
   }
 }
 
-ModeLoop::ModeLoop(const ParamSet& p, const std::string& mode, bool sampled, const std::string& realization)
+ModeLoop::ModeLoop(const ParamSet& p, AwMode mode, bool sampled, const std::string& realization)
     : ModeLoop(p, mode, sampled, realization, PlantFilters(p, sampled)) {}
 
-ModeLoop::ModeLoop(const ParamSet& p, const std::string& mode, bool sampled, const std::string& realization,
+ModeLoop::ModeLoop(const ParamSet& p, AwMode mode, bool sampled, const std::string& realization,
                    const PlantFilters& plant)
     : mode_(mode), sampled_(sampled), Ts_(p.controller.Ts) {
-  if (mode == "linear" || mode == "saturated") structure_ = Structure::Linear;
-  else if (mode == "awcs" || mode == "awca") structure_ = Structure::Glawc;
-  else if (mode == "backcalc" || mode == "vector") structure_ = Structure::BackCalc;
-  else if (mode == "clamping") structure_ = Structure::Clamping;
-  else
-    throw ParamError("analysis mode", "one of linear, saturated, awcs, awca, clamping, backcalc, vector",
-                     "\"" + mode + "\"");
+  switch (mode) {
+    case AwMode::Linear:
+    case AwMode::Saturated: structure_ = Structure::Linear; break;
+    case AwMode::Awcs:
+    case AwMode::Awca: structure_ = Structure::Glawc; break;
+    case AwMode::Backcalc:
+    case AwMode::Vector: structure_ = Structure::BackCalc; break;
+    case AwMode::Clamping: structure_ = Structure::Clamping; break;
+  }
   if (realization != "KA" && realization != "KD")
     throw ParamError("analysis realization", "KA (K_D = 0) or KD (K_A = 0)", "\"" + realization + "\"");
   useKD_ = realization == "KD";
 
   const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2);
   const Tf integrator{Poly{1.0}, Poly{0.0, p.anti_windup.T_t}};  // backcalc: K_P K_A = 1/(T_t s)
-  const std::string& disc = p.controller.discretization;
+  const Discretization disc = p.controller.discretization;
   // The controller's filters, discretized as the controller does (discretize()).
   const auto make = [&](const Tf& g) {
     Filter f;

@@ -44,7 +44,7 @@
 
 #include "core/analysis/numerics.hpp"
 #include "core/control/design.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar::analysis {
 
@@ -85,14 +85,13 @@ class ModeLoop {
   enum class Structure { Linear, Glawc, BackCalc, Clamping };
   /// mode: one of allModes(); realization: "KA" (K_D = 0, as the controller) or "KD" (K_A = 0).
   /// Throws ParamError for an unknown mode or realization.
-  ModeLoop(const ParamSet& p, const std::string& mode, bool sampled, const std::string& realization = "KA");
+  ModeLoop(const ParamSet& p, AwMode mode, bool sampled, const std::string& realization = "KA");
   /// The same with the plant's filters given (they must be of p and `sampled`).
-  ModeLoop(const ParamSet& p, const std::string& mode, bool sampled, const std::string& realization,
+  ModeLoop(const ParamSet& p, AwMode mode, bool sampled, const std::string& realization,
            const PlantFilters& plant);
 
-  const std::string& mode() const { return mode_; }
+  AwMode mode() const { return mode_; }
   bool sampled() const { return sampled_; }
-  Structure structure() const { return structure_; }
   /// False for clamping: no LTI loop around the saturation.
   bool lti() const { return structure_ != Structure::Clamping; }
   double Ts() const { return Ts_; }
@@ -116,7 +115,7 @@ class ModeLoop {
   const Filter& Gx() const { return gx_; }
 
  private:
-  std::string mode_;
+  AwMode mode_;
   bool sampled_;
   Structure structure_ = Structure::Linear;
   bool useKD_ = false;

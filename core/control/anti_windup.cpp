@@ -22,7 +22,7 @@ class GlawcLoop final : public VelocityLoop {
  public:
   enum class Kind { Linear, Saturated, Awcs, Awca };
   GlawcLoop(Kind kind, const AxisDesign& d, const AntiWindupParams& aw, double Ts,
-            const std::string& disc)
+            Discretization disc)
       : kind_(kind), aw_(aw) {
     for (int i = 0; i < 2; ++i) {
       kv_[i] = DiscreteFilter(discretize(d.Kvel(), Ts, disc));
@@ -91,7 +91,7 @@ class GlawcLoop final : public VelocityLoop {
     // last direction ("last") or none ("zero", the paper's footnote: gamma = 0).
     const double speed = in.xd_ref.norm();
     if (speed > 1e-9) dir_ = in.xd_ref / speed;
-    else if (aw_.gamma_rest == "zero") dir_ = Vec2::Zero();
+    else if (aw_.gamma_rest == GammaRest::Zero) dir_ = Vec2::Zero();
     // Uncoupled solution: which axes saturate?
     Vec2 u0;
     for (int i = 0; i < 2; ++i) u0[i] = solveScalarLoop(r[i], l0, in.u_max[i]);
@@ -103,7 +103,7 @@ class GlawcLoop final : public VelocityLoop {
     }
     int k;
     if (s0 && s1) {
-      if (aw_.k_select == "dominant") k = std::abs(in.xd_ref[0]) >= std::abs(in.xd_ref[1]) ? 0 : 1;
+      if (aw_.k_select == KSelect::Dominant) k = std::abs(in.xd_ref[0]) >= std::abs(in.xd_ref[1]) ? 0 : 1;
       else k = std::abs(u0[0]) / in.u_max[0] >= std::abs(u0[1]) / in.u_max[1] ? 0 : 1;
     } else {
       k = s0 ? 0 : 1;
@@ -136,9 +136,9 @@ class TextbookLoop final : public VelocityLoop {
  public:
   enum class Kind { Clamping, Backcalc, Vector };
   TextbookLoop(Kind kind, const AxisDesign& d, const AntiWindupParams& aw, double Ts,
-               const std::string& disc)
+               Discretization disc)
       : kind_(kind), V1_(d.c.V1), ki_(d.c.V1 / d.c.T_I), Ts_(Ts), Tt_(aw.T_t),
-        h_(disc == "backward_euler" ? Ts : Ts / 2) {}
+        h_(disc == Discretization::BackwardEuler ? Ts : Ts / 2) {}
   std::string name() const override {
     switch (kind_) {
       case Kind::Clamping: return "clamping";
@@ -213,10 +213,8 @@ Poly substitute(const Poly& p, const Poly& num, const Poly& den, int N) {
 
 }  // namespace
 
-DiscreteTf discretize(const Tf& g, double Ts, const std::string& method) {
-  if (method == "tustin") return tustin(g, Ts);
-  if (method != "backward_euler")
-    throw ParamError("controller.discretization", "tustin or backward_euler", "\"" + method + "\"");
+DiscreteTf discretize(const Tf& g, double Ts, Discretization method) {
+  if (method == Discretization::Tustin) return tustin(g, Ts);
   // s = (1 - z^-1)/Ts
   const int N = std::max(g.num.degree(), g.den.degree());
   const Poly w{1.0 / Ts, -1.0 / Ts}, one{1.0};
@@ -239,20 +237,20 @@ double gammaFromDirection(const Vec2& dir, int i, int k, double gamma_max) {
   return std::clamp(dir[i] / dir[k], -gamma_max, gamma_max);
 }
 
-std::unique_ptr<VelocityLoop> makeVelocityLoop(const std::string& mode, const AxisDesign& d,
-                                               const AntiWindupParams& aw, double Ts,
-                                               const std::string& disc) {
+std::unique_ptr<VelocityLoop> makeVelocityLoop(AwMode mode, const AxisDesign& d, const AntiWindupParams& aw,
+                                               double Ts, Discretization disc) {
   using G = GlawcLoop::Kind;
   using T = TextbookLoop::Kind;
-  if (mode == "linear") return std::make_unique<GlawcLoop>(G::Linear, d, aw, Ts, disc);
-  if (mode == "saturated") return std::make_unique<GlawcLoop>(G::Saturated, d, aw, Ts, disc);
-  if (mode == "awcs") return std::make_unique<GlawcLoop>(G::Awcs, d, aw, Ts, disc);
-  if (mode == "awca") return std::make_unique<GlawcLoop>(G::Awca, d, aw, Ts, disc);
-  if (mode == "clamping") return std::make_unique<TextbookLoop>(T::Clamping, d, aw, Ts, disc);
-  if (mode == "backcalc") return std::make_unique<TextbookLoop>(T::Backcalc, d, aw, Ts, disc);
-  if (mode == "vector") return std::make_unique<TextbookLoop>(T::Vector, d, aw, Ts, disc);
-  throw ParamError("anti_windup.mode", "one of linear, saturated, awcs, awca, clamping, backcalc, vector",
-                   "\"" + mode + "\"");
+  switch (mode) {
+    case AwMode::Linear: return std::make_unique<GlawcLoop>(G::Linear, d, aw, Ts, disc);
+    case AwMode::Saturated: return std::make_unique<GlawcLoop>(G::Saturated, d, aw, Ts, disc);
+    case AwMode::Awcs: return std::make_unique<GlawcLoop>(G::Awcs, d, aw, Ts, disc);
+    case AwMode::Awca: return std::make_unique<GlawcLoop>(G::Awca, d, aw, Ts, disc);
+    case AwMode::Clamping: return std::make_unique<TextbookLoop>(T::Clamping, d, aw, Ts, disc);
+    case AwMode::Backcalc: return std::make_unique<TextbookLoop>(T::Backcalc, d, aw, Ts, disc);
+    case AwMode::Vector: return std::make_unique<TextbookLoop>(T::Vector, d, aw, Ts, disc);
+  }
+  throw Error("unknown anti-windup mode");
 }
 
 }  // namespace fivebar

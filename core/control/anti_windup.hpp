@@ -16,7 +16,7 @@
 
 #include "core/control/design.hpp"
 #include "core/control/transfer_function.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar {
 
@@ -42,13 +42,13 @@ class VelocityLoop {
   virtual void reset() = 0;
 };
 
-/// Discretizes a continuous filter at Ts by "tustin" or "backward_euler".
-DiscreteTf discretize(const Tf& g, double Ts, const std::string& method);
+/// Discretizes a continuous filter at Ts (Tustin, or backward Euler s = (1 - z^-1)/Ts).
+DiscreteTf discretize(const Tf& g, double Ts, Discretization method);
 
-/// Builds the strategy `mode` (throws ParamError for an unknown name).
-std::unique_ptr<VelocityLoop> makeVelocityLoop(const std::string& mode, const AxisDesign& design,
+/// Builds the strategy `mode`.
+std::unique_ptr<VelocityLoop> makeVelocityLoop(AwMode mode, const AxisDesign& design,
                                                const AntiWindupParams& aw, double Ts,
-                                               const std::string& discretization);
+                                               Discretization discretization);
 
 /// The scalar algebraic loop u = r + l0 sat(u), 0 <= l0 < 1: unique solution (eq. 13b with
 /// L_v's direct feedthrough l0 = L_v(inf)).

@@ -7,14 +7,14 @@ namespace fivebar {
 
 Controller::Controller(const ParamSet& p) : Controller(p, p.anti_windup.mode) {}
 
-Controller::Controller(const ParamSet& p, const std::string& mode)
+Controller::Controller(const ParamSet& p, AwMode mode)
     : mode_(mode),
       model_(p.robot),
       design_(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2),
       Ts_(p.controller.Ts),
       vff_(p.controller.velocity_feedforward),
       aff_(p.controller.acceleration_feedforward),
-      torqueMode_(p.saturation.mode == "torque"),
+      torqueMode_(p.saturation.mode == SaturationMode::Torque),
       umaxStatic_(p.saturation.u_max[0], p.saturation.u_max[1]) {
   for (auto& f : kpos_) f = DiscreteFilter(discretize(design_.Kpos(), Ts_, p.controller.discretization));
   vloop_ = makeVelocityLoop(mode, design_, p.anti_windup, Ts_, p.controller.discretization);

@@ -10,7 +10,7 @@
 #include "core/control/anti_windup.hpp"
 #include "core/control/design.hpp"
 #include "core/control/trajectory.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/model/fivebar.hpp"
 
 namespace fivebar {
@@ -31,7 +31,7 @@ struct ControllerOutput {
 class Controller {
  public:
   explicit Controller(const ParamSet& p);
-  Controller(const ParamSet& p, const std::string& mode);
+  Controller(const ParamSet& p, AwMode mode);
   void reset();
   /// One sample from the encoders q, qd (direct kinematics gives x, xd = J qd).
   ControllerOutput step(const Reference& ref, const Vec2& q, const Vec2& qd);
@@ -46,7 +46,7 @@ class Controller {
 
   const AxisDesign& design() const { return design_; }
   const FiveBar& model() const { return model_; }
-  const std::string& mode() const { return mode_; }
+  AwMode mode() const { return mode_; }
   double Ts() const { return Ts_; }
 
   /// eq. (24): the per-axis bound s w (w = the static u_max as shape) that keeps
@@ -60,7 +60,7 @@ class Controller {
 
  private:
   ControllerOutput finish(const Reference& ref, ControllerOutput& o, const Vec2& qd);
-  std::string mode_;
+  AwMode mode_;
   FiveBar model_;  ///< the controller's model M^ (nominal)
   AxisDesign design_;
   double Ts_;

@@ -2,12 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 #include <sstream>
 
 #include "core/common/error.hpp"
-#include "core/io/param_json.hpp"
 
 namespace fivebar {
 namespace {
@@ -28,8 +26,8 @@ Profile profileAt(bool cycloidal, double tau) {
   const double t2 = tau * tau, t3 = t2 * tau;  // quintic (minimum jerk)
   return {t3 * (10 - 15 * tau + 6 * t2), 30 * t2 * (1 - 2 * tau + t2), 60 * tau * (1 - 3 * tau + 2 * t2)};
 }
-double profilePeak(const std::string& name) {
-  return name == "cycloidal" ? 2 * kPi : 10 / std::sqrt(3.0);
+double profilePeak(ProfileKind p) {
+  return p == ProfileKind::Cycloidal ? 2 * kPi : 10 / std::sqrt(3.0);
 }
 
 std::string num(double v) {
@@ -57,22 +55,26 @@ const std::vector<BuiltinScenario>& builtinScenarios() {
   return b;
 }
 
-std::vector<SegmentSpec> builtinScenario(const std::string& name, Vec2* start) {
+std::vector<SegmentSpec> builtinScenario(ScenarioKind kind, Vec2* start) {
   // Accelerations are relative to the paper's saturation limit of 25 m/s^2 (defaults.md).
   double overload = 0;
-  if (name == "paper") overload = 1.1;
-  else if (name == "mild") overload = 0.8;
-  else if (name == "severe") overload = 1.6;
-  else
-    throw ParamError("scenario.builtin", "one of paper, mild, severe, custom", "\"" + name + "\"");
+  switch (kind) {
+    case ScenarioKind::Paper: overload = 1.1; break;
+    case ScenarioKind::Mild: overload = 0.8; break;
+    case ScenarioKind::Severe: overload = 1.6; break;
+    case ScenarioKind::Custom:
+      throw ParamError("scenario.builtin", "one of paper, mild, severe", "\"custom\" (not a built-in scenario)");
+  }
   const double umax = 25.0;
   if (start) *start = Vec2(0.10, 0.25);
   std::vector<SegmentSpec> s(5);
-  s[0] = {"rest", {}, {}, 0, 0.05, 0, "quintic"};
-  s[1] = {"line", Vec2(-0.15, 0.25), {}, 0, 0, 0.7 * umax, "quintic"};
-  s[2] = {"rest", {}, {}, 0, 0.10, 0, "quintic"};
-  s[3] = {"line", Vec2(0.15, 0.40), {}, 0, 0, overload * umax, "quintic"};
-  s[4] = {"rest", {}, {}, 0, 0.60, 0, "quintic"};
+  using T = SegmentType;
+  const ProfileKind q = ProfileKind::Quintic;
+  s[0] = {T::Rest, {}, {}, 0, 0.05, 0, q};
+  s[1] = {T::Line, Vec2(-0.15, 0.25), {}, 0, 0, 0.7 * umax, q};
+  s[2] = {T::Rest, {}, {}, 0, 0.10, 0, q};
+  s[3] = {T::Line, Vec2(0.15, 0.40), {}, 0, 0, overload * umax, q};
+  s[4] = {T::Rest, {}, {}, 0, 0.60, 0, q};
   return s;
 }
 
@@ -89,23 +91,19 @@ Trajectory Trajectory::build(const Vec2& start, const std::vector<SegmentSpec>& 
     const SegmentSpec& sp = specs[i];
     const std::string f = "scenario.segments[" + std::to_string(i) + "]";
     Segment g;
-    g.type = sp.type;
-    g.kind = sp.type == "line" ? Segment::Kind::Line
-             : sp.type == "arc" ? Segment::Kind::Arc : Segment::Kind::Rest;
+    g.kind = sp.type;
     g.profile = sp.profile;
-    g.cycloidal = sp.profile == "cycloidal";
+    g.cycloidal = sp.profile == ProfileKind::Cycloidal;
     g.t0 = t;
     g.p0 = p;
-    if (sp.profile != "quintic" && sp.profile != "cycloidal")
-      throw ParamError(f + ".profile", "quintic or cycloidal", "\"" + sp.profile + "\"");
-    if (sp.type == "rest") {
+    if (sp.type == SegmentType::Rest) {
       if (!(sp.duration > 0) || !std::isfinite(sp.duration))
         throw ParamError(f + ".duration", "> 0 s", num(sp.duration));
       g.T = sp.duration;
       g.p1 = p;
-    } else if (sp.type == "line" || sp.type == "arc") {
+    } else {
       double peakUnit = 0;  // peak |xddot| component for T = 1
-      if (sp.type == "line") {
+      if (sp.type == SegmentType::Line) {
         g.p1 = sp.to;
         const Vec2 d = g.p1 - p;
         if (!(d.norm() > 1e-9)) throw ParamError(f + ".to", "a point other than the start", "the start point");
@@ -120,7 +118,7 @@ Trajectory Trajectory::build(const Vec2& start, const std::vector<SegmentSpec>& 
         g.dtheta = sp.angle;
         g.p1 = g.center + g.radius * Vec2(std::cos(g.theta0 + g.dtheta), std::sin(g.theta0 + g.dtheta));
         for (int k = 0; k <= 2000; ++k) {
-          const Profile pr = profileAt(sp.profile == "cycloidal", k / 2000.0);
+          const Profile pr = profileAt(sp.profile == ProfileKind::Cycloidal, k / 2000.0);
           const double th = g.theta0 + g.dtheta * pr.s, w = g.dtheta * pr.ds, al = g.dtheta * pr.dds;
           const Vec2 a = g.radius * (al * Vec2(-std::sin(th), std::cos(th)) - w * w * Vec2(std::cos(th), std::sin(th)));
           peakUnit = std::max(peakUnit, a.cwiseAbs().maxCoeff());
@@ -136,8 +134,6 @@ Trajectory Trajectory::build(const Vec2& start, const std::vector<SegmentSpec>& 
       }
       ++part;
       tr.partMotion_.push_back(static_cast<int>(i));
-    } else {
-      throw ParamError(f + ".type", "line, arc or rest", "\"" + sp.type + "\"");
     }
     g.part = std::max(part, 0);
     tr.segs_.push_back(g);
@@ -160,19 +156,16 @@ struct ScenarioSegments {
 };
 
 ScenarioSegments scenarioSegments(const ScenarioParams& s) {
+  // Reading files is io's job (core/io/param_files: resolveScenarioFile inlines a file).
+  if (!s.file.empty())
+    throw ParamError("scenario.file", "inlined before the run (io's resolveScenarioFile)", "\"" + s.file + "\"");
   ScenarioSegments r;
-  if (!s.file.empty()) {
-    const ScenarioParams fs = readScenarioFile(s.file);
-    r.start = fs.start;
-    r.segments = fs.segments;
-    r.speed = s.speed_factor * fs.speed_factor;
-  } else if (s.builtin == "custom") {
+  r.speed = s.speed_factor;
+  if (s.builtin == ScenarioKind::Custom) {
     r.start = s.start;
     r.segments = s.segments;
-    r.speed = s.speed_factor;
   } else {
     r.segments = builtinScenario(s.builtin, &r.start);
-    r.speed = s.speed_factor;
   }
   return r;
 }
@@ -189,7 +182,7 @@ Trajectory Trajectory::fromScenario(const ScenarioParams& s, const Vec2& from, d
   if (approachDuration) *approachDuration = 0;
   if ((from - sc.start).norm() <= 1e-4) return build(sc.start, sc.segments, sc.speed);
   SegmentSpec approach;
-  approach.type = "line";
+  approach.type = SegmentType::Line;
   approach.to = sc.start;
   approach.peak_accel = 1.0;
   sc.segments.insert(sc.segments.begin(), approach);
@@ -262,13 +255,13 @@ PathProjection Trajectory::project(int part, const Vec2& x) const {
 void Trajectory::check(const FiveBar& robot) const {
   for (size_t i = 0; i < segs_.size(); ++i) {
     const Segment& g = segs_[i];
-    const int n = g.type == "rest" ? 1 : 400;
+    const int n = g.kind == SegmentType::Rest ? 1 : 400;
     for (int k = 0; k <= n; ++k) {
       const Reference r = eval(g.t0 + g.T * k / n);
       std::string why;
       if (!robot.poseOk(r.x, &why)) {
         std::ostringstream s;
-        s << "scenario.segments[" << i << "] (" << g.type << ")";
+        s << "scenario.segments[" << i << "] (" << name(g.kind) << ")";
         throw ParamError(s.str(), "a path inside the workspace, clear of singular poses",
                          "the point (" + num(r.x.x()) + ", " + num(r.x.y()) + ") m", why);
       }
@@ -279,7 +272,7 @@ void Trajectory::check(const FiveBar& robot) const {
 double Trajectory::peakAcceleration() const {
   double peak = 0;
   for (const Segment& g : segs_) {
-    if (g.type == "rest") continue;
+    if (g.kind == SegmentType::Rest) continue;
     for (int k = 0; k <= 500; ++k) peak = std::max(peak, eval(g.t0 + g.T * k / 500.0).xdd.cwiseAbs().maxCoeff());
   }
   return peak;

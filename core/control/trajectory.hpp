@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/model/fivebar.hpp"
 
 namespace fivebar {
@@ -27,10 +27,9 @@ struct PathProjection {
 class Trajectory {
  public:
   struct Segment {
-    enum class Kind { Line, Arc, Rest };
+    using Kind = SegmentType;
     Kind kind = Kind::Rest;
-    std::string type;  ///< line | arc | rest (as kind)
-    std::string profile;
+    ProfileKind profile = ProfileKind::Quintic;
     bool cycloidal = false;
     double t0 = 0, T = 0;
     Vec2 p0 = Vec2::Zero(), p1 = Vec2::Zero();  ///< start and end point
@@ -81,6 +80,6 @@ struct BuiltinScenario {
 };
 const std::vector<BuiltinScenario>& builtinScenarios();
 /// The built-in scenario as segments (start point in *start).
-std::vector<SegmentSpec> builtinScenario(const std::string& name, Vec2* start);
+std::vector<SegmentSpec> builtinScenario(ScenarioKind kind, Vec2* start);
 
 }  // namespace fivebar

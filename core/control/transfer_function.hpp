@@ -60,7 +60,6 @@ class DiscreteFilter {
   double feedthrough() const { return b0_; }
   double pending() const { return z_.empty() ? 0.0 : z_[0]; }
   /// y[n] for input x[n], without advancing.
-  double peek(double x) const { return b0_ * x + pending(); }
   /// Advance one sample with input x[n]; returns y[n].
   double step(double x);
   void reset() { std::fill(z_.begin(), z_.end(), 0.0); }

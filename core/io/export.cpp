@@ -10,7 +10,8 @@
 #include "core/common/error.hpp"
 #include "core/control/anti_windup.hpp"
 #include "core/io/export_detail.hpp"
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
+#include "core/params/schema.hpp"
 
 namespace fivebar {
 
@@ -165,11 +166,6 @@ const std::vector<std::string>& exportFormats() {
   return f;
 }
 
-const std::vector<std::string>& importFormats() {
-  static const std::vector<std::string> f{"json", "yaml"};
-  return f;
-}
-
 std::string exactLiteral(double v) {
   if (!std::isfinite(v)) throw std::invalid_argument("exactLiteral: not a finite number");
   char buf[64];
@@ -185,44 +181,20 @@ std::string exactLiteral(double v) {
 }
 
 const std::vector<std::pair<std::string, std::string>>& exportUnits() {
-  static const std::vector<std::pair<std::string, std::string>> u{
-      {"robot.A", "m"},
-      {"robot.crank", "m"},
-      {"robot.rod", "m"},
-      {"robot.masses.s", "1"},
-      {"robot.masses.m", "kg"},
-      {"robot.I_m", "kg m^2"},
-      {"robot.tau_max", "N m"},
-      {"robot.gravity", "m/s^2"},
-      {"robot.min_leg_sin", "1"},
-      {"robot.min_rod_sin", "1"},
-      {"controller.D", "1"},
-      {"controller.T_el", "s"},
-      {"controller.Ts", "s"},
-      {"anti_windup.T1", "s"},
-      {"anti_windup.T2", "s"},
-      {"anti_windup.gamma_max", "1"},
-      {"anti_windup.T_t", "s"},
-      {"saturation.u_max", "m/s^2"},
-      {"scenario.start", "m"},
-      {"scenario.segments.to", "m"},
-      {"scenario.segments.center", "m"},
-      {"scenario.segments.angle", "rad"},
-      {"scenario.segments.duration", "s"},
-      {"scenario.segments.peak_accel", "m/s^2"},
-      {"scenario.speed_factor", "1"},
-      {"plant.T_el", "s"},
-      {"plant.mismatch.payload", "kg"},
-      {"plant.mismatch.crank_mass_scale", "1"},
-      {"plant.mismatch.rod_mass_scale", "1"},
-      {"plant.mismatch.rotor_inertia_scale", "1"},
-      {"plant.mismatch.viscous_active", "N m s/rad"},
-      {"plant.mismatch.coulomb_active", "N m"},
-      {"plant.mismatch.viscous_passive", "N m s/rad"},
-      {"plant.mismatch.coulomb_passive", "N m"},
-      {"simulation.diverge_error", "m"},
-      {"simulation.settle_tolerance", "m"},
-      {"simulation.t_end", "s"},
+  // The parameters' units come from the schema (every number, pair and point; "1" for a
+  // dimensionless one; list elements as "robot.masses.m"), the derived design's are the
+  // export's own.
+  static const std::vector<std::pair<std::string, std::string>> u = [] {
+    std::vector<std::pair<std::string, std::string>> v;
+    for (const FieldSpec* f : schemaFields()) {
+      if (f->type != FieldType::Number && f->type != FieldType::Pair && f->type != FieldType::Point &&
+          f->type != FieldType::PointPair)
+        continue;
+      std::string path = f->path;
+      if (const size_t b = path.find("[]."); b != std::string::npos) path.replace(b, 3, ".");
+      v.emplace_back(path, f->unit.empty() ? "1" : f->unit);
+    }
+    const std::vector<std::pair<std::string, std::string>> design{
       {"export.design.V1", "1/s"},
       {"export.design.T_I", "s"},
       {"export.design.V2", "1/s"},
@@ -237,7 +209,10 @@ const std::vector<std::pair<std::string, std::string>>& exportUnits() {
       {"export.design.K_pos.a", "1"},
       {"export.design.K_A.b", "s"},
       {"export.design.K_A.a", "1"},
-  };
+    };
+    v.insert(v.end(), design.begin(), design.end());
+    return v;
+  }();
   return u;
 }
 

@@ -22,7 +22,7 @@
 
 #include "core/control/design.hpp"
 #include "core/control/transfer_function.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar {
 
@@ -30,8 +30,6 @@ inline constexpr int kExportFormatVersion = 1;
 
 /// json | c | octave | yaml.
 const std::vector<std::string>& exportFormats();
-/// The formats importParams reads: json | yaml.
-const std::vector<std::string>& importFormats();
 
 /// The export of `p` in `format`; validates p first. Throws ParamError ("format") for an
 /// unknown format and for an invalid set (the field named).
@@ -45,7 +43,7 @@ ParamSet importParams(const std::string& text, const std::string& format);
 /// What a real controller needs beyond the parameter set: eq. (12) and the filters at Ts.
 struct ExportDesign {
   AxisDesign axis;             ///< eq. (10)-(14): T_el, cascade, T1, T2
-  std::string discretization;  ///< "tustin" | "backward_euler"
+  Discretization discretization = Discretization::Tustin;
   double Ts = 0;
   DiscreteTf kvel, kpos, ka;  ///< K_vel, K_pos (eq. 11), K_A (eq. 13c, 14 with K_D = 0)
   /// Feedthrough of the discrete algebraic loop utilde = r + l0 v: l0 = g/(1 + g),

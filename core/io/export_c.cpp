@@ -9,7 +9,7 @@
 
 #include "core/io/export.hpp"
 #include "core/io/export_detail.hpp"
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar::export_detail {
 namespace {
@@ -25,9 +25,9 @@ std::string arrayInit(const std::vector<double>& c) {
   return s + "}";
 }
 
-std::string modeMacro(const std::string& m) {
+std::string modeMacro(AwMode m) {
   std::string s = "FIVEBAR_AW_";
-  for (char c : m) s += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  for (char c : name(m)) s += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   return s;
 }
 
@@ -83,7 +83,7 @@ const char* const kHeaderEnd =
 std::string cHeader(const ParamSet& p) {
   const ExportDesign d = exportDesign(p);
   const AntiWindupParams& aw = p.anti_windup;
-  const bool be = d.discretization == "backward_euler";
+  const bool be = d.discretization == Discretization::BackwardEuler;
   std::ostringstream o;
   o << "/* fivebar_controller.h: a FIVEBAR anti-windup controller, exported by the FIVEBAR "
        "Anti-Windup\n"
@@ -135,10 +135,9 @@ std::string cHeader(const ParamSet& p) {
   o << "#define FIVEBAR_PARAMS_HASH \"" << paramsHash(p) << "\"\n\n";
 
   o << "/* ---- codes of the options ---- */\n";
-  const char* modes[] = {"linear", "saturated", "awcs", "awca", "clamping", "backcalc", "vector"};
-  for (int i = 0; i < 7; ++i)
-    define(o, modeMacro(modes[i]), std::to_string(i),
-           std::string("anti_windup.mode \"") + modes[i] + "\"");
+  // The codes are the modes' order in the name table (core/params/enums.hpp).
+  for (const AwMode m : allModes())
+    define(o, modeMacro(m), std::to_string(static_cast<int>(m)), "anti_windup.mode \"" + name(m) + "\"");
   define(o, "FIVEBAR_GAMMA_REST_ZERO", "0",
          "gamma = 0 while the reference rests (eq. 18 footnote)");
   define(o, "FIVEBAR_GAMMA_REST_LAST", "1", "the last direction of motion while it rests");
@@ -163,7 +162,7 @@ std::string cHeader(const ParamSet& p) {
   define(o, "FIVEBAR_GAMMA_MAX", lit(aw.gamma_max), "1      |gamma(i,k)| clip, eq. (18)");
   define(o, "FIVEBAR_U_MAX_0", lit(p.saturation.u_max[0]), "m/s^2  saturation bound of x");
   define(o, "FIVEBAR_U_MAX_1", lit(p.saturation.u_max[1]), "m/s^2  saturation bound of y");
-  define(o, "FIVEBAR_SATURATION_TORQUE", p.saturation.mode == "torque" ? "1" : "0",
+  define(o, "FIVEBAR_SATURATION_TORQUE", p.saturation.mode == SaturationMode::Torque ? "1" : "0",
          "1: u_max is the shape of eq. (24)'s box s*u_max, s per sample from tau_max");
   define(o, "FIVEBAR_TAU_MAX_0", lit(p.robot.tau_max[0]),
          "N m    torque limit of motor 1, eq. (24)");
@@ -176,18 +175,18 @@ std::string cHeader(const ParamSet& p) {
   define(o, "FIVEBAR_MODE", modeMacro(aw.mode), "anti_windup.mode");
   o << "#define FIVEBAR_MODE_NAME \"" << aw.mode << "\"\n";
   define(o, "FIVEBAR_GAMMA_REST",
-         aw.gamma_rest == "zero" ? "FIVEBAR_GAMMA_REST_ZERO" : "FIVEBAR_GAMMA_REST_LAST",
-         "anti_windup.gamma_rest \"" + aw.gamma_rest + "\"");
+         aw.gamma_rest == GammaRest::Zero ? "FIVEBAR_GAMMA_REST_ZERO" : "FIVEBAR_GAMMA_REST_LAST",
+         "anti_windup.gamma_rest \"" + name(aw.gamma_rest) + "\"");
   define(o, "FIVEBAR_K_SELECT",
-         aw.k_select == "dominant" ? "FIVEBAR_K_SELECT_DOMINANT" : "FIVEBAR_K_SELECT_OVERLOAD",
-         "anti_windup.k_select \"" + aw.k_select + "\"");
+         aw.k_select == KSelect::Dominant ? "FIVEBAR_K_SELECT_DOMINANT" : "FIVEBAR_K_SELECT_OVERLOAD",
+         "anti_windup.k_select \"" + name(aw.k_select) + "\"");
 
   o << "\n/* ---- discrete filters at Ts: H(z) = (b[0] + b[1] z^-1 + ... + b[n] z^-n)/(a[0] + a[1] "
        "z^-1 + ...)\n"
        " * discretized by "
     << (be ? "backward Euler, s = (1 - z^-1)/Ts" : "Tustin, s = (2/Ts)(1 - z^-1)/(1 + z^-1)")
     << " ---- */\n";
-  define(o, "FIVEBAR_DISCRETIZATION", std::string("\"") + d.discretization + "\"",
+  define(o, "FIVEBAR_DISCRETIZATION", std::string("\"") + name(d.discretization) + "\"",
          "controller.discretization");
   define(o, "FIVEBAR_DISCRETIZATION_CODE",
          be ? "FIVEBAR_DISC_BACKWARD_EULER" : "FIVEBAR_DISC_TUSTIN", "the same as a code");

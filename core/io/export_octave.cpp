@@ -7,7 +7,7 @@
 
 #include "core/io/export.hpp"
 #include "core/io/export_detail.hpp"
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar::export_detail {
 namespace {
@@ -71,7 +71,7 @@ end
 std::string octaveScript(const ParamSet& p) {
   const ExportDesign d = exportDesign(p);
   const AntiWindupParams& aw = p.anti_windup;
-  const bool be = d.discretization == "backward_euler";
+  const bool be = d.discretization == Discretization::BackwardEuler;
   std::ostringstream o;
   o << "% fivebar_params.m: a FIVEBAR anti-windup parameter set for GNU Octave (control package),\n"
        "% exported by the FIVEBAR Anti-Windup Studio (fivebar export --format octave).\n"

@@ -4,14 +4,6 @@
 
 namespace fivebar::link {
 
-ByteView asBytes(std::string_view text) {
-  return {reinterpret_cast<const std::uint8_t*>(text.data()), text.size()};
-}
-
-std::string_view asText(ByteView bytes) {
-  return {reinterpret_cast<const char*>(bytes.data()), bytes.size()};
-}
-
 namespace {
 
 template <typename T>

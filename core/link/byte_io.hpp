@@ -7,15 +7,14 @@
 #include <string_view>
 #include <vector>
 
+#include "core/common/bytes.hpp"
+
 namespace fivebar::link {
 
-using Bytes = std::vector<std::uint8_t>;
-using ByteView = std::span<const std::uint8_t>;
-
-/// The bytes of a string, viewed as octets (no copy).
-ByteView asBytes(std::string_view text);
-/// The octets of a byte view, as a string (copy).
-std::string_view asText(ByteView bytes);
+using fivebar::asBytes;
+using fivebar::asText;
+using fivebar::Bytes;
+using fivebar::ByteView;
 
 /// Appends little-endian fields to a byte vector.
 class ByteWriter {

@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/link/crc32.hpp"
+#include "core/common/crc32.hpp"
 
 namespace fivebar::link {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "core/link/hex.hpp"
+#include "core/common/hex.hpp"
 
 namespace fivebar::link {
 

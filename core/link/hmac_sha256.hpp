@@ -3,7 +3,7 @@
 // and a constant-time comparison for MACs.
 
 #include "core/link/byte_io.hpp"
-#include "core/link/sha256.hpp"
+#include "core/common/sha256.hpp"
 
 namespace fivebar::link {
 

@@ -1,6 +1,6 @@
 #include "core/link/message.hpp"
 
-#include "core/link/hex.hpp"
+#include "core/common/hex.hpp"
 
 namespace fivebar::link {
 

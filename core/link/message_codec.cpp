@@ -1,7 +1,7 @@
 #include "core/link/message_codec.hpp"
 
-#include "core/link/hex.hpp"
-#include "core/link/utf8.hpp"
+#include "core/common/hex.hpp"
+#include "core/common/utf8.hpp"
 
 namespace fivebar::link::detail {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <set>
 
-#include "core/link/hex.hpp"
+#include "core/common/hex.hpp"
 #include "core/link/json_object_reader.hpp"
 #include "core/link/json_text.hpp"
 #include "core/link/message_codec.hpp"

@@ -100,7 +100,6 @@ class BulletPlant final : public Plant {
 
   const FiveBar& robot() const { return robot_; }
   const PlantSettings& settings() const { return set_; }
-  const BulletSettings& bulletSettings() const { return bset_; }
   /// Passive joint coordinates theta_i - q_i (rad) and their rates (rad/s), as Bullet has them.
   Vec2 passiveAngles() const;
   Vec2 passiveRates() const;

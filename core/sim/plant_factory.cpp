@@ -6,11 +6,11 @@
 
 namespace fivebar {
 
-std::unique_ptr<Plant> makePlant(const ParamSet& p, const std::string& type) {
+std::unique_ptr<Plant> makePlant(const ParamSet& p, PlantType type) {
   PlantSettings s;
   s.T_el = p.plant.T_el;
   s.substeps = p.plant.substeps;
-  if (type == "bullet") {
+  if (type == PlantType::Bullet) {
     // The Bullet plant applies the mismatch itself (masses, payload, friction) to the nominal
     // robot. Ten Gauss-Seidel sweeps (with the early stop) keep the loop closed to ~1e-8 m at
     // 4 kHz at about half the cost of the plant's exact default (see BulletSettings).
@@ -35,9 +35,8 @@ std::unique_ptr<Plant> makePlant(const ParamSet& p, const std::string& type) {
   }
   // ideal and model: the mismatch in masses and payload (friction is the Bullet plant's).
   FiveBar robot(plantRobot(p));
-  if (type == "ideal") return std::make_unique<IdealPlant>(std::move(robot), s);
-  if (type == "model") return std::make_unique<ModelPlant>(std::move(robot), s);
-  throw ParamError("plant.type", "ideal, model or bullet", "\"" + type + "\"");
+  if (type == PlantType::Ideal) return std::make_unique<IdealPlant>(std::move(robot), s);
+  return std::make_unique<ModelPlant>(std::move(robot), s);
 }
 
 }  // namespace fivebar

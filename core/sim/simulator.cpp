@@ -12,9 +12,10 @@
 
 namespace fivebar {
 
-Simulation::Simulation(const ParamSet& p, std::string mode, std::string plant, bool check_scenario)
-    : p_(p), mode_(mode.empty() ? p.anti_windup.mode : std::move(mode)) {
-  if (!plant.empty()) p_.plant.type = plant;
+Simulation::Simulation(const ParamSet& p, std::optional<AwMode> mode, std::optional<PlantType> plant,
+                       bool check_scenario)
+    : p_(p), mode_(mode.value_or(p.anti_windup.mode)) {
+  if (plant) p_.plant.type = *plant;
   p_.anti_windup.mode = mode_;
   validate(p_);
   traj_ = Trajectory::fromScenario(p_.scenario);
@@ -128,7 +129,7 @@ Metrics Simulation::metrics() const {
   return m;
 }
 
-RunResult simulate(const ParamSet& p, const std::string& mode, const std::string& plant,
+RunResult simulate(const ParamSet& p, std::optional<AwMode> mode, std::optional<PlantType> plant,
                    bool check_scenario) {
   Simulation sim(p, mode, plant, check_scenario);
   sim.run();
@@ -136,10 +137,10 @@ RunResult simulate(const ParamSet& p, const std::string& mode, const std::string
   return {sim.mode(), sim.params().plant.type, sim.takeTrace(), std::move(m)};
 }
 
-std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<std::string>& modes,
-                                     const std::string& plant, int threads) {
+std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<AwMode>& modes,
+                                     std::optional<PlantType> plant, int threads) {
   // Validate once up front so that errors surface on the caller's thread.
-  { Simulation probe(p, modes.empty() ? std::string{} : modes.front(), plant); }
+  { Simulation probe(p, modes.empty() ? std::optional<AwMode>{} : modes.front(), plant); }
   std::vector<RunResult> out(modes.size());
   const int n = threads > 0 ? threads
                             : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
@@ -159,7 +160,7 @@ std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<std::s
   worker();
   for (auto& th : pool) th.join();
   for (size_t i = 0; i < modes.size(); ++i)
-    if (!errors[i].empty()) throw Error("mode " + modes[i] + ": " + errors[i]);
+    if (!errors[i].empty()) throw Error("mode " + name(modes[i]) + ": " + errors[i]);
   return out;
 }
 

@@ -6,29 +6,27 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
 #include "core/control/controller.hpp"
 #include "core/control/trajectory.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/sim/metrics.hpp"
 #include "core/sim/plant.hpp"
 #include "core/sim/trace.hpp"
 
 namespace fivebar {
 
-/// Builds the plant of a parameter set ("ideal", "model", "bullet"); the plant's robot is the
-/// nominal one with plant.mismatch applied.
-std::unique_ptr<Plant> makePlant(const ParamSet& p, const std::string& type);
-
 /// A closed-loop simulation that can be stepped (the studio's real-time mode) or run whole.
 class Simulation {
  public:
   /// Validates p, checks the scenario against the workspace (throws ParamError naming the
-  /// segment), builds controller and plant. mode/plant empty: those of p.
+  /// segment), builds controller and plant. mode/plant unset: those of p. The scenario must be
+  /// read already (a scenario.file is inlined by io's resolveScenarioFile).
   /// check_scenario = false skips the workspace check (for runs of a set already checked).
-  explicit Simulation(const ParamSet& p, std::string mode = {}, std::string plant = {},
+  explicit Simulation(const ParamSet& p, std::optional<AwMode> mode = {}, std::optional<PlantType> plant = {},
                       bool check_scenario = true);
   ~Simulation();
   /// One controller sample. Returns false when the run is over (done or diverged).
@@ -47,7 +45,7 @@ class Simulation {
   const Controller& controller() const { return *ctrl_; }
   const Plant& plant() const { return *plant_; }
   const ParamSet& params() const { return p_; }
-  const std::string& mode() const { return mode_; }
+  AwMode mode() const { return mode_; }
   /// Metrics of what has run so far (diverged runs carry only the time and the reason).
   Metrics metrics() const;
   const std::string& divergeReason() const { return reason_; }
@@ -55,7 +53,7 @@ class Simulation {
  private:
   void fail(const std::string& why);
   ParamSet p_;
-  std::string mode_;
+  AwMode mode_;
   Trajectory traj_;
   std::unique_ptr<Controller> ctrl_;
   std::unique_ptr<Plant> plant_;
@@ -69,16 +67,17 @@ class Simulation {
 };
 
 struct RunResult {
-  std::string mode, plant;
+  AwMode mode = AwMode::Awca;
+  PlantType plant = PlantType::Model;
   Trace trace;
   Metrics metrics;
 };
 
 /// Runs one mode whole.
-RunResult simulate(const ParamSet& p, const std::string& mode = {}, const std::string& plant = {},
+RunResult simulate(const ParamSet& p, std::optional<AwMode> mode = {}, std::optional<PlantType> plant = {},
                    bool check_scenario = true);
 /// Runs several modes, in parallel on the machine's cores (std::thread).
-std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<std::string>& modes,
-                                     const std::string& plant = {}, int threads = 0);
+std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<AwMode>& modes,
+                                     std::optional<PlantType> plant = {}, int threads = 0);
 
 }  // namespace fivebar

@@ -2,7 +2,6 @@
 
 #include <cstdio>
 
-#include "core/io/param_json.hpp"
 
 namespace fivebar {
 
@@ -42,6 +41,5 @@ std::string Trace::csv() const {
   return s;
 }
 
-void Trace::writeCsv(const std::string& path) const { writeFileAtomic(path, csv()); }
 
 }  // namespace fivebar

@@ -26,7 +26,6 @@ struct Trace {
   size_t size() const { return rows.size(); }
   /// CSV with a header line; full double precision.
   std::string csv() const;
-  void writeCsv(const std::string& path) const;  ///< atomic
 };
 
 }  // namespace fivebar

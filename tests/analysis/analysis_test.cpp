@@ -14,8 +14,10 @@
 #include "core/control/anti_windup.hpp"
 
 namespace fa = fivebar::analysis;
+using fivebar::AwMode;
 using fivebar::AxisDesign;
 using fivebar::cplx;
+using fivebar::Discretization;
 using fivebar::ParamSet;
 using fivebar::Poly;
 using fivebar::Tf;
@@ -38,11 +40,11 @@ ParamSet withT2(double T2) {
   return p;
 }
 
-const fa::Verdict& verdict(const fa::AnalysisResult& r, const std::string& mode, const std::string& view,
+const fa::Verdict& verdict(const fa::AnalysisResult& r, AwMode mode, const std::string& view,
                            bool sampled = false) {
   for (const auto& v : r.verdicts)
     if (v.mode == mode && v.view == view && v.sampled == sampled) return v;
-  throw std::runtime_error("no verdict " + mode + "/" + view);
+  throw std::runtime_error("no verdict " + name(mode) + "/" + view);
 }
 
 }  // namespace
@@ -72,7 +74,7 @@ TEST(Loop, ContinuousAwcsLoopIsEq14InBothRealizations) {
     const ParamSet p = withT2(T2);
     const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, T2);
     for (const char* real : {"KA", "KD"}) {
-      const fa::ModeLoop loop(p, "awcs", false, real);
+      const fa::ModeLoop loop(p, AwMode::Awcs, false, real);
       for (double w : logspace(0.1, 1e5, 120)) {
         EXPECT_LT(rel(loop.L(w, fa::View::Velocity), d.Lv().atFrequency(w)), 1e-9) << real << " w " << w;
         EXPECT_LT(rel(loop.Hdelta(w), d.Hdelta().atFrequency(w)), 1e-9) << real << " w " << w;
@@ -85,7 +87,7 @@ TEST(Loop, ContinuousAwcsLoopIsEq14InBothRealizations) {
 TEST(Loop, LinearAndFullViewForms) {
   const ParamSet p;
   const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2);
-  const fa::ModeLoop lin(p, "linear", false), sat(p, "saturated", false), aw(p, "awcs", false);
+  const fa::ModeLoop lin(p, AwMode::Linear, false), sat(p, AwMode::Saturated, false), aw(p, AwMode::Awcs, false);
   for (double w : logspace(0.5, 2e4, 80)) {
     const cplx s(0, w);
     const cplx KG = d.Kvel()(s) * d.Gp()(s), Kpos = d.Kpos()(s);
@@ -103,7 +105,7 @@ TEST(Loop, BackCalculationClosedForm) {
   ParamSet p;
   p.anti_windup.T_t = 3e-3;
   const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2);
-  const fa::ModeLoop bc(p, "backcalc", false), vec(p, "vector", false), cl(p, "clamping", false);
+  const fa::ModeLoop bc(p, AwMode::Backcalc, false), vec(p, AwMode::Vector, false), cl(p, AwMode::Clamping, false);
   EXPECT_TRUE(bc.lti());
   EXPECT_FALSE(cl.lti());
   for (double w : logspace(1, 1e4, 50)) {
@@ -121,11 +123,11 @@ TEST(Loop, BackCalculationClosedForm) {
 // u = K_vel,d e + I_d (v - u)/T_t with I_d = h + Ts z^-1/(1 - z^-1), the integrator of the
 // method: the sampled K_P K_A must be I_d/T_t and K_vel,d = V1 + (V1/T_I) I_d.
 TEST(Loop, SampledBackCalculationMatchesTheControllerStructure) {
-  for (const std::string method : {"tustin", "backward_euler"}) {
+  for (const Discretization method : {Discretization::Tustin, Discretization::BackwardEuler}) {
     ParamSet p;
     p.controller.discretization = method;
-    const double Ts = p.controller.Ts, h = method == "tustin" ? Ts / 2 : Ts;
-    const fa::ModeLoop bc(p, "backcalc", true);
+    const double Ts = p.controller.Ts, h = method == Discretization::Tustin ? Ts / 2 : Ts;
+    const fa::ModeLoop bc(p, AwMode::Backcalc, true);
     for (double w : {10.0, 800.0, 5000.0}) {
       const fa::LoopPoint q = bc.at(w);
       const cplx zi = 1.0 / std::polar(1.0, w * Ts);
@@ -140,7 +142,7 @@ TEST(Loop, SampledBackCalculationMatchesTheControllerStructure) {
 
 TEST(Awca, EigenvaluesOfLvkEqualLv) {
   const ParamSet p;
-  const fa::ModeLoop aw(p, "awca", false);
+  const fa::ModeLoop aw(p, AwMode::Awca, false);
   const std::vector<fivebar::Vec2> dirs{{0.3, 0.15}, {1, 0}, {0.2, -0.7}, {-1, 3}, {0.05, 0.05}};
   for (const auto& dir : dirs)
     for (int k = 0; k < 2; ++k) {
@@ -171,7 +173,7 @@ TEST(Awca, EigenvaluesOfLvkEqualLv) {
 TEST(Awca, LociEqualAwcsLoci) {
   const fa::AnalysisResult r = fa::analyze(ParamSet{}, {});
   for (const auto& l : r.loci)
-    if (l.mode == "awca") {
+    if (l.mode == AwMode::Awca) {
       EXPECT_LT(l.eigen_spread, 1e-9);
       EXPECT_LT(l.eigen_deviation, 1e-9);
     }
@@ -287,7 +289,7 @@ TEST(HarmonicBalance, EveryIntersectionSatisfiesEq16) {
     const ParamSet p = withT2(7e-3 * T2f);
     const fa::AnalysisResult r = fa::analyze(p, o);
     for (const auto& v : r.verdicts) {
-      if (v.mode == "clamping") {
+      if (v.mode == AwMode::Clamping) {
         EXPECT_FALSE(v.applicable);
         continue;
       }
@@ -306,14 +308,14 @@ TEST(HarmonicBalance, EveryIntersectionSatisfiesEq16) {
 
 TEST(HarmonicBalance, DefaultsLinearVsAntiWindup) {
   fa::AnalysisOptions o;
-  o.modes = {"linear", "saturated", "awcs", "awca"};
+  o.modes = {AwMode::Linear, AwMode::Saturated, AwMode::Awcs, AwMode::Awca};
   o.sampled = true;
   const fa::AnalysisResult r = fa::analyze(ParamSet{}, o);
   for (bool sampled : {false, true}) {
     // the paper's Fig. 6 view: the linear locus stays off the negative real axis beyond -1
-    EXPECT_FALSE(verdict(r, "linear", "velocity", sampled).limit_cycle);
-    EXPECT_GT(verdict(r, "linear", "velocity", sampled).margin, 0.5);
-    for (const char* m : {"linear", "saturated"}) {
+    EXPECT_FALSE(verdict(r, AwMode::Linear, "velocity", sampled).limit_cycle);
+    EXPECT_GT(verdict(r, AwMode::Linear, "velocity", sampled).margin, 0.5);
+    for (const AwMode m : {AwMode::Linear, AwMode::Saturated}) {
       const fa::Verdict& v = verdict(r, m, "full", sampled);
       ASSERT_EQ(v.intersections.size(), 1u) << m;
       const fa::Intersection& x = v.intersections[0];
@@ -326,20 +328,20 @@ TEST(HarmonicBalance, DefaultsLinearVsAntiWindup) {
       EXPECT_FALSE(x.stable) << m;
       EXPECT_EQ(v.margin, 0.0);
     }
-    for (const char* m : {"awcs", "awca"})
+    for (const AwMode m : {AwMode::Awcs, AwMode::Awca})
       for (const char* view : {"velocity", "full"}) {
         const fa::Verdict& v = verdict(r, m, view, sampled);
         EXPECT_FALSE(v.limit_cycle) << m << " " << view;
         EXPECT_GT(v.margin, 0.2) << m << " " << view;
         EXPECT_LT(v.margin, 0.26) << m << " " << view;  // -> T2/T1 = 0.25 as w -> inf
       }
-    EXPECT_NEAR(verdict(r, "awcs", "velocity").min_re, -0.75, 1e-9);  // (T2 - T1)/T1
+    EXPECT_NEAR(verdict(r, AwMode::Awcs, "velocity").min_re, -0.75, 1e-9);  // (T2 - T1)/T1
   }
 }
 
 TEST(HarmonicBalance, AntiWindupHasNoIntersectionForAnyT2) {
   fa::AnalysisOptions o;
-  o.modes = {"awcs", "awca"};
+  o.modes = {AwMode::Awcs, AwMode::Awca};
   o.sampled = true;
   for (int i = 0; i < 50; ++i) {
     const double T2 = 7e-3 * (i + 0.5) / 50;
@@ -350,8 +352,8 @@ TEST(HarmonicBalance, AntiWindupHasNoIntersectionForAnyT2) {
     }
     // Continuous velocity view: Re(-L_v) = (T2 - T1)/T1 > -1 for all w, the closest approach
     // T2/T1 approached at high frequency.
-    EXPECT_NEAR(verdict(r, "awcs", "velocity").min_re, (T2 - 7e-3) / 7e-3, 1e-9);
-    EXPECT_NEAR(verdict(r, "awcs", "velocity").margin, T2 / 7e-3, 0.01);
+    EXPECT_NEAR(verdict(r, AwMode::Awcs, "velocity").min_re, (T2 - 7e-3) / 7e-3, 1e-9);
+    EXPECT_NEAR(verdict(r, AwMode::Awcs, "velocity").margin, T2 / 7e-3, 0.01);
   }
 }
 
@@ -361,7 +363,7 @@ TEST(Sampled, ControllerFiltersApproachContinuousAtLowFrequency) {
   const ParamSet p;
   const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2);
   const double Ts = p.controller.Ts;
-  for (const std::string method : {"tustin", "backward_euler"})
+  for (const Discretization method : {Discretization::Tustin, Discretization::BackwardEuler})
     for (const Tf& g : {d.Kvel(), d.Kpos(), d.KA(), d.KD()}) {
       const fivebar::DiscreteTf gd = fivebar::discretize(g, Ts, method);
       double prev = 1e300;
@@ -371,7 +373,7 @@ TEST(Sampled, ControllerFiltersApproachContinuousAtLowFrequency) {
         prev = e;
       }
       // Tustin: O((w Ts)^2); backward Euler: O(w Ts)
-      EXPECT_LT(prev, method == "tustin" ? 1e-6 : 5e-3) << method << " " << g.str();
+      EXPECT_LT(prev, method == Discretization::Tustin ? 1e-6 : 5e-3) << method << " " << g.str();
     }
 }
 
@@ -394,7 +396,7 @@ TEST(Sampled, ZeroOrderHoldIsExactAtTheSamples) {
 
 TEST(Sampled, LociApproachContinuousAtLowFrequency) {
   const ParamSet p;
-  for (const char* m : {"linear", "awcs", "backcalc"}) {
+  for (const AwMode m : {AwMode::Linear, AwMode::Awcs, AwMode::Backcalc}) {
     const fa::ModeLoop c(p, m, false), s(p, m, true);
     for (fa::View v : {fa::View::Velocity, fa::View::Full}) {
       EXPECT_LT(rel(s.minusL(5.0, v), c.minusL(5.0, v)), 1e-3) << m;
@@ -435,7 +437,7 @@ TEST(Margins, NominalLoops) {
   EXPECT_NEAR(r.position.gain_margin_db, -20 * std::log10(std::abs(Lpos(r.position.w_180))), 1e-9);
   // the cascade broken at u is conditionally stable: its gain reduction margin is where the
   // saturation's describing function destabilizes it (-L_full = -4.125 at 150.8 rad/s)
-  const fa::Verdict& v = verdict(r, "linear", "full");
+  const fa::Verdict& v = verdict(r, AwMode::Linear, "full");
   ASSERT_EQ(v.intersections.size(), 1u);
   EXPECT_NEAR(r.cascade_u.w_180_low, v.intersections[0].w, 1e-6 * v.intersections[0].w);
   EXPECT_NEAR(r.cascade_u.gain_reduction_margin_db, 20 * std::log10(-v.intersections[0].point.real()), 1e-6);
@@ -509,8 +511,8 @@ TEST(Output, AdaptiveGridFollowsTheBends) {
 
 TEST(Errors, BadInputThrowsParamError) {
   fa::AnalysisOptions o;
-  o.modes = {"nonsense"};
-  EXPECT_THROW(fa::analyze(ParamSet{}, o), fivebar::ParamError);
+  // A mode is an enum now: a bad mode name is refused where names are read (CLI, JSON).
+  EXPECT_THROW(fivebar::parseEnum<AwMode>("nonsense", "modes"), fivebar::ParamError);
   EXPECT_THROW(fa::analyze(withT2(8e-3), {}), fivebar::ParamError);  // eq. (14): T2 < T1
   fa::AnalysisOptions o2;
   o2.direction = fivebar::Vec2::Zero();

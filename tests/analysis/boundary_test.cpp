@@ -43,13 +43,13 @@ struct SatRun {
 
 SatRun runSaturated(double factor) {
   fivebar::ParamSet p;
-  p.scenario.builtin = "paper";
+  p.scenario.builtin = fivebar::ScenarioKind::Paper;
   p.scenario.speed_factor = factor;  // multiplies the paper's 1.1x overload of part 2
   p.simulation.t_end = kTEnd;
-  const fivebar::RunResult r = fivebar::simulate(p, "saturated", "ideal");
+  const fivebar::RunResult r = fivebar::simulate(p, fivebar::AwMode::Saturated, fivebar::PlantType::Ideal);
   const auto traj = fivebar::Trajectory::fromScenario(p.scenario);
   const auto& last = traj.segments().back();
-  EXPECT_EQ(last.type, "rest");
+  EXPECT_EQ(last.kind, fivebar::SegmentType::Rest);
   SatRun s{factor, r.metrics.u_max_abs, 0.0, 0.0, r.metrics.diverged};
   for (const auto& row : r.trace.rows) {
     const double u = std::max(std::abs(row[fivebar::kUx]), std::abs(row[fivebar::kUy]));
@@ -70,7 +70,7 @@ Prediction predict() {
   Prediction pr;
   pr.u_max = a.u_max;
   for (const auto& v : a.verdicts)
-    if (v.mode == "linear" && v.view == "full" && v.intersections.size() == 1 && !v.intersections[0].stable)
+    if (v.mode == fivebar::AwMode::Linear && v.view == "full" && v.intersections.size() == 1 && !v.intersections[0].stable)
       (v.sampled ? pr.uhat_sampled : pr.uhat) = v.intersections[0].uhat_rel * a.u_max;
   return pr;
 }

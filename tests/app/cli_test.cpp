@@ -18,8 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/io/param_json.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_json.hpp"
+#include "core/params/param_set.hpp"
 
 namespace {
 
@@ -170,7 +170,10 @@ TEST(Cli, BadParameterFilesExitTwoNamingTheField) {
   EXPECT_NE(r.out.find("none.json"), std::string::npos) << r.out;
   r = s.run("run --mode awcz");
   EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("anti_windup.mode"), std::string::npos) << r.out;
+  // The option is named as given on the command line, with the names it takes and the value.
+  EXPECT_NE(r.out.find("--mode"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("one of linear, saturated, awcs, awca"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"awcz\""), std::string::npos) << r.out;
   s.write("far.json", R"({"format": "fivebar-scenario", "version": 1, "start": [0.1, 0.25],
     "segments": [{"type": "line", "to": [0.0, 0.4], "peak_accel": 10}, {"type": "line", "to": [0.0, 0.7], "peak_accel": 10}]})");
   r = s.run("run --plant ideal --scenario far.json");
@@ -244,7 +247,9 @@ TEST(Cli, CompareJsonHasEveryMode) {
           EXPECT_TRUE(m.at(k).is_number()) << run.at("mode") << " " << k;
       }
     }
-    EXPECT_EQ(modes, fivebar::allModes());
+    std::vector<std::string> allNames;
+    for (const fivebar::AwMode m : fivebar::allModes()) allNames.push_back(fivebar::name(m));
+    EXPECT_EQ(modes, allNames);
     // The Fig. 14 headline through the tool: awca keeps to the path, awcs does not.
     const auto metric = [&](const std::string& mode, const char* k) {
       for (const json& run : j.at("runs"))
@@ -253,7 +258,7 @@ TEST(Cli, CompareJsonHasEveryMode) {
     };
     EXPECT_LE(metric("awca", "d_lat_max"), 0.05 * metric("awcs", "d_lat_max")) << plant;
     // The table names every mode too.
-    for (const std::string& m : fivebar::allModes()) EXPECT_NE(r.out.find(m), std::string::npos) << m;
+    for (const std::string& m : allNames) EXPECT_NE(r.out.find(m), std::string::npos) << m;
   }
   // --modes restricts the set.
   const Result r = s.run("compare --plant ideal --modes linear,awca --normalize linear --json c2.json");
@@ -262,6 +267,64 @@ TEST(Cli, CompareJsonHasEveryMode) {
   ASSERT_EQ(j.at("runs").size(), 2u);
   EXPECT_EQ(j.at("runs")[1].at("mode"), "awca");
   EXPECT_EQ(j.at("normalized_to"), "linear");
+}
+
+}  // namespace
+
+namespace {
+
+// `fivebar params --preset`, `--list-presets`, `--schema`, and `fivebar workspace` (issue 12).
+TEST(Cli, PresetsAreNamedPartialSetsOfTheCore) {
+  Scratch s;
+  const Result list = s.run("params --list-presets");
+  ASSERT_EQ(list.code, 0) << list.out;
+  for (const char* n : {"paper", "mild", "severe", "nosat"}) EXPECT_NE(list.out.find(std::string(n) + "\t"), std::string::npos) << n;
+  // A preset changes only its own fields of the set it is applied to.
+  s.write("start.json", R"({"controller": {"D": 0.9}, "scenario": {"builtin": "mild", "speed_factor": 1.4}})");
+  const Result r = s.run("params --params start.json --preset severe");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const fivebar::ParamSet p = fivebar::paramsFromText(r.out, "stdout");
+  EXPECT_EQ(p.controller.D, 0.9);
+  EXPECT_EQ(p.scenario.builtin, fivebar::ScenarioKind::Severe);
+  EXPECT_EQ(p.scenario.speed_factor, 1.0);
+  EXPECT_EQ(p.saturation.u_max[0], 25.0);
+  const Result bad = s.run("params --preset bogus");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+  EXPECT_NE(bad.out.find("preset"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("\"bogus\""), std::string::npos) << bad.out;
+}
+
+TEST(Cli, SchemaListsEveryFieldWithUnitBoundsAndMeaning) {
+  Scratch s;
+  const Result r = s.run("params --schema");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const json j = json::parse(r.out);
+  ASSERT_TRUE(j.is_array());
+  bool t2 = false;
+  for (const json& f : j) {
+    EXPECT_FALSE(f.at("meaning").get<std::string>().empty()) << f.at("path");
+    if (f.at("path") == "anti_windup.T2") {
+      t2 = true;
+      EXPECT_EQ(f.at("unit"), "s");
+      EXPECT_EQ(f.at("cross")[0].at("other"), "anti_windup.T1");
+    }
+  }
+  EXPECT_TRUE(t2);
+}
+
+TEST(Cli, WorkspacePrintsTheBoundary) {
+  Scratch s;
+  const Result r = s.run("workspace --csv b.csv --json b.json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("bounding box"), std::string::npos) << r.out;
+  const json j = json::parse(s.read("b.json"));
+  EXPECT_GT(j.at("area").get<double>(), 0.01);  // the default five-bar reaches some 0.1 m^2
+  EXPECT_GT(j.at("polylines").size(), 0u);
+  // The paper scenario's start point lies inside the box.
+  EXPECT_LT(j.at("lo")[0].get<double>(), 0.10);
+  EXPECT_GT(j.at("hi")[1].get<double>(), 0.25);
+  EXPECT_NE(s.read("b.csv").find("polyline,x,y\n0,"), std::string::npos);
+  EXPECT_EQ(s.run("workspace --grid 3").code, 2);
 }
 
 }  // namespace

@@ -21,10 +21,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 #include "core/link/canonical_json.hpp"
 #include "core/link/frame.hpp"
-#include "core/link/sha256.hpp"
+#include "core/common/sha256.hpp"
 #include "core/link/telemetry_gap.hpp"
 #include "tests/app/controller_process.hpp"
 #include "tests/app/link_client.hpp"
@@ -96,7 +96,7 @@ TEST(Controller, UploadThenReadBackGivesTheSameSetAndHash) {
   auto back = c.waitFor<link::Params>(3000);
   ASSERT_TRUE(back);
   EXPECT_EQ(back->hash, expectedHash);
-  EXPECT_EQ(link::sha256Hex(back->json), back->hash);
+  EXPECT_EQ(sha256Hex(back->json), back->hash);
   EXPECT_EQ(back->json, link::canonicalJson(sent).value());
   EXPECT_EQ(nlohmann::json::parse(back->json), nlohmann::json::parse(sent));
   // The set drives the controller: arming works with it.

@@ -116,7 +116,7 @@ Response runLti(const AxisLoop& L, const Vec2& x0, const std::vector<std::array<
 
 /// Drives Controller (mode linear) and a plant from rest at x0 towards the constant x_ref.
 Response runStep(const ParamSet& p, Plant& plant, const Vec2& x0, const Vec2& xref, int n) {
-  Controller ctrl(p, "linear");
+  Controller ctrl(p, AwMode::Linear);
   plant.reset(x0);
   Reference ref;
   ref.x = xref;
@@ -253,8 +253,8 @@ TEST(CascadeLinear, StepOnModelPlantIsTheCascadeUpToIntegrationError) {
 }
 
 /// A smooth small motion: a 4 mm line with a quintic profile, then rest.
-ParamSet smallMotion(const std::string& plant) {
-  return customParams(kX0, {rest(0.01), line(kX0 + Vec2(4e-3, 2e-3), 2.0), rest(0.05)}, "linear", plant);
+ParamSet smallMotion(PlantType plant) {
+  return customParams(kX0, {rest(0.01), line(kX0 + Vec2(4e-3, 2e-3), 2.0), rest(0.05)}, AwMode::Linear, plant);
 }
 
 Response fromTrace(const Trace& tr) {
@@ -273,7 +273,7 @@ std::vector<std::array<Vec2, 3>> refsFromTrace(const Trace& tr) {
 }
 
 TEST(CascadeLinear, SmoothReferenceThroughSimulationIsTheDiscreteCascade) {
-  for (const std::string plant : {"ideal", "model"}) {
+  for (const PlantType plant : {PlantType::Ideal, PlantType::Model}) {
     const ParamSet p = smallMotion(plant);
     const RunResult r = simulate(p);
     ASSERT_FALSE(r.metrics.diverged) << r.metrics.reason;
@@ -287,7 +287,7 @@ TEST(CascadeLinear, SmoothReferenceThroughSimulationIsTheDiscreteCascade) {
     std::cout << "[" << plant << " smooth] max |x - x_lti| = " << dev.x << " m, max |u - u_lti| = " << dev.u
               << " m/s^2 (LTI tracking error " << track << " m, peak |u| " << maxUAbs(lti) << ")\n";
     ASSERT_GT(track, 0);
-    if (plant == "ideal") {
+    if (plant == PlantType::Ideal) {
       EXPECT_LT(dev.x, 1e-9 * 4.5e-3);
       EXPECT_LT(dev.u, 1e-9 * maxUAbs(lti));
     } else {

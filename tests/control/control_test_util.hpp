@@ -9,15 +9,14 @@
 #include <vector>
 
 #include "core/control/transfer_function.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/sim/simulator.hpp"
 #include "core/sim/trace.hpp"
 
 namespace fivebar::testing {
 
 /// The default parameter set on a built-in scenario with the given mode and plant.
-inline ParamSet scenarioParams(const std::string& builtin, const std::string& mode,
-                               const std::string& plant) {
+inline ParamSet scenarioParams(ScenarioKind builtin, AwMode mode, PlantType plant) {
   ParamSet p;
   p.scenario.builtin = builtin;
   p.anti_windup.mode = mode;
@@ -26,10 +25,10 @@ inline ParamSet scenarioParams(const std::string& builtin, const std::string& mo
 }
 
 /// A custom scenario: start, then the segments.
-inline ParamSet customParams(const Vec2& start, std::vector<SegmentSpec> segs,
-                             const std::string& mode, const std::string& plant) {
+inline ParamSet customParams(const Vec2& start, std::vector<SegmentSpec> segs, AwMode mode,
+                             PlantType plant) {
   ParamSet p;
-  p.scenario.builtin = "custom";
+  p.scenario.builtin = ScenarioKind::Custom;
   p.scenario.start = start;
   p.scenario.segments = std::move(segs);
   p.anti_windup.mode = mode;
@@ -39,13 +38,13 @@ inline ParamSet customParams(const Vec2& start, std::vector<SegmentSpec> segs,
 
 inline SegmentSpec rest(double T) {
   SegmentSpec s;
-  s.type = "rest";
+  s.type = SegmentType::Rest;
   s.duration = T;
   return s;
 }
 inline SegmentSpec line(const Vec2& to, double peak_accel, double duration = 0) {
   SegmentSpec s;
-  s.type = "line";
+  s.type = SegmentType::Line;
   s.to = to;
   s.peak_accel = peak_accel;
   s.duration = duration;
@@ -53,7 +52,7 @@ inline SegmentSpec line(const Vec2& to, double peak_accel, double duration = 0) 
 }
 inline SegmentSpec arc(const Vec2& center, double angle, double peak_accel, double duration = 0) {
   SegmentSpec s;
-  s.type = "arc";
+  s.type = SegmentType::Arc;
   s.center = center;
   s.angle = angle;
   s.peak_accel = peak_accel;

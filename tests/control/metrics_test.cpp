@@ -216,7 +216,7 @@ TEST(Metrics, AreasArePerPartAndNotBridged) {
 
 TEST(Metrics, DivergedRunReportsTheTimeAndNoNumbers) {
   // The saturated linear controller on the paper scenario diverges (design notes).
-  ParamSet p = testing::scenarioParams("paper", "saturated", "ideal");
+  ParamSet p = testing::scenarioParams(ScenarioKind::Paper, AwMode::Saturated, PlantType::Ideal);
   Simulation sim(p);
   sim.run();
   ASSERT_TRUE(sim.diverged());
@@ -246,7 +246,7 @@ TEST(Metrics, DivergedRunReportsTheTimeAndNoNumbers) {
 
 TEST(Metrics, SimulationTraceDistanceIsTheMetricDistance) {
   // The trace's d column is eq. (23) against the current part's path, the same as the metric.
-  const ParamSet p = testing::scenarioParams("paper", "awcs", "ideal");
+  const ParamSet p = testing::scenarioParams(ScenarioKind::Paper, AwMode::Awcs, PlantType::Ideal);
   const RunResult r = simulate(p);
   const Trajectory traj = Trajectory::fromScenario(p.scenario);
   double dmax = 0;

@@ -65,13 +65,13 @@ TEST(PaperScenario, AwcaKeepsTheVelocityErrorAlongTheReference) {
   // Model plant: the nonlinear robot adds a small cross-coupling that dominates the direction
   // while the error is still tiny, so there the samples with at least 10 % of the largest
   // error count; bound 1 deg.
-  for (const std::string plant : {"ideal", "model"}) {
-    const ParamSet p = testing::scenarioParams("paper", "awca", plant);
-    const RunResult awca = simulate(p, "awca");
-    const RunResult awcs = simulate(p, "awcs");
+  for (const PlantType plant : {PlantType::Ideal, PlantType::Model}) {
+    const ParamSet p = testing::scenarioParams(ScenarioKind::Paper, AwMode::Awca, plant);
+    const RunResult awca = simulate(p, AwMode::Awca);
+    const RunResult awcs = simulate(p, AwMode::Awcs);
     ASSERT_FALSE(awca.metrics.diverged) << awca.metrics.reason;
     ASSERT_FALSE(awcs.metrics.diverged) << awcs.metrics.reason;
-    const double minFraction = plant == "ideal" ? 0.0 : 0.1;
+    const double minFraction = plant == PlantType::Ideal ? 0.0 : 0.1;
     const AngleStats a = velocityErrorAngle(awca.trace, true, minFraction);
     const AngleStats s = velocityErrorAngle(awcs.trace, false, minFraction);
     std::cout << "[eq. 22, " << plant << "] awca: " << a.samples << " samples with k >= 0, angle max " << a.max_deg
@@ -79,7 +79,7 @@ TEST(PaperScenario, AwcaKeepsTheVelocityErrorAlongTheReference) {
               << s.max_deg << " deg, mean " << s.mean_deg << " deg\n";
     ASSERT_GT(a.samples, 40);  // >= 10 ms of saturation in part 2
     ASSERT_GT(s.samples, 40);
-    EXPECT_LT(a.max_deg, plant == "ideal" ? 1e-3 : 1.0) << plant;
+    EXPECT_LT(a.max_deg, plant == PlantType::Ideal ? 1e-3 : 1.0) << plant;
     EXPECT_GT(s.mean_deg, 20.0) << plant;
     EXPECT_GT(s.max_deg, 25.0) << plant;
   }
@@ -89,13 +89,13 @@ struct ModeRuns {
   RunResult linear, saturated, awcs, awca;
 };
 
-ModeRuns runFourModes(const std::string& plant) {
-  const ParamSet p = testing::scenarioParams("paper", "awca", plant);
-  const auto r = simulateModes(p, {"linear", "saturated", "awcs", "awca"}, plant, 2);
+ModeRuns runFourModes(PlantType plant) {
+  const ParamSet p = testing::scenarioParams(ScenarioKind::Paper, AwMode::Awca, plant);
+  const auto r = simulateModes(p, {AwMode::Linear, AwMode::Saturated, AwMode::Awcs, AwMode::Awca}, plant, 2);
   return {r[0], r[1], r[2], r[3]};
 }
 
-void expectFig14(const std::string& plant) {
+void expectFig14(PlantType plant) {
   const ModeRuns m = runFourModes(plant);
   ASSERT_FALSE(m.linear.metrics.diverged) << m.linear.metrics.reason;
   ASSERT_FALSE(m.awcs.metrics.diverged) << m.awcs.metrics.reason;
@@ -115,7 +115,7 @@ void expectFig14(const std::string& plant) {
   } else {
     EXPECT_TRUE(std::isfinite(X.t_diverged));
     // It diverges after part 2 has started, where the saturation acts.
-    const Trajectory traj = Trajectory::fromScenario(testing::scenarioParams("paper", "awca", plant).scenario);
+    const Trajectory traj = Trajectory::fromScenario(testing::scenarioParams(ScenarioKind::Paper, AwMode::Awca, plant).scenario);
     EXPECT_GT(X.t_diverged, traj.partStart(1));
   }
   // awcs leaves the path sideways; awca keeps to it.
@@ -130,8 +130,8 @@ void expectFig14(const std::string& plant) {
   EXPECT_GT(S.t_sat, 0.01);
 }
 
-TEST(PaperScenario, Fig14OnIdealPlant) { expectFig14("ideal"); }
-TEST(PaperScenario, Fig14OnModelPlant) { expectFig14("model"); }
+TEST(PaperScenario, Fig14OnIdealPlant) { expectFig14(PlantType::Ideal); }
+TEST(PaperScenario, Fig14OnModelPlant) { expectFig14(PlantType::Model); }
 
 }  // namespace
 }  // namespace fivebar

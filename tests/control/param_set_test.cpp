@@ -21,7 +21,8 @@
 #include "control_test_util.hpp"
 #include "core/common/error.hpp"
 #include "core/control/trajectory.hpp"
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar {
 namespace {
@@ -48,28 +49,28 @@ ParamSet everythingChanged() {
   c.D = 0.8;
   c.T_el = 1.2e-3;
   c.Ts = 2e-4;
-  c.discretization = "backward_euler";
+  c.discretization = Discretization::BackwardEuler;
   c.velocity_feedforward = false;
   c.acceleration_feedforward = false;
   AntiWindupParams& a = p.anti_windup;
-  a.mode = "backcalc";
+  a.mode = AwMode::Backcalc;
   a.T1 = 8e-3;
   a.T2 = 2.1e-3;
-  a.gamma_rest = "zero";
-  a.k_select = "dominant";
+  a.gamma_rest = GammaRest::Zero;
+  a.k_select = KSelect::Dominant;
   a.gamma_max = 5.5;
   a.T_t = 5e-3;
   p.saturation.u_max = {20, 30.25};
-  p.saturation.mode = "torque";
+  p.saturation.mode = SaturationMode::Torque;
   ScenarioParams& s = p.scenario;
-  s.builtin = "custom";
+  s.builtin = ScenarioKind::Custom;
   s.start = Vec2(0.05, 0.3);
   SegmentSpec arc = testing::arc(Vec2(0.0, 0.3), -1.25, 12.5);
-  arc.profile = "cycloidal";
+  arc.profile = ProfileKind::Cycloidal;
   s.segments = {testing::rest(0.05), testing::line(Vec2(0.1, 0.35), 17.0), arc, testing::line(Vec2(0.0, 0.3), 0, 0.125)};
   s.speed_factor = 1.3;
   PlantParams& pl = p.plant;
-  pl.type = "ideal";
+  pl.type = PlantType::Ideal;
   pl.T_el = 1.1e-3;
   pl.substeps = 3;
   pl.mismatch = {0.1, 1.1, 0.9, 1.2, 0.01, 0.02, 0.003, 0.004};
@@ -101,19 +102,19 @@ TEST(ParamSet, RoundTripIsExact) {
   EXPECT_EQ(q.robot.masses[1].leg, 1);
   EXPECT_EQ(q.robot.masses[1].s, 0.25);
   EXPECT_EQ(q.robot.gravity, p.robot.gravity);
-  EXPECT_EQ(q.controller.discretization, "backward_euler");
+  EXPECT_EQ(q.controller.discretization, Discretization::BackwardEuler);
   EXPECT_FALSE(q.controller.velocity_feedforward);
   EXPECT_FALSE(q.controller.acceleration_feedforward);
-  EXPECT_EQ(q.anti_windup.mode, "backcalc");
+  EXPECT_EQ(q.anti_windup.mode, AwMode::Backcalc);
   EXPECT_EQ(q.anti_windup.T2, 2.1e-3);
-  EXPECT_EQ(q.anti_windup.gamma_rest, "zero");
-  EXPECT_EQ(q.anti_windup.k_select, "dominant");
+  EXPECT_EQ(q.anti_windup.gamma_rest, GammaRest::Zero);
+  EXPECT_EQ(q.anti_windup.k_select, KSelect::Dominant);
   EXPECT_EQ(q.saturation.u_max[1], 30.25);
-  EXPECT_EQ(q.saturation.mode, "torque");
+  EXPECT_EQ(q.saturation.mode, SaturationMode::Torque);
   ASSERT_EQ(q.scenario.segments.size(), 4u);
-  EXPECT_EQ(q.scenario.segments[2].type, "arc");
+  EXPECT_EQ(q.scenario.segments[2].type, SegmentType::Arc);
   EXPECT_EQ(q.scenario.segments[2].angle, -1.25);
-  EXPECT_EQ(q.scenario.segments[2].profile, "cycloidal");
+  EXPECT_EQ(q.scenario.segments[2].profile, ProfileKind::Cycloidal);
   EXPECT_EQ(q.scenario.segments[3].duration, 0.125);
   EXPECT_EQ(q.scenario.speed_factor, 1.3);
   EXPECT_EQ(q.plant.substeps, 3);
@@ -364,7 +365,7 @@ TEST(ParamSet, ScenarioFilesReadAndNameTheirErrors) {
   const fs::path file = dir.path() / "s.json";
   writeFileAtomic(file.string(), scenarioToJson(s).dump(2));
   const ScenarioParams r = readScenarioFile(file.string());
-  EXPECT_EQ(r.builtin, "custom");
+  EXPECT_EQ(r.builtin, ScenarioKind::Custom);
   EXPECT_EQ(scenarioToJson(r), scenarioToJson(s));
   // A bad segment is named with the file.
   json j = scenarioToJson(s);
@@ -396,13 +397,14 @@ TEST(ParamSet, ShippedArcScenarioPassesTheWorkspaceCheck) {
   const ScenarioParams s = readScenarioFile(path);
   bool line = false, arc = false;
   for (const auto& g : s.segments) {
-    line |= g.type == "line";
-    arc |= g.type == "arc";
+    line |= g.type == SegmentType::Line;
+    arc |= g.type == SegmentType::Arc;
   }
   EXPECT_TRUE(line && arc);
   ParamSet p;
   p.scenario.file = path;
-  const RunResult r = simulate(p, "awca", "ideal");  // checks the workspace, then runs
+  resolveScenarioFile(p);  // as the CLI and the studio do before a run
+  const RunResult r = simulate(p, AwMode::Awca, PlantType::Ideal);  // checks the workspace, then runs
   EXPECT_FALSE(r.metrics.diverged) << r.metrics.reason;
 }
 
@@ -442,7 +444,7 @@ TEST(ParamSet, ReferenceExamplesAreValid) {
     const json j = json::parse(text);
     if (j.at("format") == "fivebar-params") {
       const ParamSet p = paramsFromText(text, "example");
-      EXPECT_NO_THROW(Simulation(p, "awcs", "ideal")) << text;  // the scenario passes the checks
+      EXPECT_NO_THROW(Simulation(p, AwMode::Awcs, PlantType::Ideal)) << text;  // the scenario passes the checks
       ++sets;
     } else {
       const fs::path f = dir.path() / "example.json";

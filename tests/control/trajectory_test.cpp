@@ -13,6 +13,7 @@
 #include "control_test_util.hpp"
 #include "core/common/error.hpp"
 #include "core/control/trajectory.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar {
 namespace {
@@ -27,7 +28,7 @@ const double kPi = std::numbers::pi;
 /// A line, an arc (cycloidal), a rest, a line back: every kind of boundary.
 Trajectory mixed() {
   SegmentSpec a = arc(Vec2(0.05, 0.32), 1.4, 12.0);
-  a.profile = "cycloidal";
+  a.profile = ProfileKind::Cycloidal;
   return Trajectory::build(Vec2(-0.05, 0.28),
                            {rest(0.02), line(Vec2(0.05, 0.25), 15.0), a, rest(0.03), line(Vec2(-0.05, 0.28), 20.0),
                             rest(0.02)});
@@ -82,13 +83,13 @@ TEST(Trajectory, DerivativesMatchFiniteDifferences) {
   const Bounds b = interiorBounds(tr);
   const double h = 1e-5;
   for (const auto& g : tr.segments()) {
-    if (g.type == "rest") continue;
+    if (g.kind == SegmentType::Rest) continue;
     for (int k = 1; k < 400; ++k) {
       const double t = g.t0 + g.T * k / 400.0;
       const Reference m = tr.eval(t - h), c = tr.eval(t), p = tr.eval(t + h);
       const Vec2 fdV = (p.x - m.x) / (2 * h), fdA = (p.xd - m.xd) / (2 * h);
-      EXPECT_LE((fdV - c.xd).norm(), 1e-6 * b.v) << g.type << " at t = " << t;
-      EXPECT_LE((fdA - c.xdd).norm(), 1e-5 * b.a) << g.type << " at t = " << t;
+      EXPECT_LE((fdV - c.xd).norm(), 1e-6 * b.v) << g.kind << " at t = " << t;
+      EXPECT_LE((fdA - c.xdd).norm(), 1e-5 * b.a) << g.kind << " at t = " << t;
     }
   }
 }
@@ -101,7 +102,7 @@ double densePeakComponent(const Trajectory& tr, int seg) {
 }
 
 TEST(Trajectory, PeakAccelerationIsTheRequestedOne) {
-  for (const std::string profile : {"quintic", "cycloidal"}) {
+  for (const ProfileKind profile : {ProfileKind::Quintic, ProfileKind::Cycloidal}) {
     SegmentSpec l = line(Vec2(0.25, 0.40), 20.0);
     l.profile = profile;
     SegmentSpec a = arc(Vec2(0.15, 0.32), -2.0, 15.0);
@@ -181,7 +182,7 @@ ParamError expectScenarioError(const ParamSet& p) {
 TEST(Trajectory, SegmentLeavingTheWorkspaceIsRefusedByIndex) {
   // Segment 2 goes out of reach (|E - A| > crank + rod = 0.6 m).
   const ParamSet p = testing::customParams(
-      Vec2(0.1, 0.25), {rest(0.05), line(Vec2(0.0, 0.4), 10.0), line(Vec2(0.0, 0.7), 10.0), rest(0.05)}, "awca", "ideal");
+      Vec2(0.1, 0.25), {rest(0.05), line(Vec2(0.0, 0.4), 10.0), line(Vec2(0.0, 0.7), 10.0), rest(0.05)}, AwMode::Awca, PlantType::Ideal);
   const ParamError e = expectScenarioError(p);
   EXPECT_EQ(e.field().rfind("scenario.segments[2]", 0), 0u) << e.what();
   // The first refused sample is out of reach or, just before, a stretched leg: either way the
@@ -197,13 +198,13 @@ TEST(Trajectory, SegmentThroughASingularPoseIsRefusedByIndex) {
   ASSERT_TRUE(robot.poseOk(Vec2(-0.2, 0.1)));
   ASSERT_TRUE(robot.poseOk(Vec2(0.0, 0.1)));
   const ParamSet p = testing::customParams(Vec2(0.0, 0.25), {line(Vec2(0.0, 0.1), 5.0), line(Vec2(-0.2, 0.1), 5.0)},
-                                           "awca", "ideal");
+                                           AwMode::Awca, PlantType::Ideal);
   const ParamError e = expectScenarioError(p);
   EXPECT_EQ(e.field().rfind("scenario.segments[1]", 0), 0u) << e.what();
   EXPECT_NE(std::string(e.what()).find("singular"), std::string::npos) << e.what();
   // The same path stopping short of the fold is accepted.
   const ParamSet ok = testing::customParams(Vec2(0.0, 0.25), {line(Vec2(0.0, 0.1), 5.0), line(Vec2(-0.05, 0.1), 5.0)},
-                                            "awca", "ideal");
+                                            AwMode::Awca, PlantType::Ideal);
   EXPECT_NO_THROW(Simulation{ok});
 }
 
@@ -211,7 +212,7 @@ TEST(Trajectory, BuiltinScenariosPassTheWorkspaceCheck) {
   const FiveBar robot;
   for (const auto& b : builtinScenarios()) {
     ScenarioParams s;
-    s.builtin = b.name;
+    s.builtin = parseEnum<ScenarioKind>(b.name, "scenario.builtin");
     EXPECT_NO_THROW(Trajectory::fromScenario(s).check(robot)) << b.name;
   }
 }
@@ -230,9 +231,16 @@ TEST(Trajectory, BadSegmentsAreNamed) {
   EXPECT_EQ(field({rest(0.1), line(Vec2(0.1, 0.3), 0, 0)}), "scenario.segments[1].duration");
   EXPECT_EQ(field({arc(Vec2(0.1, 0.3), 0.0, 10)}), "scenario.segments[0].angle");
   EXPECT_EQ(field({arc(Vec2(0.0, 0.3), 1.0, 10)}), "scenario.segments[0].center");
-  SegmentSpec bad = line(Vec2(0.1, 0.3), 10);
-  bad.profile = "cubic";
-  EXPECT_EQ(field({bad}), "scenario.segments[0].profile");
+  // A profile is an enum now: an unknown name is refused (and named) when the JSON is read.
+  nlohmann::json j = toJson(testing::customParams(Vec2(0.0, 0.3), {line(Vec2(0.1, 0.3), 10)}, AwMode::Awca,
+                                                  PlantType::Ideal));
+  j["scenario"]["segments"][0]["profile"] = "cubic";
+  try {
+    paramsFromJson(j);
+    ADD_FAILURE() << "profile \"cubic\" accepted";
+  } catch (const ParamError& e) {
+    EXPECT_EQ(e.field(), "scenario.segments[0].profile");
+  }
   EXPECT_EQ(field({rest(0.1)}), "scenario.segments");
 }
 

@@ -17,14 +17,14 @@ namespace fivebar {
 namespace {
 
 void expectTransparent(const ParamSet& base, const std::string& what) {
-  const RunResult lin = simulate(base, "linear");
+  const RunResult lin = simulate(base, AwMode::Linear);
   ASSERT_FALSE(lin.metrics.diverged) << what << ": " << lin.metrics.reason;
   // Precondition: the linear run stays inside the bounds, so nothing may differ.
   const double umaxSet = std::min(base.saturation.u_max[0], base.saturation.u_max[1]);
   ASSERT_LT(lin.metrics.u_max_abs, umaxSet) << what << ": the scenario saturates";
   const auto& names = traceColumnNames();
-  for (const std::string& mode : allModes()) {
-    if (mode == "linear") continue;
+  for (const AwMode mode : allModes()) {
+    if (mode == AwMode::Linear) continue;
     const RunResult r = simulate(base, mode);
     ASSERT_EQ(r.trace.size(), lin.trace.size()) << what << ", " << mode;
     double worstRel = 0;
@@ -44,28 +44,28 @@ void expectTransparent(const ParamSet& base, const std::string& what) {
 }
 
 TEST(Transparency, MildScenarioEveryModeEqualsLinear) {
-  for (const std::string plant : {"ideal", "model"}) {
-    const ParamSet p = testing::scenarioParams("mild", "linear", plant);
-    expectTransparent(p, "mild/" + plant);
+  for (const PlantType plant : {PlantType::Ideal, PlantType::Model}) {
+    const ParamSet p = testing::scenarioParams(ScenarioKind::Mild, AwMode::Linear, plant);
+    expectTransparent(p, "mild/" + name(plant));
   }
 }
 
 TEST(Transparency, PaperScenarioWithLargeBoundEveryModeEqualsLinear) {
-  for (const std::string plant : {"ideal", "model"}) {
-    ParamSet p = testing::scenarioParams("paper", "linear", plant);
+  for (const PlantType plant : {PlantType::Ideal, PlantType::Model}) {
+    ParamSet p = testing::scenarioParams(ScenarioKind::Paper, AwMode::Linear, plant);
     // The paper scenario does exceed the default bound (else this case would test nothing new).
-    ASSERT_GT(simulate(p, "linear").metrics.u_max_abs, p.saturation.u_max[0]);
+    ASSERT_GT(simulate(p, AwMode::Linear).metrics.u_max_abs, p.saturation.u_max[0]);
     p.saturation.u_max = {1e6, 1e6};
-    expectTransparent(p, "paper, u_max 1e6/" + plant);
+    expectTransparent(p, "paper, u_max 1e6/" + name(plant));
   }
 }
 
 TEST(Transparency, SaturatingRunsDoDiffer) {
   // The comparison above can fail: on `paper` with the default bound every mode departs from
   // linear in u (the saturation acts).
-  const ParamSet p = testing::scenarioParams("paper", "linear", "ideal");
-  const RunResult lin = simulate(p, "linear");
-  for (const std::string mode : {"awcs", "awca", "clamping", "backcalc", "vector"}) {
+  const ParamSet p = testing::scenarioParams(ScenarioKind::Paper, AwMode::Linear, PlantType::Ideal);
+  const RunResult lin = simulate(p, AwMode::Linear);
+  for (const AwMode mode : {AwMode::Awcs, AwMode::Awca, AwMode::Clamping, AwMode::Backcalc, AwMode::Vector}) {
     const RunResult r = simulate(p, mode);
     EXPECT_GT(testing::maxColumnDiff(r.trace, lin.trace, kUx), 1.0) << mode;
   }

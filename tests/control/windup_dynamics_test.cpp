@@ -62,9 +62,9 @@ struct VelocityRef {
   }
 };
 
-LoopRun runVelocityLoop(const std::string& mode, const ParamSet& p, const VelocityRef& ref, double umax, int n) {
+LoopRun runVelocityLoop(AwMode mode, const ParamSet& p, const VelocityRef& ref, double umax, int n) {
   const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2);
-  auto loop = makeVelocityLoop(mode, d, p.anti_windup, p.controller.Ts, "tustin");
+  auto loop = makeVelocityLoop(mode, d, p.anti_windup, p.controller.Ts, Discretization::Tustin);
   AxisPlant plant[2];
   LoopRun r;
   for (int i = 0; i < n; ++i) {
@@ -225,8 +225,8 @@ TEST(WindupDynamics, DiscreteHdeltaHasTheDesignedGain) {
 TEST(WindupDynamics, Eq13aHoldsForAwcs) {
   const ParamSet p;
   const VelocityRef ref = overloadRef();
-  const LoopRun sat = runVelocityLoop("awcs", p, ref, kUmax, kSamples);
-  const LoopRun lin = runVelocityLoop("linear", p, ref, kUmax, kSamples);
+  const LoopRun sat = runVelocityLoop(AwMode::Awcs, p, ref, kUmax, kSamples);
+  const LoopRun lin = runVelocityLoop(AwMode::Linear, p, ref, kUmax, kSamples);
   ASSERT_GT(maxAbsDelta(sat), 5.0);  // the saturation really acts
   const DiscreteLoop L = discreteLoop(p);
   double ydMax = 0;
@@ -241,8 +241,8 @@ TEST(WindupDynamics, Eq13aHoldsForAwcs) {
 TEST(WindupDynamics, Eq13aHoldsForSaturatedWithKAZero) {
   const ParamSet p;
   const VelocityRef ref = overloadRef();
-  const LoopRun sat = runVelocityLoop("saturated", p, ref, kUmax, kSamples);
-  const LoopRun lin = runVelocityLoop("linear", p, ref, kUmax, kSamples);
+  const LoopRun sat = runVelocityLoop(AwMode::Saturated, p, ref, kUmax, kSamples);
+  const LoopRun lin = runVelocityLoop(AwMode::Linear, p, ref, kUmax, kSamples);
   ASSERT_GT(maxAbsDelta(sat), 5.0);
   const DiscreteLoop L = discreteLoop(p);
   double ydMax = 0;
@@ -256,8 +256,8 @@ TEST(WindupDynamics, Eq13aHoldsForSaturatedWithKAZero) {
 TEST(WindupDynamics, Eq13aHoldsForAwcaWithTheScheduledCoupling) {
   const ParamSet p;
   const VelocityRef ref = overloadRef();
-  const LoopRun sat = runVelocityLoop("awca", p, ref, kUmax, kSamples);
-  const LoopRun lin = runVelocityLoop("linear", p, ref, kUmax, kSamples);
+  const LoopRun sat = runVelocityLoop(AwMode::Awca, p, ref, kUmax, kSamples);
+  const LoopRun lin = runVelocityLoop(AwMode::Linear, p, ref, kUmax, kSamples);
   ASSERT_GT(maxAbsDelta(sat), 5.0);
   // Axis 0 is the saturated one; gamma(1,0) = W_1/W_0 = 0.375 (eq. 18).
   int scheduled = 0;

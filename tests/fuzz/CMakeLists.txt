@@ -8,7 +8,8 @@ endif()
 
 set(_link ${PROJECT_SOURCE_DIR}/core/link)
 set(FIVEBAR_LINK_CODEC_SOURCES
-  ${_link}/byte_io.cpp ${_link}/crc32.cpp ${_link}/hex.cpp ${_link}/utf8.cpp
+  ${_link}/byte_io.cpp ${PROJECT_SOURCE_DIR}/core/common/crc32.cpp
+  ${PROJECT_SOURCE_DIR}/core/common/hex.cpp ${PROJECT_SOURCE_DIR}/core/common/utf8.cpp
   ${_link}/protocol.cpp ${_link}/error_code.cpp ${_link}/frame.cpp ${_link}/frame_decoder.cpp
   ${_link}/json_text.cpp ${_link}/json_object_reader.cpp ${_link}/controller_state.cpp
   ${_link}/message_codec.cpp ${_link}/session_messages.cpp ${_link}/params_messages.cpp

@@ -10,7 +10,7 @@
 
 #include "core/control/anti_windup.hpp"
 #include "core/io/export.hpp"
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 #include "core/sim/simulator.hpp"
 #include "tests/io/export_helpers.hpp"
 
@@ -127,7 +127,7 @@ struct Out {
 
 int modeCode(const std::string& m) {
   const auto& all = allModes();  // the header's FIVEBAR_AW_* follow this order
-  return static_cast<int>(std::find(all.begin(), all.end(), m) - all.begin());
+  return static_cast<int>(std::find(all.begin(), all.end(), parseEnum<AwMode>(m, "mode")) - all.begin());
 }
 
 /// The exported header of a set, compiled into the driver.
@@ -192,14 +192,15 @@ class CDriver {
   std::string log_;
 };
 
-/// The core's block fed the same inputs.
+/// The core's block fed the same inputs (the options by name, as the driver takes them).
 std::vector<Out> coreAw(const ParamSet& p, const std::string& mode, const std::string& gamma_rest,
                         const std::string& k_select, const std::vector<AwIn>& in) {
   AntiWindupParams aw = p.anti_windup;
-  aw.gamma_rest = gamma_rest;
-  aw.k_select = k_select;
+  aw.gamma_rest = parseEnum<GammaRest>(gamma_rest, "anti_windup.gamma_rest");
+  aw.k_select = parseEnum<KSelect>(k_select, "anti_windup.k_select");
   const AxisDesign d(p.controller.D, p.controller.T_el, aw.T1, aw.T2);
-  auto loop = makeVelocityLoop(mode, d, aw, p.controller.Ts, p.controller.discretization);
+  auto loop = makeVelocityLoop(parseEnum<AwMode>(mode, "anti_windup.mode"), d, aw, p.controller.Ts,
+                               p.controller.discretization);
   std::vector<Out> out;
   for (const AwIn& a : in) {
     VelocityLoopInput vi;
@@ -326,10 +327,10 @@ Recording record(const ParamSet& p) {
 
 ParamSet paperSet(const std::string& mode, const std::string& disc) {
   ParamSet p;
-  p.anti_windup.mode = mode;
-  p.controller.discretization = disc;
-  p.plant.type = "ideal";
-  p.scenario.builtin = "paper";
+  p.anti_windup.mode = parseEnum<AwMode>(mode, "anti_windup.mode");
+  p.controller.discretization = parseEnum<Discretization>(disc, "controller.discretization");
+  p.plant.type = PlantType::Ideal;
+  p.scenario.builtin = ScenarioKind::Paper;
   p.scenario.speed_factor = 1.1;  // overload: part 2 saturates (the design note's 1.1x case)
   return p;
 }
@@ -344,7 +345,7 @@ TEST(ExportC, HeaderCompilesAsStrictC99) {
   ASSERT_TRUE(test::haveCommand("cc")) << "no C compiler (cc) on this machine";
   for (const std::string disc : {"tustin", "backward_euler"}) {
     ParamSet p;
-    p.controller.discretization = disc;
+    p.controller.discretization = parseEnum<Discretization>(disc, "controller.discretization");
     const fs::path dir = test::scratchDir() / disc;
     fs::create_directories(dir);
     const CDriver drv(p, dir);
@@ -390,10 +391,10 @@ std::string referenceText() {
 
 std::vector<ParamSet> referenceSets() {
   std::vector<ParamSet> sets(3);
-  sets[1].controller.discretization = "backward_euler";
-  sets[1].anti_windup.mode = "awcs";
-  sets[2].anti_windup.mode = "vector";
-  sets[2].saturation.mode = "torque";
+  sets[1].controller.discretization = Discretization::BackwardEuler;
+  sets[1].anti_windup.mode = AwMode::Awcs;
+  sets[2].anti_windup.mode = AwMode::Vector;
+  sets[2].saturation.mode = SaturationMode::Torque;
   sets[2].controller.velocity_feedforward = false;
   return sets;
 }
@@ -451,13 +452,13 @@ TEST(ExportC, ReferenceFileCompilesInTheGeneratedHeader) {
 TEST(ExportC, HeaderHoldsTheSet) {
   ASSERT_TRUE(test::haveCommand("cc"));
   ParamSet p;
-  p.anti_windup.mode = "awcs";
-  p.anti_windup.gamma_rest = "zero";
-  p.anti_windup.k_select = "dominant";
+  p.anti_windup.mode = AwMode::Awcs;
+  p.anti_windup.gamma_rest = GammaRest::Zero;
+  p.anti_windup.k_select = KSelect::Dominant;
   p.anti_windup.gamma_max = 3.5;
   p.anti_windup.T1 = 8e-3;
   p.anti_windup.T2 = 1.5e-3;
-  p.controller.discretization = "backward_euler";
+  p.controller.discretization = Discretization::BackwardEuler;
   p.controller.velocity_feedforward = false;
   p.saturation.u_max = {21.0, 27.5};
   const fs::path dir = test::scratchDir();
@@ -529,7 +530,7 @@ TEST(ExportC, StepMatchesTheCoreSampleBySample) {
     ASSERT_GT(rec.aw.size(), 1000u);
     // The reconstruction is the controller's own: the core's block reproduces the trace.
     const Diff self = compare(
-        coreAw(p, "awca", p.anti_windup.gamma_rest, p.anti_windup.k_select, rec.aw), rec.out);
+        coreAw(p, "awca", name(p.anti_windup.gamma_rest), name(p.anti_windup.k_select), rec.aw), rec.out);
     EXPECT_EQ(self.bad, 0u) << "the recorded inputs do not reproduce the run";
     const size_t saturated = count(rec.out, [&](size_t j) {
       return std::abs(rec.out[j].u[0]) > rec.aw[j].u_max[0] ||

@@ -2,7 +2,8 @@
 #include <gtest/gtest.h>
 
 #include "core/io/export.hpp"
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/params/param_json.hpp"
 #include "tests/io/export_helpers.hpp"
 
 namespace fivebar {
@@ -34,7 +35,7 @@ class ExportCli : public ::testing::Test {
 
 TEST_F(ExportCli, ExportsEveryFormatAtomically) {
   ParamSet p;
-  p.anti_windup.mode = "awcs";
+  p.anti_windup.mode = AwMode::Awcs;
   p.anti_windup.T2 = 2e-3;
   writeParamsFile((dir_ / "p.json").string(), p);
   for (const auto& f : exportFormats()) {

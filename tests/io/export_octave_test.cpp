@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/io/export.hpp"
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 #include "tests/io/export_helpers.hpp"
 
 namespace fivebar {
@@ -38,7 +38,7 @@ std::map<std::string, std::vector<double>> literals(const std::string& script) {
 ParamSet tunedSet(const std::string& disc) {
   ParamSet p;
   p.controller.D = 0.85;
-  p.controller.discretization = disc;
+  p.controller.discretization = parseEnum<Discretization>(disc, "controller.discretization");
   p.anti_windup.T1 = 6e-3;
   p.anti_windup.T2 = 1.2e-3;
   p.saturation.u_max = {24.0, 26.5};

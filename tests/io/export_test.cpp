@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/common/error.hpp"
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar {
 namespace {
@@ -25,32 +25,32 @@ ParamSet richSet() {
   p.controller.D = 0.9;
   p.controller.Ts = 1e-4;
   p.controller.velocity_feedforward = false;
-  p.anti_windup.mode = "awcs";
+  p.anti_windup.mode = AwMode::Awcs;
   p.anti_windup.T1 = 6.5e-3;
   p.anti_windup.T2 = 1.3e-3;
-  p.anti_windup.gamma_rest = "zero";
-  p.anti_windup.k_select = "dominant";
+  p.anti_windup.gamma_rest = GammaRest::Zero;
+  p.anti_windup.k_select = KSelect::Dominant;
   p.anti_windup.gamma_max = 7.25;
   p.saturation.u_max = {22.5, 30.0};
-  p.saturation.mode = "torque";
-  p.scenario.builtin = "custom";
+  p.saturation.mode = SaturationMode::Torque;
+  p.scenario.builtin = ScenarioKind::Custom;
   p.scenario.start = Vec2(0.05, 0.3);
   SegmentSpec line;
-  line.type = "line";
+  line.type = SegmentType::Line;
   line.to = Vec2(0.15, 0.35);
   line.peak_accel = 12;
   SegmentSpec rest;
-  rest.type = "rest";
+  rest.type = SegmentType::Rest;
   rest.duration = 0.2;
   SegmentSpec arc;
-  arc.type = "arc";
+  arc.type = SegmentType::Arc;
   arc.center = Vec2(0.1, 0.35);
   arc.angle = -1.25;
   arc.duration = 0.4;
-  arc.profile = "cycloidal";
+  arc.profile = ProfileKind::Cycloidal;
   p.scenario.segments = {line, rest, arc, rest};
   p.scenario.speed_factor = 1.1;
-  p.plant.type = "ideal";
+  p.plant.type = PlantType::Ideal;
   p.plant.substeps = 4;
   p.plant.mismatch.payload = 0.05;
   p.simulation.t_end = 2.5;
@@ -212,8 +212,8 @@ TEST(Export, YamlReaderAcceptsWhatTheSubsetAllows) {
   const ParamSet p = importParams(y, "yaml");
   EXPECT_EQ(p.controller.Ts, 2e-4);
   EXPECT_EQ(p.controller.D, 1.0);
-  EXPECT_EQ(p.controller.discretization, "backward_euler");
-  EXPECT_EQ(p.anti_windup.mode, "awcs");
+  EXPECT_EQ(p.controller.discretization, Discretization::BackwardEuler);
+  EXPECT_EQ(p.anti_windup.mode, AwMode::Awcs);
   EXPECT_EQ(p.anti_windup.T2, 0.002);
   ASSERT_EQ(p.robot.masses.size(), 2u);
   EXPECT_EQ(p.robot.masses[0].name, "a #1");
@@ -222,7 +222,7 @@ TEST(Export, YamlReaderAcceptsWhatTheSubsetAllows) {
   EXPECT_EQ(p.robot.masses[1].m, 0.3);
   ASSERT_EQ(p.scenario.segments.size(), 2u);
   EXPECT_EQ(p.scenario.segments[0].to, Vec2(0.15, 0.3));
-  EXPECT_EQ(p.scenario.segments[1].type, "rest");
+  EXPECT_EQ(p.scenario.segments[1].type, SegmentType::Rest);
   EXPECT_EQ(p.scenario.segments[1].duration, 0.25);
 }
 

@@ -1,9 +1,9 @@
 // diffJson: the field-by-field comparison the studio shows before an upload.
 #include <gtest/gtest.h>
 
-#include "core/io/param_diff.hpp"
-#include "core/io/param_json.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_diff.hpp"
+#include "core/params/param_json.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar {
 namespace {
@@ -21,7 +21,7 @@ TEST(ParamDiff, NamesEveryChangedLeafByItsDottedPath) {
   ParamSet p;
   json a = toJson(p);
   p.controller.D = 0.9;
-  p.plant.type = "bullet";
+  p.plant.type = PlantType::Bullet;
   json b = toJson(p);
   const auto d = diffJson(a, b);
   ASSERT_EQ(d.size(), 2u);

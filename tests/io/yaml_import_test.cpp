@@ -11,7 +11,7 @@
 
 #include "core/common/error.hpp"
 #include "core/io/export.hpp"
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar {
 namespace {
@@ -54,8 +54,8 @@ std::string file(const std::string& body) {
 
 TEST(YamlImport, HandWrittenFileImportsToTheExportedSet) {
   ParamSet p;
-  p.anti_windup.mode = "awcs";
-  p.controller.discretization = "backward_euler";
+  p.anti_windup.mode = AwMode::Awcs;
+  p.controller.discretization = Discretization::BackwardEuler;
   p.saturation.u_max = {22.5, 30.0};
   const std::string exported = exportParams(p, "yaml");
   // As a person would write it: unquoted strings, comments, single quotes, block sequences.
@@ -87,9 +87,9 @@ TEST(YamlImport, UnquotedStringsCommentsAndFlowSequences) {
       "    saturation:\n"
       "      u_max: [ 20, 25.5 ]   # integers are numbers too\n");
   const ParamSet p = importParams(y, "yaml");
-  EXPECT_EQ(p.anti_windup.mode, "awca");
+  EXPECT_EQ(p.anti_windup.mode, AwMode::Awca);
   EXPECT_EQ(p.anti_windup.T1, 8e-3);
-  EXPECT_EQ(p.controller.discretization, "tustin");
+  EXPECT_EQ(p.controller.discretization, Discretization::Tustin);
   EXPECT_EQ(p.controller.Ts, 2e-4);
   EXPECT_FALSE(p.controller.velocity_feedforward);
   EXPECT_EQ(p.saturation.u_max[0], 20.0);

@@ -3,10 +3,10 @@
 #include <string>
 
 #include "core/link/challenge_response.hpp"
-#include "core/link/crc32.hpp"
-#include "core/link/hex.hpp"
+#include "core/common/crc32.hpp"
+#include "core/common/hex.hpp"
 #include "core/link/hmac_sha256.hpp"
-#include "core/link/sha256.hpp"
+#include "core/common/sha256.hpp"
 
 namespace fivebar::link {
 namespace {

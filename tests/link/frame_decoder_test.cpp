@@ -2,9 +2,9 @@
 
 #include <random>
 
-#include "core/link/crc32.hpp"
+#include "core/common/crc32.hpp"
 #include "core/link/frame_decoder.hpp"
-#include "core/link/hex.hpp"
+#include "core/common/hex.hpp"
 #include "core/link/message.hpp"
 #include "sample_messages.hpp"
 

@@ -17,10 +17,10 @@ double maxTrackingError(const Trace& tr) {
 
 TEST(BulletClosedLoop, PaperScenarioAgreesWithModelPlant) {
   const ParamSet p;  // defaults: the paper scenario
-  const RunResult awcsModel = simulate(p, "awcs", "model");
-  const RunResult awcsBullet = simulate(p, "awcs", "bullet");
-  const RunResult awcaModel = simulate(p, "awca", "model");
-  const RunResult awcaBullet = simulate(p, "awca", "bullet");
+  const RunResult awcsModel = simulate(p, AwMode::Awcs, PlantType::Model);
+  const RunResult awcsBullet = simulate(p, AwMode::Awcs, PlantType::Bullet);
+  const RunResult awcaModel = simulate(p, AwMode::Awca, PlantType::Model);
+  const RunResult awcaBullet = simulate(p, AwMode::Awca, PlantType::Bullet);
   for (const auto* r : {&awcsModel, &awcsBullet, &awcaModel, &awcaBullet})
     ASSERT_FALSE(r->metrics.diverged) << r->mode << " on " << r->plant << ": " << r->metrics.reason;
   // awcs: d_max and Delta_A within 10 % of the model plant's.
@@ -39,24 +39,24 @@ TEST(BulletClosedLoop, PaperScenarioAgreesWithModelPlant) {
 
 TEST(BulletClosedLoop, FrictionIncreasesTrackingError) {
   ParamSet p;
-  p.scenario.builtin = "mild";
-  const double base = maxTrackingError(simulate(p, "linear", "bullet").trace);
+  p.scenario.builtin = ScenarioKind::Mild;
+  const double base = maxTrackingError(simulate(p, AwMode::Linear, PlantType::Bullet).trace);
   p.plant.mismatch.viscous_active = 0.05;
   p.plant.mismatch.coulomb_active = 0.5;
   p.plant.mismatch.viscous_passive = 0.01;
   p.plant.mismatch.coulomb_passive = 0.05;
-  const RunResult fr = simulate(p, "linear", "bullet");
+  const RunResult fr = simulate(p, AwMode::Linear, PlantType::Bullet);
   ASSERT_FALSE(fr.metrics.diverged) << fr.metrics.reason;
   EXPECT_GT(maxTrackingError(fr.trace), 1.5 * base);  // the PI rejects most of it
 }
 
 TEST(BulletClosedLoop, PayloadMakesTheControllerModelWrong) {
   ParamSet p;
-  p.scenario.builtin = "mild";
-  const RunResult nominal = simulate(p, "linear", "bullet");
+  p.scenario.builtin = ScenarioKind::Mild;
+  const RunResult nominal = simulate(p, AwMode::Linear, PlantType::Bullet);
   p.plant.mismatch.payload = 0.5;
-  const RunResult heavy = simulate(p, "linear", "bullet");
-  const RunResult heavyModel = simulate(p, "linear", "model");
+  const RunResult heavy = simulate(p, AwMode::Linear, PlantType::Bullet);
+  const RunResult heavyModel = simulate(p, AwMode::Linear, PlantType::Model);
   ASSERT_FALSE(heavy.metrics.diverged) << heavy.metrics.reason;
   // The linearization of eq. (9) uses the nominal M^: the loop no longer sees double
   // integrators and the error grows; the analytic plant with the same payload agrees.

@@ -18,8 +18,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "core/link/sha256.hpp"
-#include "core/io/param_json.hpp"
+#include "core/common/sha256.hpp"
+#include "core/io/param_files.hpp"
+#include "core/params/param_json.hpp"
 #include "core/sim/simulator.hpp"
 
 namespace fivebar {
@@ -86,7 +87,7 @@ ParamSet caseParams(const GoldenCase& c) {
   json j = toJson(ParamSet{});
   j.merge_patch(c.patch);
   ParamSet p = paramsFromJson(j);
-
+  resolveScenarioFile(p);
   return p;
 }
 
@@ -110,8 +111,8 @@ json runRecord(const GoldenCase& c) {
   }
   return {{"name", c.name},
           {"rows", t.rows.size()},
-          {"trace_sha256", link::sha256Hex(bytes)},
-          {"metrics_sha256", link::sha256Hex(toJson(r.metrics).dump())},
+          {"trace_sha256", sha256Hex(bytes)},
+          {"metrics_sha256", sha256Hex(toJson(r.metrics).dump())},
           {"metrics", toJson(r.metrics)},
           {"samples", samples}};
 }

@@ -5,7 +5,7 @@
 
 #include "core/control/controller.hpp"
 #include "core/control/trajectory.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/sim/plant_factory.hpp"
 #include "core/sim/simulator.hpp"
 
@@ -20,7 +20,7 @@ TEST(SharedKinematics, TheRunIsIdenticalToTheControllersOwnKinematics) {
   ASSERT_GT(tr.size(), 4000u);
 
   // The same loop by hand, the controller computing its own kinematics.
-  auto plant = makePlant(p, "model");
+  auto plant = makePlant(p, PlantType::Model);
   ASSERT_NE(plant->kinematicsFor(Controller(p).model().params()), nullptr) << "the geometries are equal";
   Controller ctrl(p);
   const Trajectory traj = Trajectory::fromScenario(p.scenario);
@@ -40,14 +40,14 @@ TEST(SharedKinematics, TheRunIsIdenticalToTheControllersOwnKinematics) {
 
 TEST(SharedKinematics, NotSharedWhenTheGeometryDiffers) {
   ParamSet p;
-  auto plant = makePlant(p, "model");
+  auto plant = makePlant(p, PlantType::Model);
   RobotParams other = p.robot;
   other.rod[1] += 1e-3;
   EXPECT_EQ(plant->kinematicsFor(other), nullptr);
   other = p.robot;
   other.masses.front().m *= 2;  // masses do not change the kinematics
   EXPECT_NE(plant->kinematicsFor(other), nullptr);
-  EXPECT_EQ(makePlant(p, "ideal")->kinematicsFor(p.robot), nullptr);
+  EXPECT_EQ(makePlant(p, PlantType::Ideal)->kinematicsFor(p.robot), nullptr);
 }
 
 }  // namespace

@@ -20,7 +20,8 @@
 #include <cmath>
 #include <random>
 
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/params/param_json.hpp"
 #include "core/link/canonical_json.hpp"
 #include "tests/ui/ui_test_support.h"
 #include "ui/link/controller_link.h"

@@ -8,7 +8,8 @@
 #include <gtest/gtest.h>
 
 #include "core/io/export.hpp"
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/params/param_json.hpp"
 #include "tests/ui/ui_test_support.h"
 #include "ui/model/autosave.h"
 #include "ui/plots/plot_panel.h"
@@ -32,7 +33,7 @@ TEST(Files, SaveAndOpenRoundTripExactly) {
   p.controller.D = 0.6180339887498949;
   p.anti_windup.T1 = 7.123456789e-3;
   p.plant.mismatch.payload = 0.1 + 0.2;
-  p.scenario.builtin = "severe";
+  p.scenario.builtin = ScenarioKind::Severe;
   w->document()->change(p, "test");
   QTemporaryDir dir;
   const QString path = dir.filePath("set.json");

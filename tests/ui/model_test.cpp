@@ -3,11 +3,11 @@
 #include <gtest/gtest.h>
 
 #include "core/common/error.hpp"
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 #include "core/model/fivebar.hpp"
 #include "ui/model/param_fields.h"
 #include "ui/model/studio_document.h"
-#include "ui/model/workspace_boundary.h"
+#include "core/model/workspace_boundary.hpp"
 #include "ui/studio_app.h"
 
 namespace fivebar::ui::test {

@@ -149,22 +149,22 @@ TEST(ParamPanel, ChoicesAndFlagsEditTheDocument) {
   QCheckBox* torque = panel->flagEditor("saturation.mode");
   ASSERT_NE(torque, nullptr);
   torque->click();
-  EXPECT_EQ(w->document()->params().saturation.mode, "torque");
+  EXPECT_EQ(w->document()->params().saturation.mode, SaturationMode::Torque);
   QComboBox* scen = panel->choiceEditor("scenario.builtin");
   ASSERT_NE(scen, nullptr);
   const int severe = scen->findData("severe");
   ASSERT_GE(severe, 0);
   scen->setCurrentIndex(severe);
   emit scen->activated(severe);
-  EXPECT_EQ(w->document()->params().scenario.builtin, "severe");
+  EXPECT_EQ(w->document()->params().scenario.builtin, ScenarioKind::Severe);
   // "custom" without segments is refused where it is.
   const int custom = scen->findData("custom");
   scen->setCurrentIndex(custom);
   emit scen->activated(custom);
   EXPECT_TRUE(panel->hasError("scenario.builtin"));
-  EXPECT_EQ(w->document()->params().scenario.builtin, "severe");
+  EXPECT_EQ(w->document()->params().scenario.builtin, ScenarioKind::Severe);
   w->document()->undoStack()->undo();
-  EXPECT_EQ(w->document()->params().scenario.builtin, "paper");
+  EXPECT_EQ(w->document()->params().scenario.builtin, ScenarioKind::Paper);
   EXPECT_FALSE(panel->hasError("scenario.builtin")) << "the document's values replace a refused edit";
 }
 

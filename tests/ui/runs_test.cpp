@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 #include <qcustomplot.h>
 
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 #include "tests/ui/ui_test_support.h"
 #include "ui/model/realtime_runner.h"
 #include "ui/plots/comparison_plot.h"
@@ -67,7 +67,7 @@ TEST(Runs, DivergingRunIsShownAsDivergedAndTheGuiStaysResponsive) {
   waitFor([] { return false; }, 200);  // the previous study's replots are done
   // The severe overload; a fine sample time makes the run long enough to watch the GUI.
   ParamSet p = w->document()->params();
-  p.scenario.builtin = "severe";
+  p.scenario.builtin = ScenarioKind::Severe;
   p.controller.Ts = 2e-5;
   int ticksWhileBusy = 0;
   qint64 maxGap = 0;
@@ -224,7 +224,7 @@ TEST(Runs, TheBulletPlantRunsFromThePlantSelector) {
   ASSERT_GE(bullet, 0);
   plant->setCurrentIndex(bullet);
   emit plant->activated(bullet);
-  EXPECT_EQ(w->document()->params().plant.type, "bullet");
+  EXPECT_EQ(w->document()->params().plant.type, PlantType::Bullet);
   EXPECT_TRUE(friction->isEnabled());
   ASSERT_TRUE(w.waitCurrent(60000));
   const ModeRun& run = w->currentStudy()->runs.front();
@@ -247,7 +247,7 @@ TEST(Runs, APlantThatRefusesTheSetIsShownWhereItIs) {
   // The panel accepts crank masses 0 (the model plant can do without them); the Bullet plant
   // refuses massless cranks: the run reports it on the field, the studio carries on.
   ParamSet p = w->document()->params();
-  p.plant.type = "bullet";
+  p.plant.type = PlantType::Bullet;
   p.plant.mismatch.crank_mass_scale = 0;
   w->document()->change(p, "massless cranks on Bullet");
   ASSERT_TRUE(w.waitCurrent(60000));

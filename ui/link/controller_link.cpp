@@ -11,11 +11,11 @@
 #include <limits>
 
 #include "core/common/error.hpp"
-#include "core/io/param_diff.hpp"
-#include "core/io/param_json.hpp"
+#include "core/params/param_diff.hpp"
+#include "core/params/param_json.hpp"
 #include "core/link/canonical_json.hpp"
 #include "core/link/challenge_response.hpp"
-#include "core/link/sha256.hpp"
+#include "core/common/sha256.hpp"
 
 namespace fivebar::ui {
 

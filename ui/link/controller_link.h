@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/link/controller_state.hpp"
 #include "core/link/error_budget.hpp"
 #include "core/link/frame_decoder.hpp"

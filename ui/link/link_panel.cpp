@@ -24,7 +24,7 @@
 #include <QVBoxLayout>
 #include <cmath>
 
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 #include "ui/link/telemetry_overlay.h"
 #include "ui/model/studio_document.h"
 

@@ -10,7 +10,7 @@
 #include <functional>
 #include <vector>
 
-#include "core/io/param_diff.hpp"
+#include "core/params/param_diff.hpp"
 #include "ui/link/controller_link.h"
 
 class QCheckBox;

@@ -117,7 +117,7 @@ void TelemetryOverlay::append(const TelemetrySample& s) {
     r[kSegment] = 0;
     r[kPart] = 0;
   }
-  if (params_ && params_->saturation.mode == "static") {
+  if (params_ && params_->saturation.mode == SaturationMode::Static) {
     r[kUmaxX] = params_->saturation.u_max[0];
     r[kUmaxY] = params_->saturation.u_max[1];
   }  // eq. (24) bounds depend on the state: not in the telemetry, t_sat unknown (NaN)
@@ -150,7 +150,7 @@ void TelemetryOverlay::finish() {
   } else {
     metrics_.reason = "no run to measure";
   }
-  if (params_ && params_->saturation.mode != "static") metrics_.t_sat = std::nan("");
+  if (params_ && params_->saturation.mode != SaturationMode::Static) metrics_.t_sat = std::nan("");
   if (endReason_ && *endReason_ != link::StateReason::kRunComplete && !faulted_)
     incomplete_ = tr("stopped (%1)").arg(QString::fromUtf8(link::stateReasonName(*endReason_).data()));
   else if (!endReason_ && !faulted_)

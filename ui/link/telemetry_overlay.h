@@ -12,7 +12,7 @@
 #include <optional>
 
 #include "core/control/trajectory.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/sim/metrics.hpp"
 #include "core/sim/trace.hpp"
 #include "ui/link/controller_link.h"

@@ -9,7 +9,7 @@
 #include <QString>
 #include <optional>
 
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar::ui {
 

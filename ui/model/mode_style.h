@@ -7,6 +7,8 @@
 #include <QString>
 #include <string>
 
+#include "core/params/enums.hpp"
+
 namespace fivebar::ui {
 
 struct ModeStyle {
@@ -22,6 +24,12 @@ inline QColor modeColor(const std::string& mode) { return modeStyle(mode).color;
 inline QString modeLabel(const std::string& mode) { return modeStyle(mode).label; }
 /// A small filled swatch in the mode's colour (toolbar buttons, menus).
 QIcon modeIcon(const std::string& mode);
+// The studio keys its lanes by name (a lane may be the controller's, not a mode); the core's
+// results carry the enum.
+inline const ModeStyle& modeStyle(AwMode mode) { return modeStyle(name(mode)); }
+inline QColor modeColor(AwMode mode) { return modeStyle(mode).color; }
+inline QString modeLabel(AwMode mode) { return modeStyle(mode).label; }
+inline QIcon modeIcon(AwMode mode) { return modeIcon(name(mode)); }
 
 /// The colour of the reference trajectory and of limits.
 QColor referenceColor();

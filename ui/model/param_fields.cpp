@@ -2,212 +2,159 @@
 
 #include <QMap>
 #include <QRegularExpression>
+#include <cmath>
+
+#include "core/common/error.hpp"
+#include "core/params/schema.hpp"
 
 namespace fivebar::ui {
 namespace {
 
-ParamField number(QString key, QString group, QString label, QString unit, double scale,
-                  double sliderMin, double sliderMax, double spinMin, double spinMax, bool log,
-                  int decimals, QString tooltip, std::function<double(const ParamSet&)> get,
-                  std::function<void(ParamSet&, double)> set) {
-  ParamField f;
-  f.kind = FieldKind::Number;
-  f.key = std::move(key);
-  f.group = std::move(group);
-  f.label = std::move(label);
-  f.unit = std::move(unit);
-  f.scale = scale;
-  f.sliderMin = sliderMin;
-  f.sliderMax = sliderMax;
-  f.spinMin = spinMin;
-  f.spinMax = spinMax;
-  f.logScale = log;
-  f.decimals = decimals;
-  f.tooltip = std::move(tooltip);
-  f.get = std::move(get);
-  f.set = std::move(set);
-  return f;
-}
-
-ParamField choice(QString key, QString group, QString label, QStringList values, QStringList labels,
-                  QString tooltip, std::function<QString(const ParamSet&)> get,
-                  std::function<void(ParamSet&, const QString&)> set) {
-  ParamField f;
-  f.kind = FieldKind::Choice;
-  f.key = std::move(key);
-  f.group = std::move(group);
-  f.label = std::move(label);
-  f.choices = std::move(values);
-  f.choiceLabels = std::move(labels);
-  f.tooltip = std::move(tooltip);
-  f.getChoice = std::move(get);
-  f.setChoice = std::move(set);
-  return f;
-}
-
-ParamField flag(QString key, QString group, QString label, QString tooltip,
-                std::function<bool(const ParamSet&)> get, std::function<void(ParamSet&, bool)> set) {
-  ParamField f;
-  f.kind = FieldKind::Flag;
-  f.key = std::move(key);
-  f.group = std::move(group);
-  f.label = std::move(label);
-  f.tooltip = std::move(tooltip);
-  f.getFlag = std::move(get);
-  f.setFlag = std::move(set);
-  return f;
-}
-
 QString q(const std::string& s) { return QString::fromStdString(s); }
+
+const FieldSpec& spec(const char* path) {
+  const FieldSpec* f = findFieldSpec(path);
+  if (!f) throw Error(std::string("param_fields: no schema row for ") + path);
+  return *f;
+}
+
+/// The schema's own words for a tooltip: "controller.D: <meaning> (eq. (12)); in [0.05, 10]".
+QString schemaTooltip(const FieldSpec& f, const QString& extra) {
+  QString t = q(f.path) + ": " + q(f.meaning);
+  if (!f.equation.empty()) t += " (" + q(f.equation) + ")";
+  if (f.type != FieldType::Enum && f.type != FieldType::Flag) {
+    t += "; " + q(f.boundText());
+    for (const CrossBound& c : f.cross) t += QString(c.strict ? ", < " : ", <= ") + q(c.other);
+  }
+  if (!extra.isEmpty()) t += "\n" + extra;
+  return t;
+}
+
+/// A numeric field: unit, domain (what can be typed), meaning and equation from the schema; the
+/// studio adds the label markup, the display unit and scale, the slider span and its scale.
+/// `path` may name a pair's element ("saturation.u_max[0]"); `both` sets both elements of a pair
+/// at once (robot.tau_max: one slider for both motors).
+ParamField number(const char* path, QString group, QString label, QString unit, double scale, double sliderMin,
+                  double sliderMax, bool log, int decimals, QString extra = {}, bool both = false) {
+  const std::string key = path;
+  const FieldSpec& f = spec(path);
+  ParamField r;
+  r.kind = FieldKind::Number;
+  r.key = q(key);
+  r.group = std::move(group);
+  r.label = std::move(label);
+  r.unit = unit.isEmpty() ? (f.unit.empty() ? QString() : q(f.unit)) : unit;
+  r.scale = scale;
+  r.sliderMin = sliderMin;
+  r.sliderMax = sliderMax;
+  // The domain: the schema's bounds in display units (an open bound: the least step the editor
+  // shows inside it; an unbounded side: 1e6 display units).
+  const double step = std::pow(10.0, -decimals), big = 1e6;
+  r.spinMin = std::isfinite(f.lo) ? f.lo * scale + (f.loOpen ? step : 0.0) : -big;
+  r.spinMax = std::isfinite(f.hi) ? f.hi * scale - (f.hiOpen ? step : 0.0) : std::max(big, sliderMax);
+  r.logScale = log;
+  r.decimals = decimals;
+  r.tooltip = schemaTooltip(f, extra);
+  r.get = [key](const ParamSet& p) { return getNumber(p, key); };
+  if (both) r.set = [key](ParamSet& p, double x) { setValue(p, key, nlohmann::json::array({x, x})); };
+  else r.set = [key](ParamSet& p, double x) { setNumber(p, key, x); };
+  if (both) r.get = [key](const ParamSet& p) { return getNumber(p, key + "[0]"); };
+  return r;
+}
+
+/// An enum field: the values are the schema's names; the studio adds their labels.
+ParamField choice(const char* path, QString group, QString label, QStringList labels, QString extra = {}) {
+  const std::string key = path;
+  const FieldSpec& f = spec(path);
+  ParamField r;
+  r.kind = FieldKind::Choice;
+  r.key = q(key);
+  r.group = std::move(group);
+  r.label = std::move(label);
+  for (const std::string& n : f.names) r.choices << q(n);
+  r.choiceLabels = labels.size() == r.choices.size() ? labels : r.choices;
+  r.tooltip = schemaTooltip(f, extra);
+  r.getChoice = [key](const ParamSet& p) { return q(getValue(p, key).get<std::string>()); };
+  r.setChoice = [key](ParamSet& p, const QString& s) { setValue(p, key, s.toStdString()); };
+  return r;
+}
+
+ParamField flag(const char* path, QString group, QString label, QString extra = {}) {
+  const std::string key = path;
+  ParamField r;
+  r.kind = FieldKind::Flag;
+  r.key = q(key);
+  r.group = std::move(group);
+  r.label = std::move(label);
+  r.tooltip = schemaTooltip(spec(path), extra);
+  r.getFlag = [key](const ParamSet& p) { return getValue(p, key).get<bool>(); };
+  r.setFlag = [key](ParamSet& p, bool on) { setValue(p, key, on); };
+  return r;
+}
 
 std::vector<ParamField> build() {
   std::vector<ParamField> v;
   const QString C = "Controller", A = "Anti-windup", S = "Saturation", Sc = "Scenario", P = "Plant";
 
   // ---- Controller (eq. 10-12) ----
-  v.push_back(number("controller.D", C, "D", "", 1, 0.2, 3, 0.05, 10, false, 3,
-                     "D: damping of the cascade, eq. (12): V1, T_I, V2, T_R, T_L follow from D and "
-                     "T_el",
-                     [](const ParamSet& p) { return p.controller.D; },
-                     [](ParamSet& p, double x) { p.controller.D = x; }));
-  v.push_back(number("controller.T_el", C, "T<sub>el</sub>", "ms", 1e3, 0.1, 20, 0.01, 1000, true, 3,
-                     "T_el: inverter delay assumed by the design, eq. (10); the cascade is tuned "
-                     "from it by eq. (12)",
-                     [](const ParamSet& p) { return p.controller.T_el; },
-                     [](ParamSet& p, double x) { p.controller.T_el = x; }));
-  v.push_back(number("controller.Ts", C, "T<sub>s</sub>", "ms", 1e3, 0.02, 2, 0.001, 10, true, 3,
-                     "Ts: controller sample time; the discrete controllers of eq. (11) and the "
-                     "anti-windup filters run at 1/Ts (must be <= T_el)",
-                     [](const ParamSet& p) { return p.controller.Ts; },
-                     [](ParamSet& p, double x) { p.controller.Ts = x; }));
+  v.push_back(number("controller.D", C, "D", "", 1, 0.2, 3, false, 3));
+  v.push_back(number("controller.T_el", C, "T<sub>el</sub>", "ms", 1e3, 0.1, 20, true, 3));
+  v.push_back(number("controller.Ts", C, "T<sub>s</sub>", "ms", 1e3, 0.02, 2, true, 3));
 
   // ---- Anti-windup (eq. 13-25) ----
-  QStringList modes, modeLabels;
-  for (const auto& m : allModes()) {
-    modes << q(m);
-    modeLabels << q(m);
-  }
-  v.push_back(choice("anti_windup.mode", A, "Focus mode", modes, modeLabels,
-                     "The mode whose mechanism is drawn and whose saturation and harmonic-balance "
-                     "verdict the status bar shows: awcs eq. (13)-(14), awca eq. (18)-(19), (25)",
-                     [](const ParamSet& p) { return q(p.anti_windup.mode); },
-                     [](ParamSet& p, const QString& s) { p.anti_windup.mode = s.toStdString(); }));
-  v.push_back(number("anti_windup.T1", A, "T<sub>1</sub>", "ms", 1e3, 0.5, 100, 0.001, 10000, true, 3,
-                     "T1: anti-windup design, eq. (14): P = (T2 s + 1)/(T1 s), and the bound "
-                     "||H_delta||_1 = T1 of eq. (17); needs 0 < T2 < T1",
-                     [](const ParamSet& p) { return p.anti_windup.T1; },
-                     [](ParamSet& p, double x) { p.anti_windup.T1 = x; }));
-  v.push_back(number("anti_windup.T2", A, "T<sub>2</sub>", "ms", 1e3, 0.1, 50, 0.001, 10000, true, 3,
-                     "T2: anti-windup design, eq. (14): H_delta = T1/((T_el s + 1)(T2 s + 1)); "
-                     "needs 0 < T2 < T1",
-                     [](const ParamSet& p) { return p.anti_windup.T2; },
-                     [](ParamSet& p, double x) { p.anti_windup.T2 = x; }));
-  v.push_back(choice("anti_windup.gamma_rest", A, "γ at rest", {"zero", "last"},
-                     {"zero (paper)", "last direction"},
-                     "gamma_rest: the coupling gamma(i,j) of eq. (18) while the reference rests: "
-                     "zero (footnote to eq. 18) or the last direction of motion",
-                     [](const ParamSet& p) { return q(p.anti_windup.gamma_rest); },
-                     [](ParamSet& p, const QString& s) { p.anti_windup.gamma_rest = s.toStdString(); }));
-  v.push_back(choice("anti_windup.k_select", A, "Axis k", {"overload", "dominant"},
-                     {"largest overload", "dominant motion"},
-                     "k_select: the saturated axis k of eq. (19), (25) when both axes saturate: "
-                     "largest |u_i|/u_max,i or largest |xdot_ref,i|",
-                     [](const ParamSet& p) { return q(p.anti_windup.k_select); },
-                     [](ParamSet& p, const QString& s) { p.anti_windup.k_select = s.toStdString(); }));
-  v.push_back(number("anti_windup.gamma_max", A, "γ<sub>max</sub>", "", 1, 1, 1000, 1, 1e6, true, 2,
-                     "gamma_max: |gamma(i,k)| of eq. (18) is clipped to this (gamma grows without "
-                     "bound as xdot_k,ref -> 0); enters the bound of eq. (21)",
-                     [](const ParamSet& p) { return p.anti_windup.gamma_max; },
-                     [](ParamSet& p, double x) { p.anti_windup.gamma_max = x; }));
-  v.push_back(number("anti_windup.T_t", A, "T<sub>t</sub>", "ms", 1e3, 0.5, 100, 0.01, 10000, true, 3,
-                     "T_t: tracking time constant of back-calculation (modes backcalc and vector), "
-                     "the classical alternative to eq. (13)",
-                     [](const ParamSet& p) { return p.anti_windup.T_t; },
-                     [](ParamSet& p, double x) { p.anti_windup.T_t = x; }));
+  v.push_back(choice("anti_windup.mode", A, "Focus mode", {},
+                     "The mode whose mechanism is drawn and whose saturation and harmonic-balance verdict the "
+                     "status bar shows"));
+  v.push_back(number("anti_windup.T1", A, "T<sub>1</sub>", "ms", 1e3, 0.5, 100, true, 3));
+  v.push_back(number("anti_windup.T2", A, "T<sub>2</sub>", "ms", 1e3, 0.1, 50, true, 3));
+  v.push_back(choice("anti_windup.gamma_rest", A, "γ at rest", {"zero (paper)", "last direction"}));
+  v.push_back(choice("anti_windup.k_select", A, "Axis k", {"largest overload", "dominant motion"}));
+  v.push_back(number("anti_windup.gamma_max", A, "γ<sub>max</sub>", "", 1, 1, 1000, true, 2));
+  v.push_back(number("anti_windup.T_t", A, "T<sub>t</sub>", "ms", 1e3, 0.5, 100, true, 3));
 
   // ---- Saturation (eq. 15, 24) ----
-  v.push_back(number("saturation.u_max[0]", S, "u<sub>max,x</sub>", "m/s²", 1, 1, 100, 0.001, 1e6, false, 2,
-                     "u_max,x: saturation bound of the x axis in the linear framework, eq. (15) "
-                     "(the paper: 25 m/s^2)",
-                     [](const ParamSet& p) { return p.saturation.u_max[0]; },
-                     [](ParamSet& p, double x) { p.saturation.u_max[0] = x; }));
-  v.push_back(number("saturation.u_max[1]", S, "u<sub>max,y</sub>", "m/s²", 1, 1, 100, 0.001, 1e6, false, 2,
-                     "u_max,y: saturation bound of the y axis in the linear framework, eq. (15)",
-                     [](const ParamSet& p) { return p.saturation.u_max[1]; },
-                     [](ParamSet& p, double x) { p.saturation.u_max[1] = x; }));
-  v.push_back(number("robot.tau_max", S, "τ<sub>max</sub>", "N m", 1, 1, 60, 0.01, 1e6, false, 2,
-                     "tau_max: torque limit of both motors; the inverters clip at it and eq. (24) "
-                     "derives u_max from it in torque mode",
-                     [](const ParamSet& p) { return p.robot.tau_max[0]; },
-                     [](ParamSet& p, double x) { p.robot.tau_max = {x, x}; }));
-  v.push_back(flag("saturation.mode", S, "Torque bound, eq. (24)",
-                   "saturation.mode = torque: u_max from tau_max at the current state by eq. (24), "
-                   "u_max = M_x^-1 (G tau_max - C_x xdot - eta_x); u_max then only sets the shape",
-                   [](const ParamSet& p) { return p.saturation.mode == "torque"; },
-                   [](ParamSet& p, bool on) { p.saturation.mode = on ? "torque" : "static"; }));
+  v.push_back(number("saturation.u_max[0]", S, "u<sub>max,x</sub>", "m/s²", 1, 1, 100, false, 2,
+                     "the x axis"));
+  v.push_back(number("saturation.u_max[1]", S, "u<sub>max,y</sub>", "m/s²", 1, 1, 100, false, 2,
+                     "the y axis"));
+  v.push_back(number("robot.tau_max", S, "τ<sub>max</sub>", "N m", 1, 1, 60, false, 2,
+                     "one value for both motors", true));
+  {
+    // The torque bound as a switch: on = saturation.mode torque (eq. 24), off = static.
+    ParamField f = flag("saturation.mode", S, "Torque bound, eq. (24)",
+                        "on: u_max from tau_max at the current state by eq. (24), u_max = M_x^-1 (G tau_max - "
+                        "C_x xdot - eta_x); u_max then only sets the shape");
+    f.tooltip = schemaTooltip(spec("saturation.mode"), f.tooltip.section('\n', 1));
+    f.getFlag = [](const ParamSet& p) { return p.saturation.mode == SaturationMode::Torque; };
+    f.setFlag = [](ParamSet& p, bool on) { p.saturation.mode = on ? SaturationMode::Torque : SaturationMode::Static; };
+    v.push_back(f);
+  }
 
   // ---- Scenario ----
-  v.push_back(choice("scenario.builtin", Sc, "Trajectory", {"paper", "mild", "severe", "custom"},
-                     {"paper's experiment", "mild (no saturation)", "severe overload", "custom segments"},
-                     "The reference trajectory {x_ref, xdot_ref, xddot_ref} (section IV-B): the "
-                     "paper's two-part experiment (Fig. 8, 9), a mild or a severe overload of part 2, "
-                     "or a scenario file",
-                     [](const ParamSet& p) { return q(p.scenario.builtin); },
-                     [](ParamSet& p, const QString& s) {
-                       p.scenario.builtin = s.toStdString();
-                       p.scenario.file.clear();
-                     }));
-  v.push_back(number("scenario.speed_factor", Sc, "Speed factor", "×", 1, 0.1, 10, 0.01, 100, true, 3,
-                     "speed_factor: multiplies every motion's peak acceleration, i.e. the overload "
-                     "of the saturation; durations scale by 1/sqrt(factor)",
-                     [](const ParamSet& p) { return p.scenario.speed_factor; },
-                     [](ParamSet& p, double x) { p.scenario.speed_factor = x; }));
+  {
+    ParamField f = choice("scenario.builtin", Sc, "Trajectory",
+                          {"paper's experiment", "mild (no saturation)", "severe overload", "custom segments"},
+                          "The reference trajectory {x_ref, xdot_ref, xddot_ref} (section IV-B): the paper's two-part "
+                          "experiment (Fig. 8, 9), a mild or a severe overload of part 2, or a scenario file");
+    f.setChoice = [](ParamSet& p, const QString& s) {
+      setValue(p, "scenario.builtin", s.toStdString());
+      p.scenario.file.clear();
+    };
+    v.push_back(f);
+  }
+  v.push_back(number("scenario.speed_factor", Sc, "Speed factor", "×", 1, 0.1, 10, true, 3));
 
   // ---- Plant ----
-  v.push_back(choice("plant.type", P, "Plant", {"ideal", "model", "bullet"},
-                     {"ideal (eq. 10)", "model (eq. 5a)", "Bullet multibody"},
-                     "ideal: the linearized double integrators with inverter lag of eq. (10); model: "
-                     "the nonlinear robot of eq. (5a); bullet: a Bullet multibody with friction",
-                     [](const ParamSet& p) { return q(p.plant.type); },
-                     [](ParamSet& p, const QString& s) { p.plant.type = s.toStdString(); }));
-  v.push_back(number("plant.T_el", P, "T<sub>el</sub> (real)", "ms", 1e3, 0.1, 20, 0.01, 1000, true, 3,
-                     "The drives' real inverter delay, eq. (10) (the design assumes controller.T_el)",
-                     [](const ParamSet& p) { return p.plant.T_el; },
-                     [](ParamSet& p, double x) { p.plant.T_el = x; }));
-  v.push_back(number("plant.mismatch.payload", P, "Payload", "kg", 1, 0, 2, 0, 100, false, 3,
-                     "Extra point mass at the end effector E; the controller keeps the nominal M_x "
-                     "of eq. (9)",
-                     [](const ParamSet& p) { return p.plant.mismatch.payload; },
-                     [](ParamSet& p, double x) { p.plant.mismatch.payload = x; }));
-  v.push_back(number("plant.mismatch.crank_mass_scale", P, "Crank masses", "×", 1, 0.25, 3, 0, 10, false, 3,
-                     "Factor on the crank point masses of eq. (5b) (the controller keeps the nominal "
-                     "model)",
-                     [](const ParamSet& p) { return p.plant.mismatch.crank_mass_scale; },
-                     [](ParamSet& p, double x) { p.plant.mismatch.crank_mass_scale = x; }));
-  v.push_back(number("plant.mismatch.rod_mass_scale", P, "Rod masses", "×", 1, 0.25, 3, 0, 10, false, 3,
-                     "Factor on the rod point masses of eq. (5b)",
-                     [](const ParamSet& p) { return p.plant.mismatch.rod_mass_scale; },
-                     [](ParamSet& p, double x) { p.plant.mismatch.rod_mass_scale = x; }));
-  v.push_back(number("plant.mismatch.rotor_inertia_scale", P, "Rotor inertia", "×", 1, 0.25, 3, 0, 10, false, 3,
-                     "Factor on the rotor inertia I_m of eq. (5b)",
-                     [](const ParamSet& p) { return p.plant.mismatch.rotor_inertia_scale; },
-                     [](ParamSet& p, double x) { p.plant.mismatch.rotor_inertia_scale = x; }));
-  v.push_back(number("plant.mismatch.viscous_active", P, "Motor viscous", "N m s/rad", 1, 0, 0.2, 0, 100, false, 4,
-                     "Viscous friction of each motor joint (Bullet plant only), unmodelled in eq. (5a)",
-                     [](const ParamSet& p) { return p.plant.mismatch.viscous_active; },
-                     [](ParamSet& p, double x) { p.plant.mismatch.viscous_active = x; }));
-  v.push_back(number("plant.mismatch.coulomb_active", P, "Motor Coulomb", "N m", 1, 0, 2, 0, 100, false, 3,
-                     "Coulomb friction of each motor joint (Bullet plant only)",
-                     [](const ParamSet& p) { return p.plant.mismatch.coulomb_active; },
-                     [](ParamSet& p, double x) { p.plant.mismatch.coulomb_active = x; }));
-  v.push_back(number("plant.mismatch.viscous_passive", P, "Elbow viscous", "N m s/rad", 1, 0, 0.2, 0, 100, false, 4,
-                     "Viscous friction of each passive elbow (Bullet plant only)",
-                     [](const ParamSet& p) { return p.plant.mismatch.viscous_passive; },
-                     [](ParamSet& p, double x) { p.plant.mismatch.viscous_passive = x; }));
-  v.push_back(number("plant.mismatch.coulomb_passive", P, "Elbow Coulomb", "N m", 1, 0, 2, 0, 100, false, 3,
-                     "Coulomb friction of each passive elbow (Bullet plant only)",
-                     [](const ParamSet& p) { return p.plant.mismatch.coulomb_passive; },
-                     [](ParamSet& p, double x) { p.plant.mismatch.coulomb_passive = x; }));
+  v.push_back(choice("plant.type", P, "Plant", {"ideal (eq. 10)", "model (eq. 5a)", "Bullet multibody"}));
+  v.push_back(number("plant.T_el", P, "T<sub>el</sub> (real)", "ms", 1e3, 0.1, 20, true, 3));
+  v.push_back(number("plant.mismatch.payload", P, "Payload", "kg", 1, 0, 2, false, 3));
+  v.push_back(number("plant.mismatch.crank_mass_scale", P, "Crank masses", "×", 1, 0.25, 3, false, 3));
+  v.push_back(number("plant.mismatch.rod_mass_scale", P, "Rod masses", "×", 1, 0.25, 3, false, 3));
+  v.push_back(number("plant.mismatch.rotor_inertia_scale", P, "Rotor inertia", "×", 1, 0.25, 3, false, 3));
+  v.push_back(number("plant.mismatch.viscous_active", P, "Motor viscous", "N m s/rad", 1, 0, 0.2, false, 4));
+  v.push_back(number("plant.mismatch.coulomb_active", P, "Motor Coulomb", "N m", 1, 0, 2, false, 3));
+  v.push_back(number("plant.mismatch.viscous_passive", P, "Elbow viscous", "N m s/rad", 1, 0, 0.2, false, 4));
+  v.push_back(number("plant.mismatch.coulomb_passive", P, "Elbow Coulomb", "N m", 1, 0, 2, false, 3));
   return v;
 }
 

@@ -8,7 +8,7 @@
 #include <functional>
 #include <vector>
 
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar::ui {
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/io/param_files.hpp"
 #include "core/common/error.hpp"
 
 namespace fivebar::ui {
@@ -23,7 +24,7 @@ void RealtimeRunner::configure(const ParamSet& p, const std::vector<std::string>
     Lane lane;
     lane.mode = m;
     try {
-      lane.sim = std::make_unique<Simulation>(p, m);
+      lane.sim = std::make_unique<Simulation>(withScenarioInlined(p), parseEnum<AwMode>(m, "mode"));
     } catch (const std::exception& e) {
       lane.error = e.what();
     }

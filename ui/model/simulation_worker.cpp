@@ -4,6 +4,7 @@
 #include <QThread>
 #include <mutex>
 
+#include "core/io/param_files.hpp"
 #include "core/common/error.hpp"
 #include "core/sim/simulator.hpp"
 
@@ -44,7 +45,15 @@ unsigned long long SimulationWorker::submit(const ParamSet& p, const std::vector
   job->clock.start();
   job->result = std::make_shared<StudyResult>();
   job->result->generation = job->gen;
-  job->result->params = p;
+  // A scenario file is read here, once, and its segments inlined (the core's algorithms take a
+  // scenario already read); a file that cannot be read fails the study with the file's error.
+  try {
+    job->result->params = withScenarioInlined(p);
+  } catch (const ParamError& e) {
+    job->result->params = p;
+    job->result->error = e.what();
+    job->result->errorField = e.field();
+  }
   job->result->runs.resize(modes.size());
   for (size_t i = 0; i < modes.size(); ++i) {
     job->result->runs[i].mode = modes[i];
@@ -64,7 +73,7 @@ void SimulationWorker::runGeometry(const std::shared_ptr<Job>& job) {
   StudyResult& r = *job->result;
   if (!outdated(*job)) {
     r.boundary = workspaceBoundary(r.params.robot);
-    try {
+    if (r.error.empty()) try {
       r.trajectory = std::make_shared<const Trajectory>(Trajectory::fromScenario(r.params.scenario));
     } catch (const ParamError& e) {
       r.error = e.what();
@@ -83,7 +92,7 @@ void SimulationWorker::runAnalysis(const std::shared_ptr<Job>& job) {
     clock.start();
     try {
       analysis::AnalysisOptions o;
-      o.modes = job->options.analysisModes;
+      for (const std::string& m : job->options.analysisModes) o.modes.push_back(parseEnum<AwMode>(m, "mode"));
       o.sampled = job->options.sampledLoci;
       // Gamma of eq. (18) from the direction of the last (the overloaded) part of the scenario.
       const Trajectory traj = Trajectory::fromScenario(r.params.scenario);
@@ -109,7 +118,8 @@ void SimulationWorker::runMode(const std::shared_ptr<Job>& job, size_t i) {
     return;
   }
   try {
-    Simulation sim(job->result->params, run.mode);
+    if (!job->result->error.empty()) throw ParamError(job->result->errorField, "a readable scenario", job->result->error);
+    Simulation sim(job->result->params, parseEnum<AwMode>(run.mode, "mode"));
     sim.run([this, &job] { return outdated(*job); });
     if (!sim.done()) {
       job->cancelled = true;

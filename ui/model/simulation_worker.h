@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "ui/model/study.h"
 
 namespace fivebar::ui {

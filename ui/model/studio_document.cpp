@@ -3,7 +3,8 @@
 #include <QHash>
 #include <QUndoCommand>
 
-#include "core/io/param_json.hpp"
+#include "core/io/param_files.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar::ui {
 namespace {

@@ -7,7 +7,7 @@
 #include <QString>
 #include <QUndoStack>
 
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar::ui {
 

@@ -10,10 +10,10 @@
 
 #include "core/analysis/analysis.hpp"
 #include "core/control/trajectory.hpp"
-#include "core/io/param_set.hpp"
+#include "core/params/param_set.hpp"
 #include "core/sim/metrics.hpp"
 #include "core/sim/trace.hpp"
-#include "ui/model/workspace_boundary.h"
+#include "core/model/workspace_boundary.hpp"
 
 namespace fivebar::ui {
 

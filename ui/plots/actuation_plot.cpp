@@ -58,7 +58,7 @@ void ActuationPlot::rebuildChannels(const ParamSet& p) {
       addChannel(u);
     }
     // The bounds of the focus lane (they vary with the state in torque mode, eq. 24).
-    const bool showLimits = p.saturation.mode == "torque" || p.saturation.u_max[static_cast<size_t>(axis)] < 1e3;
+    const bool showLimits = p.saturation.mode == SaturationMode::Torque || p.saturation.u_max[static_cast<size_t>(axis)] < 1e3;
     if (showLimits) {
       for (int sign : {+1, -1}) {
         Channel m;
@@ -76,7 +76,7 @@ void ActuationPlot::rebuildChannels(const ParamSet& p) {
       }
     }
     const double um = p.saturation.u_max[static_cast<size_t>(axis)];
-    if (p.saturation.mode != "torque" && um < 1e3) setValueFloor(axis, -1.1 * um, 1.1 * um);
+    if (p.saturation.mode != SaturationMode::Torque && um < 1e3) setValueFloor(axis, -1.1 * um, 1.1 * um);
     else setValueFloor(axis, 0, 0);
   }
 }

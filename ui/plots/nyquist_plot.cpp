@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kClip = 1e3;  // locus points farther out are not drawn
 
-QString modeName(const std::string& m) { return modeLabel(m); }
+QString modeName(AwMode m) { return modeLabel(m); }
 
 double minusInvN(double uhatRel) { return -1.0 / analysis::describingFunction(std::max(1.0, uhatRel)); }
 
@@ -156,7 +156,7 @@ void NyquistPlot::rebuild() {
   }
 
   // The loci: velocity view solid, full view dotted; one legend entry per mode.
-  std::vector<std::string> legendDone;
+  std::vector<AwMode> legendDone;
   for (const auto& l : a.loci) {
     if (l.sampled != sampled) continue;
     const bool vel = l.view == "velocity";
@@ -166,7 +166,7 @@ void NyquistPlot::rebuild() {
     c->setPen(pen);
     c->setName(modeName(l.mode));
     c->setProperty("view", QString::fromStdString(l.view));
-    c->setProperty("mode", QString::fromStdString(l.mode));
+    c->setProperty("mode", QString::fromStdString(name(l.mode)));
     QVector<double> t, x, y;
     for (size_t i = 0; i < l.w.size(); ++i) {
       const cplx z = l.value[i];
@@ -300,7 +300,7 @@ QString NyquistPlot::cursorText(double x, double y) const {
       if (d < best) {
         best = d;
         near = tr("%1, %2 view: ω = %3 rad/s")
-                   .arg(modeName(c->property("mode").toString().toStdString()), c->property("view").toString())
+                   .arg(modeLabel(c->property("mode").toString().toStdString()), c->property("view").toString())
                    .arg(it->t, 0, 'f', 1);
       }
     }

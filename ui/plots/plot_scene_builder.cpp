@@ -1,6 +1,6 @@
 #include "ui/plots/plot_scene_builder.h"
 
-#include "core/io/param_json.hpp"
+#include "core/params/param_json.hpp"
 #include "ui/link/telemetry_overlay.h"
 #include "ui/model/mode_style.h"
 
@@ -30,7 +30,7 @@ PlotScene PlotSceneBuilder::study(const StudyResult& r) {
     lane.error = run.error;
     scene.lanes.push_back(lane);
   }
-  scene.focusLane = runIndex(r, r.params.anti_windup.mode);
+  scene.focusLane = runIndex(r, name(r.params.anti_windup.mode));
   return scene;
 }
 
@@ -47,7 +47,7 @@ PlotScene PlotSceneBuilder::realtime(const ParamSet& params,
     lane.error = l.error;
     if (l.sim && !scene.trajectory)
       scene.trajectory = std::make_shared<const Trajectory>(l.sim->trajectory());
-    if (l.mode == params.anti_windup.mode) scene.focusLane = static_cast<int>(i);
+    if (l.mode == name(params.anti_windup.mode)) scene.focusLane = static_cast<int>(i);
     scene.lanes.push_back(lane);
   }
   return scene;

@@ -13,6 +13,7 @@
 #include <QVBoxLayout>
 #include <algorithm>
 
+#include "core/io/param_files.hpp"
 #include "core/common/error.hpp"
 #include "core/control/trajectory.hpp"
 #include "core/model/fivebar.hpp"
@@ -217,7 +218,7 @@ bool ParamPanel::tryChange(const QString& key, const std::function<void(ParamSet
     validate(next);
     if (key.startsWith("scenario.")) {
       // The scenario must stay inside the workspace (Trajectory::check names the segment).
-      const Trajectory traj = Trajectory::fromScenario(next.scenario);
+      const Trajectory traj = Trajectory::fromScenario(withScenarioInlined(next).scenario);
       traj.check(FiveBar(next.robot));
     }
   } catch (const ParamError& e) {
@@ -314,7 +315,7 @@ void ParamPanel::syncFromDocument() {
     }
   }
   // Friction is the Bullet plant's only.
-  const bool bullet = p.plant.type == "bullet";
+  const bool bullet = p.plant.type == PlantType::Bullet;
   for (auto it = numbers_.begin(); it != numbers_.end(); ++it)
     if (isFriction(it.key())) {
       it.value()->setEnabled(bullet);

@@ -80,12 +80,12 @@ QString StudioStatusBar::verdictText(const analysis::AnalysisResult* a, const QS
                                      std::string focus) {
   if (!a) return error.isEmpty() ? tr("HB: —") : tr("HB: analysis failed");
   bool present = false;
-  for (const auto& v : a->verdicts) present = present || v.mode == focus;
-  if (!present && !a->verdicts.empty()) focus = a->verdicts.front().mode;
+  for (const auto& v : a->verdicts) present = present || name(v.mode) == focus;
+  if (!present && !a->verdicts.empty()) focus = name(a->verdicts.front().mode);
   // Short: "no limit cycle" when both views agree, else the predicted cycle (details: tooltip).
   QStringList margins, cycles;
   for (const auto& v : a->verdicts) {
-    if (v.mode != focus || v.sampled || !v.applicable) continue;
+    if (name(v.mode) != focus || v.sampled || !v.applicable) continue;
     if (!v.limit_cycle) {
       margins << QString::number(v.margin, 'f', 2);
     } else {

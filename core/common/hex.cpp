@@ -1,6 +1,6 @@
-#include "core/link/hex.hpp"
+#include "core/common/hex.hpp"
 
-namespace fivebar::link {
+namespace fivebar {
 
 namespace {
 
@@ -54,4 +54,4 @@ bool isLowerHex(std::string_view text, std::size_t digits) {
   return true;
 }
 
-}  // namespace fivebar::link
+}  // namespace fivebar

@@ -1,8 +1,8 @@
-#include "core/link/utf8.hpp"
+#include "core/common/utf8.hpp"
 
 #include <cstdint>
 
-namespace fivebar::link {
+namespace fivebar {
 
 bool isValidUtf8(std::string_view text) {
   std::size_t i = 0;
@@ -49,4 +49,4 @@ bool isValidUtf8(std::string_view text) {
   return true;
 }
 
-}  // namespace fivebar::link
+}  // namespace fivebar

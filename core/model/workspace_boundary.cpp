@@ -1,4 +1,4 @@
-#include "ui/model/workspace_boundary.h"
+#include "core/model/workspace_boundary.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include "core/model/fivebar.hpp"
 
-namespace fivebar::ui {
+namespace fivebar {
 namespace {
 
 std::string geometryKey(const RobotParams& r) {
@@ -148,4 +148,4 @@ std::shared_ptr<const WorkspaceBoundary> workspaceBoundary(const RobotParams& ro
   return cache.emplace(key, std::move(w)).first->second;
 }
 
-}  // namespace fivebar::ui
+}  // namespace fivebar

@@ -1,12 +1,12 @@
-#include "core/link/sha256.hpp"
+#include "core/common/sha256.hpp"
 
 #include <openssl/evp.h>
 
 #include <stdexcept>
 
-#include "core/link/hex.hpp"
+#include "core/common/hex.hpp"
 
-namespace fivebar::link {
+namespace fivebar {
 
 Sha256Digest sha256(ByteView data) {
   Sha256Digest digest{};
@@ -22,4 +22,4 @@ std::string sha256Hex(std::string_view text) {
   return toHex(sha256(asBytes(text)));
 }
 
-}  // namespace fivebar::link
+}  // namespace fivebar

@@ -1,8 +1,8 @@
-#include "core/link/crc32.hpp"
+#include "core/common/crc32.hpp"
 
 #include <array>
 
-namespace fivebar::link {
+namespace fivebar {
 
 namespace {
 
@@ -30,4 +30,4 @@ std::uint32_t crc32(ByteView data, std::uint32_t crc) {
   return c ^ 0xFFFFFFFFu;
 }
 
-}  // namespace fivebar::link
+}  // namespace fivebar

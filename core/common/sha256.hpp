@@ -7,9 +7,9 @@
 #include <string>
 #include <string_view>
 
-#include "core/link/byte_io.hpp"
+#include "core/common/bytes.hpp"
 
-namespace fivebar::link {
+namespace fivebar {
 
 using Sha256Digest = std::array<std::uint8_t, 32>;
 
@@ -17,4 +17,4 @@ Sha256Digest sha256(ByteView data);
 /// 64 lowercase hex digits of the SHA-256 of the bytes of `text`.
 std::string sha256Hex(std::string_view text);
 
-}  // namespace fivebar::link
+}  // namespace fivebar

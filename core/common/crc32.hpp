@@ -7,12 +7,12 @@
 
 #include <cstdint>
 
-#include "core/link/byte_io.hpp"
+#include "core/common/bytes.hpp"
 
-namespace fivebar::link {
+namespace fivebar {
 
 /// CRC-32 of `data`, continuing from `crc` (the CRC of the bytes before; 0 to start).
 /// crc32(b, crc32(a)) == crc32(a followed by b), as with zlib.
 std::uint32_t crc32(ByteView data, std::uint32_t crc = 0);
 
-}  // namespace fivebar::link
+}  // namespace fivebar

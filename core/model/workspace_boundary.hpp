@@ -10,7 +10,7 @@
 
 #include "core/model/robot_params.hpp"
 
-namespace fivebar::ui {
+namespace fivebar {
 
 struct WorkspaceBoundary {
   double x0 = 0, y0 = 0;  ///< grid origin (m), cell centres at x0 + i dx
@@ -27,4 +27,4 @@ WorkspaceBoundary computeWorkspaceBoundary(const RobotParams& robot, int n = 181
 /// The same, cached per geometry (thread-safe).
 std::shared_ptr<const WorkspaceBoundary> workspaceBoundary(const RobotParams& robot);
 
-}  // namespace fivebar::ui
+}  // namespace fivebar

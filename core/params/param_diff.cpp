@@ -1,4 +1,4 @@
-#include "core/io/param_diff.hpp"
+#include "core/params/param_diff.hpp"
 
 #include <set>
 

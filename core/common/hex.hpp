@@ -5,9 +5,9 @@
 #include <string>
 #include <string_view>
 
-#include "core/link/byte_io.hpp"
+#include "core/common/bytes.hpp"
 
-namespace fivebar::link {
+namespace fivebar {
 
 /// Two lowercase hex digits per byte.
 std::string toHex(ByteView bytes);
@@ -17,4 +17,4 @@ std::optional<Bytes> fromHex(std::string_view hex);
 /// True for exactly `digits` lowercase hex digits (the form of every hash on the wire).
 bool isLowerHex(std::string_view text, std::size_t digits);
 
-}  // namespace fivebar::link
+}  // namespace fivebar

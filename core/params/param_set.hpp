@@ -1,7 +1,10 @@
 #pragma once
 // The parameter set: everything one run needs (robot, controller, anti-windup, saturation,
-// scenario, plant, simulation). One versioned JSON format (core/io/param_json), documented
-// field by field in docs/parameters.md.
+// scenario, plant, simulation), as plain values. Every field is described once, in the schema
+// (core/params/schema.cpp: path, type, unit, default, bounds, equation, meaning); validation,
+// JSON, get/set by dotted path, the exports' units, the studio's widgets and
+// docs/parameters.md's tables all come from that table. The options are enums, each with one
+// name table (core/params/enums.hpp), so that the 4 kHz loop compares enums, not strings.
 
 #include <array>
 #include <optional>
@@ -9,6 +12,7 @@
 #include <vector>
 
 #include "core/model/robot_params.hpp"
+#include "core/params/enums.hpp"
 
 namespace fivebar {
 
@@ -18,47 +22,47 @@ struct ControllerParams {
   double D = 0.70710678118654752;  ///< damping of the cascade (eq. 12)
   double T_el = 1e-3;              ///< inverter delay assumed by the design (s), eq. (10)
   double Ts = 2.5e-4;              ///< controller sample time (s)
-  std::string discretization = "tustin";  ///< "tustin" | "backward_euler"
+  Discretization discretization = Discretization::Tustin;
   bool velocity_feedforward = true;       ///< xdot_ref into the velocity loop
   bool acceleration_feedforward = true;   ///< xddot_ref into u
 };
 
 /// Anti-windup strategies (selected by name, core/control/anti_windup).
 struct AntiWindupParams {
-  std::string mode = "awca";  ///< linear | saturated | awcs | awca | clamping | backcalc | vector
+  AwMode mode = AwMode::Awca;
   double T1 = 7e-3;           ///< eq. (14)
   double T2 = 1.75e-3;        ///< eq. (14), 0 < T2 < T1
-  /// gamma while the reference rests (eq. 18 footnote): "zero" (the paper) or "last"
-  /// (the last direction of motion).
-  std::string gamma_rest = "last";
-  /// Which axis is k when both saturate: "overload" (largest |u_i|/u_max,i) or "dominant"
-  /// (largest |xdot_ref,i|).
-  std::string k_select = "overload";
+  /// gamma while the reference rests (eq. 18 footnote): zero (the paper) or the last direction
+  /// of motion.
+  GammaRest gamma_rest = GammaRest::Last;
+  /// Which axis is k when both saturate: the largest |u_i|/u_max,i (overload) or the largest
+  /// |xdot_ref,i| (dominant).
+  KSelect k_select = KSelect::Overload;
   double gamma_max = 10.0;  ///< |gamma(i,k)| is clipped to this (eq. 18 blows up as xdot_k,ref -> 0)
   double T_t = 7e-3;        ///< tracking time constant of back-calculation (s)
 };
 
 struct SaturationParams {
   std::array<double, 2> u_max{25.0, 25.0};  ///< per-axis bound in the linear framework (m/s^2)
-  /// "static": u_max as given; "torque": eq. (24), the largest box s * u_max that keeps every
+  /// static: u_max as given; torque: eq. (24), the largest box s * u_max that keeps every
   /// torque within tau_max at the current state (u_max then only gives the box's shape).
-  std::string mode = "static";
+  SaturationMode mode = SaturationMode::Static;
 };
 
 /// One segment of a scenario (C^2-continuous references).
 struct SegmentSpec {
-  std::string type = "line";  ///< line | arc | rest
+  SegmentType type = SegmentType::Line;
   Vec2 to = Vec2::Zero();     ///< line: end point (m)
   Vec2 center = Vec2::Zero(); ///< arc: centre (m); the arc starts at the current point
   double angle = 0;           ///< arc: signed swept angle (rad), positive counter-clockwise
   double duration = 0;        ///< s (for motions: if 0, derived from peak_accel)
   double peak_accel = 0;      ///< m/s^2: peak |xddot_ref| of the dominant axis, if duration = 0
-  std::string profile = "quintic";  ///< quintic | cycloidal
+  ProfileKind profile = ProfileKind::Quintic;
 };
 
 struct ScenarioParams {
-  std::string builtin = "paper";  ///< paper | mild | severe | custom (then `segments`)
-  std::string file;               ///< a scenario JSON file (overrides builtin when set)
+  ScenarioKind builtin = ScenarioKind::Paper;  ///< custom: `start` and `segments`
+  std::string file;  ///< a scenario file (overrides builtin when set; io inlines it before a run)
   Vec2 start{0.10, 0.25};         ///< custom: start point (m)
   std::vector<SegmentSpec> segments;  ///< custom
   /// Multiplies every motion's peak acceleration (the overload) by this factor: durations
@@ -79,7 +83,7 @@ struct MismatchParams {
 };
 
 struct PlantParams {
-  std::string type = "model";  ///< ideal | model | bullet
+  PlantType type = PlantType::Model;
   double T_el = 1e-3;          ///< the drives' real inverter delay (s)
   int substeps = 1;            ///< integrator sub-steps per controller sample
   MismatchParams mismatch;
@@ -102,14 +106,11 @@ struct ParamSet {
   SimulationParams simulation;
 };
 
-/// The modes of the paper's Fig. 14 and the classical alternatives.
-inline const std::vector<std::string>& allModes() {
-  static const std::vector<std::string> m{"linear", "saturated", "awcs", "awca",
-                                          "clamping", "backcalc", "vector"};
-  return m;
-}
+/// The modes of the paper's Fig. 14 and the classical alternatives, in their table's order.
+const std::vector<AwMode>& allModes();
 
-/// Validates every field (throws ParamError naming the field, the bound and the value).
+/// Validates every field against the schema's bounds, static and cross-field (throws ParamError
+/// naming the field, the bound and the value).
 void validate(const ParamSet& p);
 
 /// The robot the plant really is: nominal robot with the mismatch applied.
