@@ -50,11 +50,13 @@ void plantStepBullet(benchmark::State& state) {
 
 void closedLoopStepBullet(benchmark::State& state) {
   fivebar::ParamSet p;
-  auto sim = std::make_unique<fivebar::Simulation>(p, fivebar::AwMode::Awca, fivebar::PlantType::Bullet);
+  auto sim =
+      std::make_unique<fivebar::Simulation>(p, fivebar::AwMode::Awca, fivebar::PlantType::Bullet);
   for (auto _ : state) {
     if (!sim->step()) {
       state.PauseTiming();
-      sim = std::make_unique<fivebar::Simulation>(p, fivebar::AwMode::Awca, fivebar::PlantType::Bullet);
+      sim = std::make_unique<fivebar::Simulation>(p, fivebar::AwMode::Awca,
+                                                  fivebar::PlantType::Bullet);
       state.ResumeTiming();
     }
   }

@@ -37,13 +37,17 @@ void closedLoopStep(benchmark::State& state, fivebar::PlantType plant) {
   benchmark::DoNotOptimize(sim->trace().rows.back());
 }
 
-void closedLoopStepModel(benchmark::State& state) { closedLoopStep(state, fivebar::PlantType::Model); }
-void closedLoopStepIdeal(benchmark::State& state) { closedLoopStep(state, fivebar::PlantType::Ideal); }
+void closedLoopStepModel(benchmark::State& state) {
+  closedLoopStep(state, fivebar::PlantType::Model);
+}
+void closedLoopStepIdeal(benchmark::State& state) {
+  closedLoopStep(state, fivebar::PlantType::Ideal);
+}
 
 void compare4Modes(benchmark::State& state) {
   const ParamSet p;
   const std::vector<fivebar::AwMode> modes{fivebar::AwMode::Linear, fivebar::AwMode::Saturated,
-                                          fivebar::AwMode::Awcs, fivebar::AwMode::Awca};
+                                           fivebar::AwMode::Awcs, fivebar::AwMode::Awca};
   for (auto _ : state) {
     const auto runs = fivebar::simulateModes(p, modes, {}, 2);
     benchmark::DoNotOptimize(runs.data());

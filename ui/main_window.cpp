@@ -1,5 +1,5 @@
-#include "core/params/presets.hpp"
 #include "ui/main_window.h"
+#include "core/params/presets.hpp"
 
 #include <QAction>
 #include <QActionGroup>
@@ -385,7 +385,8 @@ void MainWindow::applyPreset(const QString& presetName) {
   try {
     p = fivebar::applyPreset(doc_->params(), preset->name);
   } catch (const ParamError& e) {
-    statusBar()->showMessage(tr("Preset %1 not applied: %2").arg(presetName, QString::fromUtf8(e.what())), 8000);
+    statusBar()->showMessage(
+        tr("Preset %1 not applied: %2").arg(presetName, QString::fromUtf8(e.what())), 8000);
     return;
   }
   const QString label = tr("Preset: %1").arg(QString::fromStdString(preset->title));

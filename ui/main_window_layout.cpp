@@ -260,7 +260,8 @@ void MainWindow::buildActions() {
   for (const auto& m : allModes()) {
     auto* a = new QAction(modeIcon(m), modeLabel(m), this);
     a->setCheckable(true);
-    a->setChecked(std::find(kDefaultModes.begin(), kDefaultModes.end(), name(m)) != kDefaultModes.end());
+    a->setChecked(std::find(kDefaultModes.begin(), kDefaultModes.end(), name(m)) !=
+                  kDefaultModes.end());
     a->setToolTip(tr("%1: %2").arg(modeLabel(m), modeStyle(m).description));
     a->setObjectName("mode_" + QString::fromStdString(name(m)));
     connect(a, &QAction::toggled, this, [this] {
@@ -363,7 +364,8 @@ void MainWindow::buildToolbars() {
     QString title = QString::fromStdString(pr.title);
     title[0] = title[0].toUpper();
     presetCombo_->addItem(title, QString::fromStdString(pr.name));
-    presetCombo_->setItemData(presetCombo_->count() - 1, QString::fromStdString(pr.description), Qt::ToolTipRole);
+    presetCombo_->setItemData(presetCombo_->count() - 1, QString::fromStdString(pr.description),
+                              Qt::ToolTipRole);
   }
   presetCombo_->setToolTip(tr("Presets change the scenario and the saturation (one undo step)"));
   connect(presetCombo_, &QComboBox::activated, this, [this](int i) {

@@ -5,11 +5,11 @@
 #include <QElapsedTimer>
 #include <QFile>
 #include <QFileInfo>
-#include <QLineEdit>
-#include <QSpinBox>
 #include <QImage>
+#include <QLineEdit>
 #include <QPixmap>
 #include <QRegularExpression>
+#include <QSpinBox>
 #include <QStyleFactory>
 #include <QTimer>
 #include <cstdio>
@@ -25,7 +25,9 @@
 #include "ui/plots/plot_panel.h"
 
 // Resources of a static library are registered explicitly (outside any namespace).
-static void initStudioResources() { Q_INIT_RESOURCE(resources); }
+static void initStudioResources() {
+  Q_INIT_RESOURCE(resources);
+}
 
 namespace fivebar::ui {
 
@@ -41,7 +43,8 @@ void initStudioApplication() {
   }
 }
 
-bool renderRealtimeScreenshot(MainWindow& w, const QString& path, double t, int timeoutMs, QString* error) {
+bool renderRealtimeScreenshot(MainWindow& w, const QString& path, double t, int timeoutMs,
+                              QString* error) {
   // The first instant study gives the analysis (Nyquist, verdict) a head start.
   renderScreenshot(w, QString(), timeoutMs, nullptr);
   w.setRunMode(MainWindow::RunMode::Realtime);
@@ -50,7 +53,8 @@ bool renderRealtimeScreenshot(MainWindow& w, const QString& path, double t, int 
   clock.start();
   while (rt->simTime() < t && !rt->finished() && clock.elapsed() < timeoutMs) {
     const double need = t - rt->simTime();
-    for (long k = 0; k < 64 && need > 0 && rt->simTime() < t && !rt->finished(); ++k) rt->stepOnce();
+    for (long k = 0; k < 64 && need > 0 && rt->simTime() < t && !rt->finished(); ++k)
+      rt->stepOnce();
     QApplication::processEvents(QEventLoop::AllEvents, 5);
   }
   QElapsedTimer settle;
@@ -70,7 +74,9 @@ QSize parseSize(const QString& text) {
   const auto m = re.match(text);
   if (!m.hasMatch()) return {};
   const QSize s(m.captured(1).toInt(), m.captured(2).toInt());
-  return (s.width() >= 320 && s.height() >= 240 && s.width() <= 10000 && s.height() <= 10000) ? s : QSize();
+  return (s.width() >= 320 && s.height() >= 240 && s.width() <= 10000 && s.height() <= 10000)
+             ? s
+             : QSize();
 }
 
 bool waitUntil(const std::function<bool()>& done, int timeoutMs) {
@@ -117,30 +123,46 @@ bool runOnController(MainWindow& w, int timeoutMs, QString* error) {
   };
   ControllerLink* link = w.controllerLink();
   LinkPanel* panel = w.linkPanel();
-  if (!waitUntil([&] { return link->status() == ControllerLink::Status::Connected && !link->controllerParamsHash().empty(); },
-                 timeoutMs))
+  if (!waitUntil(
+          [&] {
+            return link->status() == ControllerLink::Status::Connected &&
+                   !link->controllerParamsHash().empty();
+          },
+          timeoutMs))
     return fail(QStringLiteral("not connected: %1").arg(link->statusText()));
-  if (!waitUntil([&] { return w.currentStudy() != nullptr; }, timeoutMs)) return fail(QStringLiteral("no local simulation"));
+  if (!waitUntil([&] { return w.currentStudy() != nullptr; }, timeoutMs))
+    return fail(QStringLiteral("no local simulation"));
   std::optional<UploadResult> up;
-  auto c = QObject::connect(link, &ControllerLink::uploadFinished, [&](const UploadResult& r) { up = r; });
+  auto c = QObject::connect(link, &ControllerLink::uploadFinished,
+                            [&](const UploadResult& r) { up = r; });
   panel->setConfirmer([](const std::vector<JsonDifference>&, const QString&) { return true; });
   if (!panel->uploadNow()) return fail(link->lastError());
   waitUntil([&] { return up.has_value(); }, timeoutMs);
   QObject::disconnect(c);
-  if (!up || !up->ok) return fail(up ? up->message + " " + up->violations.join("; ") : QStringLiteral("no answer to the upload"));
+  if (!up || !up->ok)
+    return fail(up ? up->message + " " + up->violations.join("; ")
+                   : QStringLiteral("no answer to the upload"));
   using link::ControllerState;
   using link::MessageType;
   // From wherever an earlier session left it: safe_hold -> idle, fault -> idle, then armed.
-  if (link->controllerState() == ControllerState::kSafeHold) link->sendCommand(MessageType::kDisarm);
-  if (link->controllerState() == ControllerState::kFault) link->sendCommand(MessageType::kResetFault);
-  waitUntil([&] { return link->controllerState() == ControllerState::kIdle || link->controllerState() == ControllerState::kArmed; },
-            2000);
+  if (link->controllerState() == ControllerState::kSafeHold)
+    link->sendCommand(MessageType::kDisarm);
+  if (link->controllerState() == ControllerState::kFault)
+    link->sendCommand(MessageType::kResetFault);
+  waitUntil(
+      [&] {
+        return link->controllerState() == ControllerState::kIdle ||
+               link->controllerState() == ControllerState::kArmed;
+      },
+      2000);
   if (link->controllerState() == ControllerState::kIdle) link->sendCommand(MessageType::kArm);
   if (!waitUntil([&] { return link->controllerState() == ControllerState::kArmed; }, timeoutMs))
     return fail(QStringLiteral("the controller did not arm"));
   const int before = w.telemetryOverlay()->runs();
   link->sendCommand(MessageType::kStart);
-  if (!waitUntil([&] { return w.telemetryOverlay()->runs() > before && w.telemetryOverlay()->finished(); }, timeoutMs))
+  if (!waitUntil(
+          [&] { return w.telemetryOverlay()->runs() > before && w.telemetryOverlay()->finished(); },
+          timeoutMs))
     return fail(QStringLiteral("the run did not end within %1 s").arg(timeoutMs / 1000));
   waitUntil([] { return false; }, 300);  // the last replots
   return true;
@@ -156,18 +178,28 @@ int runStudio(int argc, char** argv) {
       "(Wobbe, Nguyen, Schumacher).");
   cli.addHelpOption();
   cli.addVersionOption();
-  QCommandLineOption shot("screenshot", "Render the main window after the first simulation into <png> and exit.", "png");
-  QCommandLineOption size("size", "Window size for --screenshot (default 1920x1080).", "WxH", "1920x1080");
-  QCommandLineOption realtimeAt("realtime-at",
-                                "With --screenshot: run in real time (as fast as possible) up to simulated "
-                                "time <t> s, pause, then render.",
-                                "t");
-  QCommandLineOption connectTo("connect", QStringLiteral("Connect the link panel to a fivebar-controller at <host[:port]> "
-                                "(default port %1).").arg(link::kDefaultPort), "host[:port]");
-  QCommandLineOption secretFile("secret-file", "With --connect: the shared secret of the controller.", "file");
-  QCommandLineOption controllerRun("controller-run",
-                                   "With --screenshot and --connect: upload the set, run it on the controller "
-                                   "and render once the run has ended (its telemetry overlaid).");
+  QCommandLineOption shot("screenshot",
+                          "Render the main window after the first simulation into <png> and exit.",
+                          "png");
+  QCommandLineOption size("size", "Window size for --screenshot (default 1920x1080).", "WxH",
+                          "1920x1080");
+  QCommandLineOption realtimeAt(
+      "realtime-at",
+      "With --screenshot: run in real time (as fast as possible) up to simulated "
+      "time <t> s, pause, then render.",
+      "t");
+  QCommandLineOption connectTo(
+      "connect",
+      QStringLiteral("Connect the link panel to a fivebar-controller at <host[:port]> "
+                     "(default port %1).")
+          .arg(link::kDefaultPort),
+      "host[:port]");
+  QCommandLineOption secretFile("secret-file",
+                                "With --connect: the shared secret of the controller.", "file");
+  QCommandLineOption controllerRun(
+      "controller-run",
+      "With --screenshot and --connect: upload the set, run it on the controller "
+      "and render once the run has ended (its telemetry overlaid).");
   cli.addOption(shot);
   cli.addOption(size);
   cli.addOption(realtimeAt);
@@ -178,7 +210,8 @@ int runStudio(int argc, char** argv) {
   cli.process(app);
   const QStringList files = cli.positionalArguments();
   if (files.size() > 1) {
-    std::fprintf(stderr, "fivebar-studio: at most one FILE, got %lld\n", static_cast<long long>(files.size()));
+    std::fprintf(stderr, "fivebar-studio: at most one FILE, got %lld\n",
+                 static_cast<long long>(files.size()));
     return 2;
   }
 
@@ -194,7 +227,8 @@ int runStudio(int argc, char** argv) {
       port = where.mid(colon + 1).toInt(&ok);
       host = where.left(colon);
       if (!ok || port < 1 || port > 65535) {
-        std::fprintf(stderr, "fivebar-studio: --connect: expected a port in [1, 65535], got \"%s\"\n",
+        std::fprintf(stderr,
+                     "fivebar-studio: --connect: expected a port in [1, 65535], got \"%s\"\n",
                      qPrintable(where.mid(colon + 1)));
         return false;
       }
@@ -206,14 +240,15 @@ int runStudio(int argc, char** argv) {
     if (cli.isSet(secretFile)) {
       QFile f(cli.value(secretFile));
       if (!f.open(QIODevice::ReadOnly)) {
-        std::fprintf(stderr, "fivebar-studio: --secret-file: cannot read %s: %s\n", qPrintable(f.fileName()),
-                     qPrintable(f.errorString()));
+        std::fprintf(stderr, "fivebar-studio: --secret-file: cannot read %s: %s\n",
+                     qPrintable(f.fileName()), qPrintable(f.errorString()));
         return false;
       }
       panel->setSecret(f.readAll(), f.fileName());
     }
     if (!panel->connectNow()) {
-      std::fprintf(stderr, "fivebar-studio: --connect: %s\n", qPrintable(w.controllerLink()->lastError()));
+      std::fprintf(stderr, "fivebar-studio: --connect: %s\n",
+                   qPrintable(w.controllerLink()->lastError()));
       return false;
     }
     return true;
@@ -266,7 +301,8 @@ int runStudio(int argc, char** argv) {
         std::fprintf(stderr, "fivebar-studio: screenshot failed: %s\n", qPrintable(err));
         return 1;
       }
-      std::printf("wrote %s (%dx%d, real time at t = %g s)\n", qPrintable(cli.value(shot)), sz.width(), sz.height(), t);
+      std::printf("wrote %s (%dx%d, real time at t = %g s)\n", qPrintable(cli.value(shot)),
+                  sz.width(), sz.height(), t);
       return 0;
     }
     if (!renderScreenshot(w, cli.value(shot), 60000, &err)) {

@@ -22,7 +22,8 @@ void initStudioApplication();
 /// Waits (running the event loop) until `w` shows a study of its current parameters and its
 /// plots have been drawn, then grabs it into `path` (empty: only wait). False on timeout or
 /// write failure.
-bool renderScreenshot(MainWindow& w, const QString& path, int timeoutMs = 30000, QString* error = nullptr);
+bool renderScreenshot(MainWindow& w, const QString& path, int timeoutMs = 30000,
+                      QString* error = nullptr);
 /// With the link panel connected: uploads the document's set (no question), arms, starts and
 /// waits until the controller's run has ended and is overlaid on the plots.
 bool runOnController(MainWindow& w, int timeoutMs, QString* error = nullptr);

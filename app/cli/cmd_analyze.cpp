@@ -26,12 +26,15 @@ int doAnalyze(const AnalyzeOpts& o) {
   ao.realization = o.realization;
   if (!o.modes.empty()) {
     ao.modes.clear();
-    if (o.modes == "all") ao.modes = allModes();
-    else ao.modes = modeList(o.modes);
+    if (o.modes == "all")
+      ao.modes = allModes();
+    else
+      ao.modes = modeList(o.modes);
   }
   if (!o.direction.empty()) {
     if (o.direction.size() != 2)
-      throw ParamError("--direction", "two numbers (dx dy)", std::to_string(o.direction.size()) + " numbers");
+      throw ParamError("--direction", "two numbers (dx dy)",
+                       std::to_string(o.direction.size()) + " numbers");
     ao.direction = Vec2(o.direction[0], o.direction[1]);
   }
   const analysis::AnalysisResult r = analysis::analyze(p, ao);
@@ -52,13 +55,17 @@ int doAnalyze(const AnalyzeOpts& o) {
 const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>& actions) {
   static AnalyzeOpts ao;
   static Action run = [] { return doAnalyze(ao); };
-  CLI::App* a = app.add_subcommand("analyze", "frequency-domain analysis: loci, harmonic balance, norms, margins");
+  CLI::App* a = app.add_subcommand(
+      "analyze", "frequency-domain analysis: loci, harmonic balance, norms, margins");
   a->add_option("--params", ao.params, "parameter set (JSON); defaults if omitted");
   a->add_option("--json", ao.json, "write the analysis as JSON");
-  a->add_option("--loci", ao.loci, "write the loci of -L_v as CSV (mode, view, sampled, w, re, im)");
-  a->add_flag("--sampled", ao.sampled, "also analyze the sampled loop (z = e^{jwTs}, zero-order hold)");
+  a->add_option("--loci", ao.loci,
+                "write the loci of -L_v as CSV (mode, view, sampled, w, re, im)");
+  a->add_flag("--sampled", ao.sampled,
+              "also analyze the sampled loop (z = e^{jwTs}, zero-order hold)");
   a->add_option("--modes", ao.modes, "comma-separated modes or 'all' (default: linear,awcs,awca)");
-  a->add_option("--direction", ao.direction, "direction of motion for Gamma, eq. (18) (default 0.3 0.15)")
+  a->add_option("--direction", ao.direction,
+                "direction of motion for Gamma, eq. (18) (default 0.3 0.15)")
       ->expected(2);
   a->add_option("--realization", ao.realization, "KA (K_D = 0, as the controller) or KD (K_A = 0)");
   actions.emplace_back(a, &run);

@@ -37,9 +37,12 @@ void applyScenario(ParamSet& p, const std::string& s) {
 std::string cell(double v, const std::string& name) {
   std::ostringstream s;
   if (!std::isfinite(v)) return "not reached";
-  if (name == "d_max" || name == "d_lat_max") s << std::fixed << std::setprecision(3) << v * 1e3;
-  else if (name == "area") s << std::fixed << std::setprecision(2) << v * 1e6;
-  else s << std::fixed << std::setprecision(3) << v;
+  if (name == "d_max" || name == "d_lat_max")
+    s << std::fixed << std::setprecision(3) << v * 1e3;
+  else if (name == "area")
+    s << std::fixed << std::setprecision(2) << v * 1e6;
+  else
+    s << std::fixed << std::setprecision(3) << v;
   return s.str();
 }
 
@@ -53,9 +56,11 @@ int doParams(const ParamsOpts& o) {
     std::cout << schemaJson().dump(2) << "\n";
   } else if (o.markdown) {
     for (const std::string& sec : schemaSections())
-      std::cout << "### `" << (sec.empty() ? "(top level)" : sec) << "`\n\n" << schemaMarkdown(sec) << "\n";
+      std::cout << "### `" << (sec.empty() ? "(top level)" : sec) << "`\n\n"
+                << schemaMarkdown(sec) << "\n";
   } else if (o.presets) {
-    for (const Preset& pr : presets()) std::cout << pr.name << "\t" << pr.title << ": " << pr.description << "\n";
+    for (const Preset& pr : presets())
+      std::cout << pr.name << "\t" << pr.title << ": " << pr.description << "\n";
   } else {
     ParamSet p = loadParams(o.params);
     if (!o.preset.empty()) p = applyPreset(p, o.preset);
@@ -69,7 +74,9 @@ int doRun(const RunOpts& o) {
   applyScenario(p, o.scenario);
   RunResult r = simulate(withScenarioInlined(p), modeOption(o.mode), plantOption(o.plant));
   if (!o.trace.empty()) writeTraceCsv(o.trace, r.trace);
-  const nlohmann::json mj = {{"mode", r.mode}, {"plant", r.plant}, {"params_hash", paramsHash(p)},
+  const nlohmann::json mj = {{"mode", r.mode},
+                             {"plant", r.plant},
+                             {"params_hash", paramsHash(p)},
                              {"metrics", toJson(r.metrics)}};
   if (!o.metrics.empty()) writeFileAtomic(o.metrics, mj.dump(2) + "\n");
   std::cout << "mode " << r.mode << ", plant " << r.plant << ", " << r.trace.size() << " samples\n";
@@ -77,8 +84,9 @@ int doRun(const RunOpts& o) {
     std::cout << "DIVERGED: " << r.metrics.reason << "\n";
   } else {
     for (const auto& n : metricNames())
-      std::cout << "  " << std::left << std::setw(20) << metricLabel(n) << std::right << std::setw(12)
-                << cell(metricValue(r.metrics, n), n) << " " << metricUnit(n) << "\n";
+      std::cout << "  " << std::left << std::setw(20) << metricLabel(n) << std::right
+                << std::setw(12) << cell(metricValue(r.metrics, n), n) << " " << metricUnit(n)
+                << "\n";
   }
   return kExitOk;
 }
@@ -93,7 +101,8 @@ int doCompare(const CompareOpts& o) {
   int ref = -1;
   for (size_t i = 0; i < runs.size(); ++i)
     if (runs[i].mode == normalize) ref = static_cast<int>(i);
-  if (ref < 0) throw ParamError("--normalize", "one of the compared modes", "\"" + o.normalize + "\"");
+  if (ref < 0)
+    throw ParamError("--normalize", "one of the compared modes", "\"" + o.normalize + "\"");
   std::string note;
   if (runs[ref].metrics.diverged) {
     note = "(" + o.normalize + " diverged: normalized to linear instead)";
@@ -102,8 +111,8 @@ int doCompare(const CompareOpts& o) {
   }
   const std::string& plant = name(runs.front().plant);
   std::cout << "FIVEBAR comparison (paper Fig. 14): scenario "
-            << (p.scenario.file.empty() ? name(p.scenario.builtin) : p.scenario.file) << ", plant " << plant
-            << ", normalized to " << runs[ref].mode << " " << note << "\n\n";
+            << (p.scenario.file.empty() ? name(p.scenario.builtin) : p.scenario.file) << ", plant "
+            << plant << ", normalized to " << runs[ref].mode << " " << note << "\n\n";
   std::cout << std::left << std::setw(24) << "metric [unit]";
   for (const auto& r : runs) std::cout << std::right << std::setw(19) << r.mode;
   std::cout << "\n";
@@ -123,8 +132,10 @@ int doCompare(const CompareOpts& o) {
         if (std::isfinite(v) && std::isfinite(base) && base > 0) {
           // A near-zero base (awca's area on the ideal plant) would print absurd ratios.
           std::ostringstream s;
-          if (v / base > 9999) s << ">1e4";
-          else s << std::fixed << std::setprecision(2) << v / base;
+          if (v / base > 9999)
+            s << ">1e4";
+          else
+            s << std::fixed << std::setprecision(2) << v / base;
           c += " (" + s.str() + ")";
         }
       }
@@ -139,11 +150,12 @@ int doCompare(const CompareOpts& o) {
   }
   std::cout << "\n";
   if (!o.json.empty()) {
-    nlohmann::json j{{"plant", plant},
-                     {"scenario", p.scenario.file.empty() ? name(p.scenario.builtin) : p.scenario.file},
-                     {"normalized_to", runs[ref].mode},
-                     {"params_hash", paramsHash(p)},
-                     {"runs", jr}};
+    nlohmann::json j{
+        {"plant", plant},
+        {"scenario", p.scenario.file.empty() ? name(p.scenario.builtin) : p.scenario.file},
+        {"normalized_to", runs[ref].mode},
+        {"params_hash", paramsHash(p)},
+        {"runs", jr}};
     writeFileAtomic(o.json, j.dump(2) + "\n");
   }
   return kExitOk;
@@ -152,19 +164,24 @@ int doCompare(const CompareOpts& o) {
 const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>& actions) {
   static ParamsOpts po;
   static Action params = [] { return doParams(po); };
-  CLI::App* pa = app.add_subcommand("params", "print the default parameter set (JSON), a preset of it, or the schema");
+  CLI::App* pa = app.add_subcommand(
+      "params", "print the default parameter set (JSON), a preset of it, or the schema");
   pa->add_option("--params", po.params, "start from this parameter set instead of the defaults");
   pa->add_option("--preset", po.preset, "apply a named preset (fivebar params --list-presets)");
   pa->add_flag("--list-presets", po.presets, "list the presets: name, title, what they set");
-  pa->add_flag("--schema", po.schema, "print the parameter schema (every field: path, type, unit, default, bounds, equation, meaning) as JSON");
-  pa->add_flag("--schema-markdown", po.markdown, "print the schema as the field tables of docs/parameters.md");
+  pa->add_flag("--schema", po.schema,
+               "print the parameter schema (every field: path, type, unit, default, bounds, "
+               "equation, meaning) as JSON");
+  pa->add_flag("--schema-markdown", po.markdown,
+               "print the schema as the field tables of docs/parameters.md");
   actions.emplace_back(pa, &params);
 
   static RunOpts ro;
   static Action run = [] { return doRun(ro); };
   CLI::App* r = app.add_subcommand("run", "simulate one anti-windup mode on a scenario");
   r->add_option("--params", ro.params, "parameter set (JSON); defaults if omitted");
-  r->add_option("--mode", ro.mode, "linear|saturated|awcs|awca|clamping|backcalc|vector (default: the set's)");
+  r->add_option("--mode", ro.mode,
+                "linear|saturated|awcs|awca|clamping|backcalc|vector (default: the set's)");
   r->add_option("--plant", ro.plant, "ideal|model|bullet (default: the set's)");
   r->add_option("--scenario", ro.scenario, "paper|mild|severe or a scenario JSON file");
   r->add_option("--trace", ro.trace, "write the trace CSV (one row per controller sample)");
@@ -178,7 +195,8 @@ const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>
   c->add_option("--scenario", co.scenario, "paper|mild|severe or a scenario JSON file");
   c->add_option("--plant", co.plant, "ideal|model|bullet (default: the set's)");
   c->add_option("--json", co.json, "write the table as JSON");
-  c->add_option("--normalize", co.normalize, "mode to normalize to (default saturated, as Fig. 14)");
+  c->add_option("--normalize", co.normalize,
+                "mode to normalize to (default saturated, as Fig. 14)");
   c->add_option("--modes", co.modes, "comma-separated modes (default: all)");
   actions.emplace_back(c, &cmp);
 });

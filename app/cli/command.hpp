@@ -19,11 +19,13 @@ inline constexpr int kExitOk = 0, kExitFailure = 1, kExitBadInput = 2;
 using Action = std::function<int()>;
 
 struct Registry {
-  static std::vector<std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Action*>>&)>>& all();
+  static std::vector<std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Action*>>&)>>&
+  all();
 };
 
 struct Registrar {
-  explicit Registrar(std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Action*>>&)> f) {
+  explicit Registrar(
+      std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Action*>>&)> f) {
     Registry::all().push_back(std::move(f));
   }
 };

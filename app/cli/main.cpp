@@ -9,12 +9,15 @@
 
 namespace fivebar::cli {
 
-std::vector<std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Action*>>&)>>& Registry::all() {
+std::vector<std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Action*>>&)>>&
+Registry::all() {
   static std::vector<std::function<void(CLI::App&, std::vector<std::pair<CLI::App*, Action*>>&)>> r;
   return r;
 }
 
-ParamSet loadParams(const std::string& path) { return path.empty() ? ParamSet{} : readParamsFile(path); }
+ParamSet loadParams(const std::string& path) {
+  return path.empty() ? ParamSet{} : readParamsFile(path);
+}
 
 std::optional<AwMode> modeOption(const std::string& s, const std::string& option) {
   if (s.empty()) return std::nullopt;
@@ -31,9 +34,11 @@ std::vector<AwMode> modeList(const std::string& list, const std::string& option)
   size_t start = 0;
   for (;;) {
     const size_t comma = list.find(',', start);
-    const std::string item = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item =
+        list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (item.empty())
-      throw ParamError(option, "a comma-separated list of " + enumNameList<AwMode>(), "an empty item in \"" + list + "\"");
+      throw ParamError(option, "a comma-separated list of " + enumNameList<AwMode>(),
+                       "an empty item in \"" + list + "\"");
     modes.push_back(parseEnum<AwMode>(item, option));
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -45,8 +50,9 @@ std::vector<AwMode> modeList(const std::string& list, const std::string& option)
 
 int main(int argc, char** argv) {
   using namespace fivebar;
-  CLI::App app{"fivebar: simulate, compare, analyze and export anti-windup control of the FIVEBAR "
-               "parallel robot (Wobbe, Nguyen, Schumacher)"};
+  CLI::App app{
+      "fivebar: simulate, compare, analyze and export anti-windup control of the FIVEBAR "
+      "parallel robot (Wobbe, Nguyen, Schumacher)"};
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, cli::Action*>> actions;
   for (auto& reg : cli::Registry::all()) reg(app, actions);

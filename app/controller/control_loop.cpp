@@ -37,7 +37,10 @@ using link::StateReason;
 }  // namespace
 
 ControlLoop::ControlLoop(std::unique_ptr<RobotIo> io, double Ts, ActiveSet* initial)
-    : io_(std::move(io)), Ts_(Ts), robotKind_(io_->kind()), set_(initial),
+    : io_(std::move(io)),
+      Ts_(Ts),
+      robotKind_(io_->kind()),
+      set_(initial),
       rows_(static_cast<std::size_t>(std::ceil(2.0 / Ts))) {
   published_.store(initial, std::memory_order_release);
   initial->appliedCycle.store(0, std::memory_order_release);
@@ -49,7 +52,9 @@ ControlLoop::ControlLoop(std::unique_ptr<RobotIo> io, double Ts, ActiveSet* init
   periods_.reserve(static_cast<std::size_t>(std::ceil(60.0 / Ts)));
 }
 
-ControlLoop::~ControlLoop() { stop(); }
+ControlLoop::~ControlLoop() {
+  stop();
+}
 
 std::string ControlLoop::start(int priority) {
   std::string log;
@@ -86,7 +91,9 @@ JitterStats ControlLoop::jitterStats() const {
   if (v.empty()) return s;
   std::sort(v.begin(), v.end());
   const auto at = [&](double q) {
-    const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - (q > 0 ? 1 : 0));
+    const std::size_t i = std::min(
+        v.size() - 1,
+        static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - (q > 0 ? 1 : 0));
     return static_cast<double>(v[i]);
   };
   s.samples = v.size();
@@ -295,16 +302,25 @@ void ControlLoop::cycleOnce() {
   row.cycle = n;
   auto& v = row.values;
   v[kT] = static_cast<double>(n) * Ts_;
-  v[kXref] = ref.x.x(); v[kYref] = ref.x.y();
-  v[kVxRef] = ref.xd.x(); v[kVyRef] = ref.xd.y();
-  v[kAxRef] = ref.xdd.x(); v[kAyRef] = ref.xdd.y();
-  v[kX] = x_.x(); v[kY] = x_.y();
-  v[kVx] = xd_.x(); v[kVy] = xd_.y();
-  v[kUx] = active ? co.u.x() : 0.0; v[kUy] = active ? co.u.y() : 0.0;
-  v[kVxSat] = active ? co.v.x() : 0.0; v[kVySat] = active ? co.v.y() : 0.0;
+  v[kXref] = ref.x.x();
+  v[kYref] = ref.x.y();
+  v[kVxRef] = ref.xd.x();
+  v[kVyRef] = ref.xd.y();
+  v[kAxRef] = ref.xdd.x();
+  v[kAyRef] = ref.xdd.y();
+  v[kX] = x_.x();
+  v[kY] = x_.y();
+  v[kVx] = xd_.x();
+  v[kVy] = xd_.y();
+  v[kUx] = active ? co.u.x() : 0.0;
+  v[kUy] = active ? co.u.y() : 0.0;
+  v[kVxSat] = active ? co.v.x() : 0.0;
+  v[kVySat] = active ? co.v.y() : 0.0;
   v[kD] = dist;
-  v[kQ1] = q_.x(); v[kQ2] = q_.y();
-  v[kTau1] = active ? tau.x() : 0.0; v[kTau2] = active ? tau.y() : 0.0;
+  v[kQ1] = q_.x();
+  v[kQ2] = q_.y();
+  v[kTau1] = active ? tau.x() : 0.0;
+  v[kTau2] = active ? tau.y() : 0.0;
   v[kK] = active ? co.k : -1;
   if (!rows_.push(row)) dropped_.fetch_add(1, std::memory_order_relaxed);
   cycle_.store(n + 1, std::memory_order_release);

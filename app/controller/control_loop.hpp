@@ -21,10 +21,10 @@
 #include "app/controller/spsc_ring.hpp"
 #include "core/control/controller.hpp"
 #include "core/control/trajectory.hpp"
-#include "core/params/param_set.hpp"
 #include "core/link/controller_state.hpp"
 #include "core/link/protocol.hpp"
 #include "core/link/telemetry_messages.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar::controller {
 

@@ -12,7 +12,9 @@ namespace fivebar::controller {
 
 namespace {
 
-std::string num(double v) { return nlohmann::json(v).dump(); }
+std::string num(double v) {
+  return nlohmann::json(v).dump();
+}
 
 std::string boundText(const FieldBound& b) {
   if (b.min && b.max) return "[" + num(*b.min) + ", " + num(*b.max) + "]";
@@ -32,7 +34,8 @@ const nlohmann::json* lookup(const nlohmann::json& j, const std::string& path) {
   size_t start = 0;
   while (true) {
     const size_t dot = path.find('.', start);
-    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const std::string key =
+        path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (!cur->is_object() || !cur->contains(key)) return nullptr;
     cur = &(*cur)[key];
     if (dot == std::string::npos) return cur;
@@ -45,16 +48,11 @@ const nlohmann::json* lookup(const nlohmann::json& j, const std::string& path) {
 Envelope Envelope::builtin() {
   Envelope e;
   e.fields = {
-      {"anti_windup.T1", {1e-4, 0.1}},
-      {"anti_windup.T2", {1e-5, 0.05}},
-      {"anti_windup.T_t", {1e-4, 0.1}},
-      {"anti_windup.gamma_max", {0.0, 100.0}},
-      {"saturation.u_max", {0.1, 100.0}},
-      {"robot.tau_max", {0.1, 20.0}},
-      {"controller.D", {0.3, 2.0}},
-      {"controller.T_el", {1e-4, 1e-2}},
-      {"scenario.speed_factor", {0.05, 4.0}},
-      {"plant.substeps", {1.0, 8.0}},
+      {"anti_windup.T1", {1e-4, 0.1}},        {"anti_windup.T2", {1e-5, 0.05}},
+      {"anti_windup.T_t", {1e-4, 0.1}},       {"anti_windup.gamma_max", {0.0, 100.0}},
+      {"saturation.u_max", {0.1, 100.0}},     {"robot.tau_max", {0.1, 20.0}},
+      {"controller.D", {0.3, 2.0}},           {"controller.T_el", {1e-4, 1e-2}},
+      {"scenario.speed_factor", {0.05, 4.0}}, {"plant.substeps", {1.0, 8.0}},
   };
   e.modes = enumNames<AwMode>();
   e.plants = {"model", "bullet"};
@@ -72,20 +70,29 @@ Envelope Envelope::fromFile(const std::string& path) {
   Envelope e;
   for (const auto& [key, value] : j.items()) {
     if (key == "fields") {
-      if (!value.is_object()) throw Error("envelope " + path + ": expected 'fields' to be an object");
+      if (!value.is_object())
+        throw Error("envelope " + path + ": expected 'fields' to be an object");
       for (const auto& [field, b] : value.items()) {
         FieldBound fb;
-        if (!b.is_object()) throw Error("envelope " + path + ": expected fields." + field + " to be an object");
+        if (!b.is_object())
+          throw Error("envelope " + path + ": expected fields." + field + " to be an object");
         for (const auto& [k, v] : b.items()) {
-          if (!v.is_number()) throw Error("envelope " + path + ": expected fields." + field + "." + k + " to be a number");
-          if (k == "min") fb.min = v.get<double>();
-          else if (k == "max") fb.max = v.get<double>();
-          else throw Error("envelope " + path + ": expected min or max in fields." + field + ", got " + k);
+          if (!v.is_number())
+            throw Error("envelope " + path + ": expected fields." + field + "." + k +
+                        " to be a number");
+          if (k == "min")
+            fb.min = v.get<double>();
+          else if (k == "max")
+            fb.max = v.get<double>();
+          else
+            throw Error("envelope " + path + ": expected min or max in fields." + field + ", got " +
+                        k);
         }
         e.fields[field] = fb;
       }
     } else if (key == "modes" || key == "plants") {
-      if (!value.is_array()) throw Error("envelope " + path + ": expected '" + key + "' to be an array");
+      if (!value.is_array())
+        throw Error("envelope " + path + ": expected '" + key + "' to be an array");
       auto& out = key == "modes" ? e.modes : e.plants;
       for (const auto& s : value) {
         if (!s.is_string()) throw Error("envelope " + path + ": expected strings in '" + key + "'");
@@ -108,7 +115,8 @@ std::vector<link::ParamViolation> Envelope::check(const ParamSet& p) const {
     if (!v) continue;
     std::vector<std::pair<std::string, const nlohmann::json*>> items;
     if (v->is_array()) {
-      for (size_t i = 0; i < v->size(); ++i) items.emplace_back(field + "[" + std::to_string(i) + "]", &(*v)[i]);
+      for (size_t i = 0; i < v->size(); ++i)
+        items.emplace_back(field + "[" + std::to_string(i) + "]", &(*v)[i]);
     } else {
       items.emplace_back(field, v);
     }

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "core/params/param_set.hpp"
 #include "core/link/params_messages.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar::controller {
 

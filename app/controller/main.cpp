@@ -16,13 +16,15 @@
 #include "app/controller/server.hpp"
 #include "core/common/error.hpp"
 #include "core/io/param_files.hpp"
-#include "core/params/param_json.hpp"
 #include "core/link/challenge_response.hpp"
+#include "core/params/param_json.hpp"
 
 namespace {
 
 std::atomic<bool> gQuit{false};
-void onSignal(int) { gQuit.store(true); }
+void onSignal(int) {
+  gQuit.store(true);
+}
 
 bool isLoopback(const std::string& addr) {
   in_addr a{};
@@ -40,14 +42,18 @@ int main(int argc, char** argv) {
   std::string robotId = "fivebar-sim-01";
   int port = link::kDefaultPort, priority = 80;
   double rate = 4000.0, reportJitter = 0;
-  app.add_option("--plant", plant, "simulated plant: model or bullet")->check(CLI::IsMember({"model", "bullet"}));
+  app.add_option("--plant", plant, "simulated plant: model or bullet")
+      ->check(CLI::IsMember({"model", "bullet"}));
   app.add_option("--params", paramsFile, "parameter set active at start (default: built-in)");
   app.add_option("--envelope", envelopeFile, "parameter envelope JSON (default: built-in)");
-  app.add_option("--listen", listen, "IPv4 address to listen on; not loopback requires --secret-file");
+  app.add_option("--listen", listen,
+                 "IPv4 address to listen on; not loopback requires --secret-file");
   app.add_option("--port", port, "TCP port (0: pick a free one)")->check(CLI::Range(0, 65535));
-  app.add_option("--secret-file", secretFile, "shared secret (>= 16 bytes): clients must authenticate");
+  app.add_option("--secret-file", secretFile,
+                 "shared secret (>= 16 bytes): clients must authenticate");
   app.add_option("--rate", rate, "control rate (Hz)")->check(CLI::Range(100.0, 20000.0));
-  app.add_option("--priority", priority, "SCHED_FIFO priority of the loop")->check(CLI::Range(1, 99));
+  app.add_option("--priority", priority, "SCHED_FIFO priority of the loop")
+      ->check(CLI::Range(1, 99));
   app.add_option("--robot-id", robotId, "robot id announced in WELCOME");
   app.add_option("--report-jitter", reportJitter,
                  "print loop period statistics over SECONDS, counted from the first SUBSCRIBE")
@@ -69,7 +75,8 @@ int main(int argc, char** argv) {
       cfg.secret = link::Bytes(s.begin(), s.end());
     }
     if (!isLoopback(listen) && !cfg.secret)
-      throw Error("--listen " + listen + ": expected --secret-file for an address other than loopback");
+      throw Error("--listen " + listen +
+                  ": expected --secret-file for an address other than loopback");
 
     const double Ts = 1.0 / rate;
     ParamSet p = paramsFile.empty() ? ParamSet{} : readParamsFile(paramsFile);

@@ -8,8 +8,8 @@
 #include <memory>
 #include <string>
 
-#include "core/params/param_set.hpp"
 #include "core/model/fivebar.hpp"
+#include "core/params/param_set.hpp"
 #include "core/sim/plant.hpp"
 #include "core/sim/plant_factory.hpp"
 

@@ -18,13 +18,13 @@
 #include <nlohmann/json.hpp>
 
 #include "core/common/error.hpp"
-#include "core/params/param_json.hpp"
+#include "core/common/sha256.hpp"
 #include "core/link/canonical_json.hpp"
 #include "core/link/challenge_response.hpp"
 #include "core/link/frame_decoder.hpp"
 #include "core/link/heartbeat_negotiation.hpp"
 #include "core/link/message.hpp"
-#include "core/common/sha256.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar::controller {
 
@@ -41,9 +41,9 @@ constexpr std::int64_t kMs = 1000000;
 constexpr std::size_t kMaxOutBytes = 16u << 20;  // a client slower than this loses telemetry
 
 const std::vector<std::string>& traceUnits() {
-  static const std::vector<std::string> u{
-      "s", "m", "m", "m/s", "m/s", "m/s^2", "m/s^2", "m", "m", "m/s", "m/s",
-      "m/s^2", "m/s^2", "m/s^2", "m/s^2", "m", "rad", "rad", "N*m", "N*m", "1"};
+  static const std::vector<std::string> u{"s",     "m", "m",   "m/s", "m/s",   "m/s^2", "m/s^2",
+                                          "m",     "m", "m/s", "m/s", "m/s^2", "m/s^2", "m/s^2",
+                                          "m/s^2", "m", "rad", "rad", "N*m",   "N*m",   "1"};
   return u;
 }
 
@@ -97,7 +97,8 @@ std::unique_ptr<ActiveSet> makeActiveSet(const ParamSet& p) {
   return s;
 }
 
-Server::Server(ControlLoop& loop, ServerConfig config, std::vector<std::unique_ptr<ActiveSet>>& sets)
+Server::Server(ControlLoop& loop, ServerConfig config,
+               std::vector<std::unique_ptr<ActiveSet>>& sets)
     : loop_(loop), cfg_(std::move(config)), sets_(sets) {}
 
 Server::~Server() {
@@ -116,7 +117,8 @@ std::uint16_t Server::listen() {
   if (::inet_pton(AF_INET, cfg_.listenAddress.c_str(), &a.sin_addr) != 1)
     throw Error("--listen: expected an IPv4 address, got " + cfg_.listenAddress);
   if (::bind(listenFd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0)
-    throw Error("bind " + cfg_.listenAddress + ":" + std::to_string(cfg_.port) + ": " + std::strerror(errno));
+    throw Error("bind " + cfg_.listenAddress + ":" + std::to_string(cfg_.port) + ": " +
+                std::strerror(errno));
   if (::listen(listenFd_, 16) != 0) throw Error(std::string("listen: ") + std::strerror(errno));
   socklen_t len = sizeof a;
   ::getsockname(listenFd_, reinterpret_cast<sockaddr*>(&a), &len);
@@ -202,8 +204,10 @@ void Server::readFrom(Client& c) {
           handleFrame(c, *f);
         } else {
           const FrameError& e = std::get<FrameError>(*ev);
-          if (e.fatal) sendError(c, e.code, true, kNoRequest, e.message);
-          else protocolError(c, e.code, e.message, kNoRequest);
+          if (e.fatal)
+            sendError(c, e.code, true, kNoRequest, e.message);
+          else
+            protocolError(c, e.code, e.message, kNoRequest);
         }
       }
       continue;
@@ -225,7 +229,8 @@ void Server::closeClient(Client& c, std::optional<StateReason> linkLost) {
   c.dead = true;
 }
 
-void Server::sendError(Client& c, ErrorCode code, bool fatal, std::uint32_t seq, const std::string& text) {
+void Server::sendError(Client& c, ErrorCode code, bool fatal, std::uint32_t seq,
+                       const std::string& text) {
   ErrorMessage e;
   e.code = code;
   e.fatal = fatal;
@@ -250,9 +255,11 @@ void Server::protocolError(Client& c, ErrorCode code, const std::string& text, s
   }
   const std::int64_t now = nowNs();
   c.errorTimes.push_back(now);
-  while (!c.errorTimes.empty() && now - c.errorTimes.front() > 10000 * kMs) c.errorTimes.pop_front();
+  while (!c.errorTimes.empty() && now - c.errorTimes.front() > 10000 * kMs)
+    c.errorTimes.pop_front();
   if (c.errorTimes.size() >= 5) {
-    sendError(c, ErrorCode::kTooManyErrors, true, kNoRequest, "5 errors within 10 s; last: " + text);
+    sendError(c, ErrorCode::kTooManyErrors, true, kNoRequest,
+              "5 errors within 10 s; last: " + text);
     return;
   }
   sendError(c, code, false, seq, text);
@@ -291,7 +298,8 @@ void Server::handleFrame(Client& c, const Frame& f) {
   const Decoded<Message> d = decodeMessage(f);
   if (!d) {
     if (f.type == static_cast<std::uint8_t>(MessageType::kError)) {
-      std::fprintf(stderr, "client %d sent a malformed ERROR: %s\n", c.id, d.error().message.c_str());
+      std::fprintf(stderr, "client %d sent a malformed ERROR: %s\n", c.id,
+                   d.error().message.c_str());
       return;
     }
     protocolError(c, d.error().code, d.error().message, f.sequence);
@@ -300,7 +308,8 @@ void Server::handleFrame(Client& c, const Frame& f) {
   const MessageType type = messageTypeOf(d.value());
   if (messageDirection(type) == Direction::kServerToClient) {
     protocolError(c, ErrorCode::kUnexpectedMessage,
-                  "expected a client message, got " + std::string(messageTypeName(type)), f.sequence);
+                  "expected a client message, got " + std::string(messageTypeName(type)),
+                  f.sequence);
     return;
   }
   const bool established = c.phase == Client::Phase::kEstablished;
@@ -312,7 +321,8 @@ void Server::handleFrame(Client& c, const Frame& f) {
   }
   if (established && (type == MessageType::kHello || type == MessageType::kAuthResponse)) {
     protocolError(c, ErrorCode::kUnexpectedMessage,
-                  "expected no " + std::string(messageTypeName(type)) + " after WELCOME", f.sequence);
+                  "expected no " + std::string(messageTypeName(type)) + " after WELCOME",
+                  f.sequence);
     return;
   }
   handleMessage(c, f.sequence, d.value());
@@ -371,7 +381,8 @@ void Server::handleMessage(Client& c, std::uint32_t seq, const Message& m) {
     const Mac want = clientMac(*cfg_.secret, c.serverNonce, r->clientNonce, c.name);
     if (!macEqual(want, r->mac)) {
       std::fprintf(stderr, "client %d (%s): authentication failed\n", c.id, c.name.c_str());
-      sendError(c, ErrorCode::kAuthFailed, true, seq, "expected the MAC of the shared secret, got another");
+      sendError(c, ErrorCode::kAuthFailed, true, seq,
+                "expected the MAC of the shared secret, got another");
       return;
     }
     welcome(c, serverProof(*cfg_.secret, c.serverNonce, r->clientNonce, c.name));
@@ -386,8 +397,8 @@ void Server::handleMessage(Client& c, std::uint32_t seq, const Message& m) {
     return;
   }
   if (const auto* e = std::get_if<ErrorMessage>(&m)) {
-    std::fprintf(stderr, "client %d: ERROR %s: %s\n", c.id, std::string(errorCodeName(e->code)).c_str(),
-                 e->text.c_str());
+    std::fprintf(stderr, "client %d: ERROR %s: %s\n", c.id,
+                 std::string(errorCodeName(e->code)).c_str(), e->text.c_str());
     if (e->fatal) closeClient(c, StateReason::kConnectionLost);
     return;
   }
@@ -425,7 +436,8 @@ void Server::handleMessage(Client& c, std::uint32_t seq, const Message& m) {
         static_cast<std::uint32_t>(0.02 / (loop_.Ts() * sub->decimation));
     c.rowsPerFrame = sub->maxRowsPerFrame != 0
                          ? sub->maxRowsPerFrame
-                         : static_cast<std::uint16_t>(std::clamp<std::uint32_t>(perFrame20ms, 1, kMaxTelemetryRows));
+                         : static_cast<std::uint16_t>(
+                               std::clamp<std::uint32_t>(perFrame20ms, 1, kMaxTelemetryRows));
     c.firstCycle = loop_.cycle() + 1;
     c.pending.clear();
     c.pendingRows = 0;
@@ -505,30 +517,37 @@ void Server::setParams(Client& c, std::uint32_t seq, const std::string& json) {
     Trajectory traj = Trajectory::fromScenario(p.scenario);
     traj.check(FiveBar(p.robot));
   } catch (const ParamError& e) {
-    rej.violations.push_back({clip(e.field(), kMaxViolationTextBytes), clip(e.bound(), kMaxViolationTextBytes),
-                              jsonValue(e.value()), clip(e.what(), kMaxViolationTextBytes)});
+    rej.violations.push_back({clip(e.field(), kMaxViolationTextBytes),
+                              clip(e.bound(), kMaxViolationTextBytes), jsonValue(e.value()),
+                              clip(e.what(), kMaxViolationTextBytes)});
   } catch (const std::exception& e) {
-    rej.violations.push_back({"", "a valid parameter set", "null", clip(e.what(), kMaxViolationTextBytes)});
+    rej.violations.push_back(
+        {"", "a valid parameter set", "null", clip(e.what(), kMaxViolationTextBytes)});
   }
   if (rej.violations.empty()) {
     for (auto& v : cfg_.envelope.check(p)) {
       if (rej.violations.size() < kMaxViolations) rej.violations.push_back(std::move(v));
     }
     if (std::abs(p.controller.Ts - loop_.Ts()) > 1e-12) {
-      rej.violations.push_back({"controller.Ts", "= " + nlohmann::json(loop_.Ts()).dump() + " (the controller's sample time)",
-                                nlohmann::json(p.controller.Ts).dump(),
-                                "expected controller.Ts equal to the loop's sample time " +
-                                    nlohmann::json(loop_.Ts()).dump() + " s, got " + nlohmann::json(p.controller.Ts).dump()});
+      rej.violations.push_back(
+          {"controller.Ts",
+           "= " + nlohmann::json(loop_.Ts()).dump() + " (the controller's sample time)",
+           nlohmann::json(p.controller.Ts).dump(),
+           "expected controller.Ts equal to the loop's sample time " +
+               nlohmann::json(loop_.Ts()).dump() + " s, got " +
+               nlohmann::json(p.controller.Ts).dump()});
     }
     if (name(p.plant.type) != cfg_.plantType) {
       rej.violations.push_back({"plant.type", "= " + cfg_.plantType + " (the controller's robot)",
                                 nlohmann::json(p.plant.type).dump(),
-                                "expected plant.type " + cfg_.plantType + " (the robot behind this controller), got " +
+                                "expected plant.type " + cfg_.plantType +
+                                    " (the robot behind this controller), got " +
                                     name(p.plant.type)});
     }
     if (loop_.state() == ControllerState::kRunning && rej.violations.size() < kMaxViolations) {
-      rej.violations.push_back({"", "only when not running", "null",
-                                "expected the controller idle, armed, safe_hold or fault, got running (STOP first)"});
+      rej.violations.push_back(
+          {"", "only when not running", "null",
+           "expected the controller idle, armed, safe_hold or fault, got running (STOP first)"});
     }
   }
   if (!rej.violations.empty()) {
@@ -545,7 +564,8 @@ void Server::setParams(Client& c, std::uint32_t seq, const std::string& json) {
     set->json = canon.value();
     set->hash = sha256Hex(set->json);
   } catch (const std::exception& e) {
-    sendError(c, ErrorCode::kInternal, false, seq, std::string("building the controller: ") + e.what());
+    sendError(c, ErrorCode::kInternal, false, seq,
+              std::string("building the controller: ") + e.what());
     return;
   }
   ActiveSet* raw = set.get();
@@ -554,7 +574,8 @@ void Server::setParams(Client& c, std::uint32_t seq, const std::string& json) {
   const std::int64_t until = nowNs() + 1000 * kMs;
   while (raw->appliedCycle.load(std::memory_order_acquire) < 0) {
     if (nowNs() > until) {
-      sendError(c, ErrorCode::kInternal, false, seq, "the control loop did not take the set within 1 s");
+      sendError(c, ErrorCode::kInternal, false, seq,
+                "the control loop did not take the set within 1 s");
       return;
     }
     std::this_thread::sleep_for(std::chrono::microseconds(50));
@@ -571,7 +592,8 @@ void Server::setParams(Client& c, std::uint32_t seq, const std::string& json) {
   unsolicited.hash = raw->hash;
   unsolicited.json = raw->json;
   for (auto& [id, other] : clients_) {
-    if (id != c.id && other->phase == Client::Phase::kEstablished && !other->closing && !other->dead)
+    if (id != c.id && other->phase == Client::Phase::kEstablished && !other->closing &&
+        !other->dead)
       send(*other, unsolicited);
   }
 }
@@ -619,7 +641,8 @@ void Server::timers(std::int64_t now) {
     if (c.dead || c.closing) continue;
     if (c.phase != Client::Phase::kEstablished) {
       if (now - c.acceptedAt > static_cast<std::int64_t>(kHandshakeTimeoutMs) * kMs)
-        sendError(c, ErrorCode::kHandshakeTimeout, true, kNoRequest, "expected WELCOME within 5 s of connecting");
+        sendError(c, ErrorCode::kHandshakeTimeout, true, kNoRequest,
+                  "expected WELCOME within 5 s of connecting");
       continue;
     }
     if (now - c.lastRx > static_cast<std::int64_t>(c.timing.timeoutMs) * kMs) {

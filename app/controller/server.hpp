@@ -14,8 +14,8 @@
 #include "app/controller/control_loop.hpp"
 #include "app/controller/envelope.hpp"
 #include "core/link/byte_io.hpp"
-#include "core/link/protocol.hpp"
 #include "core/link/message.hpp"
+#include "core/link/protocol.hpp"
 
 namespace fivebar::controller {
 

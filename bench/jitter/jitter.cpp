@@ -38,7 +38,8 @@ RunResult measure(double seconds, const std::vector<std::string>& extra) {
   c.send(link::Subscribe{1, 0});
   std::uint64_t expected = 0;
   bool subscribed = false;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds + 0.5);
+  const auto until =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds + 0.5);
   while (std::chrono::steady_clock::now() < until) {
     auto m = c.nextMessage(200);
     if (!m) {
@@ -78,7 +79,8 @@ int main(int argc, char** argv) {
     } else if (a == "--") {
       for (++i; i < argc; ++i) extra.emplace_back(argv[i]);
     } else {
-      std::fprintf(stderr, "usage: fivebar-bench-jitter [--seconds S] [--runs N] [-- controller options]\n");
+      std::fprintf(
+          stderr, "usage: fivebar-bench-jitter [--seconds S] [--runs N] [-- controller options]\n");
       return 2;
     }
   }
@@ -89,9 +91,11 @@ int main(int argc, char** argv) {
   try {
     for (int k = 0; k < runs; ++k) {
       const RunResult r = measure(seconds, extra);
-      std::printf("run %d: %s\n       telemetry: %llu rows received, %llu gaps; %llu scenario runs completed\n", k + 1,
-                  r.jitter.c_str(), static_cast<unsigned long long>(r.rows), static_cast<unsigned long long>(r.gaps),
-                  static_cast<unsigned long long>(r.runs));
+      std::printf(
+          "run %d: %s\n       telemetry: %llu rows received, %llu gaps; %llu scenario runs "
+          "completed\n",
+          k + 1, r.jitter.c_str(), static_cast<unsigned long long>(r.rows),
+          static_cast<unsigned long long>(r.gaps), static_cast<unsigned long long>(r.runs));
       std::fflush(stdout);
     }
   } catch (const std::exception& e) {

@@ -8,13 +8,13 @@
 // Runs offscreen unless a display is set (QT_QPA_PLATFORM overrides).
 #include <sys/resource.h>
 
+#include <benchmark/benchmark.h>
+#include <qcustomplot.h>
 #include <QApplication>
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
 #include <QTimer>
 #include <algorithm>
-#include <benchmark/benchmark.h>
-#include <qcustomplot.h>
 #include <memory>
 #include <vector>
 
@@ -31,11 +31,14 @@ namespace {
 
 using fivebar::ui::MainWindow;
 
-bool waitFor(const std::function<bool()>& done, int timeoutMs) { return fivebar::ui::waitUntil(done, timeoutMs); }
+bool waitFor(const std::function<bool()>& done, int timeoutMs) {
+  return fivebar::ui::waitUntil(done, timeoutMs);
+}
 
 bool current(const MainWindow& w) {
   const auto s = w.currentStudy();
-  return s && s->generation == w.worker()->latest() && fivebar::ui::sameParams(s->params, w.document()->params());
+  return s && s->generation == w.worker()->latest() &&
+         fivebar::ui::sameParams(s->params, w.document()->params());
 }
 
 std::unique_ptr<MainWindow> makeWindow() {
@@ -75,7 +78,8 @@ void StudioParamChangeToRedraw(benchmark::State& state) {
         [&] {
           if (!current(*w)) return false;
           for (size_t i = 0; i < w->plots().size(); ++i)
-            if (w->plots()[i]->isVisible() && w->plots()[i]->replotCount() == before[i]) return false;
+            if (w->plots()[i]->isVisible() && w->plots()[i]->replotCount() == before[i])
+              return false;
           return true;
         },
         30000);
@@ -91,7 +95,8 @@ void StudioParamChangeToRedraw(benchmark::State& state) {
   state.counters["sim_ms"] = w->currentStudy()->elapsedMs;
   // Where the GUI thread's part goes: each plot's replot, averaged by QCustomPlot.
   for (auto* p : w->plots())
-    if (p->isVisible()) state.counters["replot_ms_" + p->id().toStdString()] = p->plot()->replotTime(true);
+    if (p->isVisible())
+      state.counters["replot_ms_" + p->id().toStdString()] = p->plot()->replotTime(true);
 }
 BENCHMARK(StudioParamChangeToRedraw)->Iterations(40)->UseRealTime()->Unit(benchmark::kMillisecond);
 

@@ -39,8 +39,8 @@ void dedupe(std::vector<T>& v, W w) {
 }
 
 /// Minimum of g over the grid w (values gv), refined by golden section around the best node.
-std::pair<double, double> gridMin(const std::function<double(double)>& g, const std::vector<double>& w,
-                                  const std::vector<double>& gv) {
+std::pair<double, double> gridMin(const std::function<double(double)>& g,
+                                  const std::vector<double>& w, const std::vector<double>& gv) {
   size_t best = 0;
   for (size_t i = 1; i < gv.size(); ++i)
     if (gv[i] < gv[best]) best = i;
@@ -82,17 +82,20 @@ double describingFunctionInverse(double n) {
 
 // ---- eq. (16): harmonic balance --------------------------------------------------------------
 
-double distanceToRay(cplx z) { return z.real() <= -1.0 ? std::abs(z.imag()) : fastAbs(z + 1.0); }
+double distanceToRay(cplx z) {
+  return z.real() <= -1.0 ? std::abs(z.imag()) : fastAbs(z + 1.0);
+}
 
-std::vector<Intersection> harmonicBalance(const std::function<cplx(double)>& f, const std::vector<double>& w,
-                                          const std::vector<cplx>& v, bool closed_end) {
+std::vector<Intersection> harmonicBalance(const std::function<cplx(double)>& f,
+                                          const std::vector<double>& w, const std::vector<cplx>& v,
+                                          bool closed_end) {
   std::vector<Intersection> out;
   const auto finish = [&](double ws, cplx z, cplx tangent) {
     if (!(z.real() <= -1.0)) return;
     Intersection x;
     x.w = ws;
     x.point = z;
-    x.uhat_rel = describingFunctionInverse(-1.0 / z.real());  // N(u^) = -1/(-L_v)
+    x.uhat_rel = describingFunctionInverse(-1.0 / z.real());          // N(u^) = -1/(-L_v)
     x.residual = std::abs(z * describingFunction(x.uhat_rel) + 1.0);  // |-L_v N + 1|
     // Loeb: -1/N moves towards -inf with u^; stable iff that is to the left of the locus,
     // cross(t, -1) = Im(t) > 0 (header comment).
@@ -185,7 +188,8 @@ struct Range {
 };
 
 /// The numbers of a verdict: intersections (eq. 16), closest approach, min Re.
-Verdict makeVerdict(const Locus& l, const std::function<cplx(double)>& f, bool applicable, bool closed_end) {
+Verdict makeVerdict(const Locus& l, const std::function<cplx(double)>& f, bool applicable,
+                    bool closed_end) {
   Verdict vd;
   vd.mode = l.mode;
   vd.view = l.view;
@@ -215,25 +219,29 @@ void describe(Verdict& vd, double u_max, double w_end) {
   std::ostringstream s;
   s << name(vd.mode) << ", " << vd.view << " view" << (vd.sampled ? " (sampled)" : "") << ": ";
   if (!vd.applicable) {
-    s << "harmonic balance not applicable: clamping switches the integrator off while saturated, no LTI "
+    s << "harmonic balance not applicable: clamping switches the integrator off while saturated, "
+         "no LTI "
          "loop around the saturation (locus: the unclamped, linear loop)";
   } else if (vd.limit_cycle) {
     for (size_t i = 0; i < vd.intersections.size(); ++i) {
       const Intersection& x = vd.intersections[i];
       s << (i ? "; " : "") << "limit cycle at w = " << fmt("%.1f", x.w) << " rad/s ("
         << fmt("%.1f", x.w / (2 * kPi)) << " Hz), u^ = " << fmt("%.2f", x.uhat_rel) << " u_max ("
-        << fmt("%.1f", x.uhat_rel * u_max) << " m/s^2), -L_v = " << fmt("%.3f", x.point.real()) << ": "
+        << fmt("%.1f", x.uhat_rel * u_max) << " m/s^2), -L_v = " << fmt("%.3f", x.point.real())
+        << ": "
         << (x.stable ? "stable (a sustained oscillation of that amplitude)"
                      : "unstable (amplitudes below u^ decay, above grow: u^ bounds the region from "
                        "which the saturated loop recovers)");
     }
   } else {
-    s << "no limit cycle predicted; closest approach to -1/N: " << fmt("%.4f", vd.margin) << " at w = "
-      << fmt("%.1f", vd.w_closest) << " rad/s";
+    s << "no limit cycle predicted; closest approach to -1/N: " << fmt("%.4f", vd.margin)
+      << " at w = " << fmt("%.1f", vd.w_closest) << " rad/s";
     if (vd.w_closest >= w_end * (1 - 1e-6))
-      s << (vd.sampled ? " (the Nyquist frequency)" : " (the end of the range: approached as w -> inf)");
+      s << (vd.sampled ? " (the Nyquist frequency)"
+                       : " (the end of the range: approached as w -> inf)");
     if (vd.min_re > -1.0)
-      s << "; Re(-L_v) >= " << fmt("%.4f", vd.min_re) << " > -1 for every w (the locus stays right of the line "
+      s << "; Re(-L_v) >= " << fmt("%.4f", vd.min_re)
+        << " > -1 for every w (the locus stays right of the line "
         << "through -1/N)";
   }
   vd.text = s.str();
@@ -245,8 +253,8 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
   validate(p);
   if (o.modes.empty()) throw ParamError("analysis modes", "at least one mode", "none");
   if (!(o.direction.norm() > 0) || !std::isfinite(o.direction.norm()))
-    throw ParamError("analysis direction", "a nonzero finite vector", "(" + fmt("%g", o.direction[0]) + ", " +
-                                                                           fmt("%g", o.direction[1]) + ")");
+    throw ParamError("analysis direction", "a nonzero finite vector",
+                     "(" + fmt("%g", o.direction[0]) + ", " + fmt("%g", o.direction[1]) + ")");
   AnalysisResult r;
   const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2);
   r.cascade = d.c;
@@ -313,12 +321,18 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
                    " and Gamma of the direction; eq. (20): both eigenvalues equal -L_v";
         } else {
           f = [&, view](double w) { return loop.minusL(w, view); };
-          if (mode == AwMode::Clamping) l.note = "the linear loop (clamping is linear only while it does not clamp)";
+          if (mode == AwMode::Clamping)
+            l.note = "the linear loop (clamping is linear only while it does not clamp)";
           else if (mode == AwMode::Vector)
-            l.note = "back-calculation's loop (K_P K_A = 1/(T_t s)) around the direction-preserving saturation";
-          else if (mode == AwMode::Backcalc) l.note = "K_P K_A = 1/(T_t s): L = 1 - (1 + K_P G')T_t s/(T_t s + 1)";
-          else if (mode == AwMode::Linear || mode == AwMode::Saturated) l.note = "K_A = K_D = 0: L = -K_P G'";
-          else l.note = "eq. (14) realized by K_A with K_D = 0";
+            l.note =
+                "back-calculation's loop (K_P K_A = 1/(T_t s)) around the direction-preserving "
+                "saturation";
+          else if (mode == AwMode::Backcalc)
+            l.note = "K_P K_A = 1/(T_t s): L = 1 - (1 + K_P G')T_t s/(T_t s + 1)";
+          else if (mode == AwMode::Linear || mode == AwMode::Saturated)
+            l.note = "K_A = K_D = 0: L = -K_P G'";
+          else
+            l.note = "eq. (14) realized by K_A with K_D = 0";
         }
         // Modes that share a loop (linear, saturated, clamping; backcalc, vector) share the grid.
         const std::string key = std::string(sampled ? "d/" : "c/") + l.view + "/" + loopKey(mode);
@@ -367,7 +381,8 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
   {
     std::vector<double> w;
     std::vector<cplx> v;
-    adaptiveGrid([&](double ww) { return tfAt(Hd, cplx(0.0, ww)); }, cont.lo, cont.hi, o.grid, w, v);
+    adaptiveGrid([&](double ww) { return tfAt(Hd, cplx(0.0, ww)); }, cont.lo, cont.hi, o.grid, w,
+                 v);
     std::vector<double> neg(v.size());
     for (size_t i = 0; i < v.size(); ++i) neg[i] = -fastAbs(v[i]);
     auto [wm, gm] = gridMin([&](double ww) { return -fastAbs(tfAt(Hd, cplx(0.0, ww))); }, w, neg);
@@ -384,7 +399,8 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
   if (std::isfinite(r.norms.Lv_Hinf)) {
     std::vector<double> w;
     std::vector<cplx> v;
-    adaptiveGrid([&](double ww) { return tfAt(Lv, cplx(0.0, ww)); }, cont.lo, cont.hi, o.grid, w, v);
+    adaptiveGrid([&](double ww) { return tfAt(Lv, cplx(0.0, ww)); }, cont.lo, cont.hi, o.grid, w,
+                 v);
     for (const cplx& x : v) r.norms.Lv_Hinf = std::max(r.norms.Lv_Hinf, fastAbs(x));
   }
   r.norms.Lv_feedthrough = std::abs(d.LvInf());
@@ -395,12 +411,14 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
     r.norms.eq21_per_axis.push_back(std::sqrt(s2) * d.T1);  // eq. (21)
   }
   r.norms.Hdelta_Hinf_sampled = o.sampled ? 0.0 : kNaN;  // computed with the sampled margins below
-  r.norms.eq21_factor = *std::max_element(r.norms.eq21_per_axis.begin(), r.norms.eq21_per_axis.end());
+  r.norms.eq21_factor =
+      *std::max_element(r.norms.eq21_per_axis.begin(), r.norms.eq21_per_axis.end());
 
   // Margins of the nominal loops (the linear controller's filters).
   for (bool sampled : passes) {
     const Range& rg = sampled ? samp : cont;
-    const ModeLoop lin(p, AwMode::Linear, sampled, "KA", sampled ? sampledPlant : PlantFilters(p, false));
+    const ModeLoop lin(p, AwMode::Linear, sampled, "KA",
+                       sampled ? sampledPlant : PlantFilters(p, false));
     const auto margins = [&](const std::function<cplx(const LoopPoint&)>& g) {
       const auto L = [&](double w) { return g(lin.at(w)); };
       std::vector<double> w;
@@ -412,8 +430,10 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
     // inside, T_vel = K_vel G_P/(1 + K_vel G_P) (sampled: K_pos K_vel G_x/(1 + K_vel G_v));
     // the cascade broken at u: K_vel (G_P + K_pos G_P/s).
     const LoopMargins mv = margins([](const LoopPoint& q) { return q.Kvel * q.Gv; });
-    const LoopMargins mp = margins([](const LoopPoint& q) { return q.Kpos * q.Kvel * q.Gx / (1.0 + q.Kvel * q.Gv); });
-    const LoopMargins mu = margins([](const LoopPoint& q) { return q.Kvel * (q.Gv + q.Kpos * q.Gx); });
+    const LoopMargins mp =
+        margins([](const LoopPoint& q) { return q.Kpos * q.Kvel * q.Gx / (1.0 + q.Kvel * q.Gv); });
+    const LoopMargins mu =
+        margins([](const LoopPoint& q) { return q.Kvel * (q.Gv + q.Kpos * q.Gx); });
     (sampled ? r.velocity_sampled : r.velocity) = mv;
     (sampled ? r.position_sampled : r.position) = mp;
     (sampled ? r.cascade_u_sampled : r.cascade_u) = mu;
@@ -422,7 +442,8 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
       std::vector<double> w;
       std::vector<cplx> v;
       adaptiveGrid([&](double ww) { return aw.Hdelta(ww); }, rg.lo, rg.hi, o.grid, w, v);
-      for (const cplx& x : v) r.norms.Hdelta_Hinf_sampled = std::max(r.norms.Hdelta_Hinf_sampled, fastAbs(x));
+      for (const cplx& x : v)
+        r.norms.Hdelta_Hinf_sampled = std::max(r.norms.Hdelta_Hinf_sampled, fastAbs(x));
     }
   }
   return r;
@@ -432,10 +453,16 @@ AnalysisResult analyze(const ParamSet& p, const AnalysisOptions& o) {
 
 namespace {
 
-nlohmann::json num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+nlohmann::json num(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
 
-nlohmann::json tfJson(const Tf& g) { return {{"num", g.num.c}, {"den", g.den.c}, {"text", g.str()}}; }
-nlohmann::json dtfJson(const DiscreteTf& g) { return {{"b", g.b}, {"a", g.a}, {"Ts", g.Ts}}; }
+nlohmann::json tfJson(const Tf& g) {
+  return {{"num", g.num.c}, {"den", g.den.c}, {"text", g.str()}};
+}
+nlohmann::json dtfJson(const DiscreteTf& g) {
+  return {{"b", g.b}, {"a", g.a}, {"Ts", g.Ts}};
+}
 
 nlohmann::json marginsJson(const LoopMargins& m) {
   return {{"w_c", num(m.w_c)},
@@ -448,13 +475,15 @@ nlohmann::json marginsJson(const LoopMargins& m) {
 
 std::string marginsLine(const char* name, const LoopMargins& m) {
   std::ostringstream s;
-  s << "  " << std::left << std::setw(42) << name << std::right << "w_c = " << fmt("%8.2f", m.w_c) << " rad/s, PM = " << fmt("%6.2f", m.phase_margin_deg)
-    << " deg, ";
-  if (std::isfinite(m.w_180)) s << "GM = " << fmt("%.2f", m.gain_margin_db) << " dB at " << fmt("%.1f", m.w_180) << " rad/s";
-  else s << "GM = inf (no phase crossover above w_c)";
+  s << "  " << std::left << std::setw(42) << name << std::right << "w_c = " << fmt("%8.2f", m.w_c)
+    << " rad/s, PM = " << fmt("%6.2f", m.phase_margin_deg) << " deg, ";
+  if (std::isfinite(m.w_180))
+    s << "GM = " << fmt("%.2f", m.gain_margin_db) << " dB at " << fmt("%.1f", m.w_180) << " rad/s";
+  else
+    s << "GM = inf (no phase crossover above w_c)";
   if (std::isfinite(m.w_180_low))
-    s << ", gain reduction margin " << fmt("%.2f", m.gain_reduction_margin_db) << " dB at " << fmt("%.1f", m.w_180_low)
-      << " rad/s";
+    s << ", gain reduction margin " << fmt("%.2f", m.gain_reduction_margin_db) << " dB at "
+      << fmt("%.1f", m.w_180_low) << " rad/s";
   s << "\n";
   return s.str();
 }
@@ -473,8 +502,11 @@ nlohmann::json toJson(const AnalysisResult& r) {
   nlohmann::json j;
   j["format"] = "fivebar-analysis";
   j["version"] = 1;
-  j["cascade"] = {{"V1", r.cascade.V1}, {"T_I", r.cascade.T_I}, {"V2", r.cascade.V2},
-                  {"T_R", r.cascade.T_R}, {"T_L", r.cascade.T_L}};
+  j["cascade"] = {{"V1", r.cascade.V1},
+                  {"T_I", r.cascade.T_I},
+                  {"V2", r.cascade.V2},
+                  {"T_R", r.cascade.T_R},
+                  {"T_L", r.cascade.T_L}};
   j["T1"] = r.T1;
   j["T2"] = r.T2;
   j["Ts"] = r.Ts;
@@ -488,10 +520,11 @@ nlohmann::json toJson(const AnalysisResult& r) {
   j["w_max"] = r.w_max;
   j["w_nyquist"] = r.w_nyquist;
   j["sampled"] = r.sampled;
-  j["filters"] = {{"KA", tfJson(r.KA)},       {"KD", tfJson(r.KD)},       {"Kvel", tfJson(r.Kvel)},
-                  {"Kpos", tfJson(r.Kpos)},   {"KA_d", dtfJson(r.KA_d)},  {"KD_d", dtfJson(r.KD_d)},
-                  {"Kvel_d", dtfJson(r.Kvel_d)}, {"Kpos_d", dtfJson(r.Kpos_d)}, {"Gp_d", dtfJson(r.Gp_d)},
-                  {"Gx_d", dtfJson(r.Gx_d)}};
+  j["filters"] = {{"KA", tfJson(r.KA)},          {"KD", tfJson(r.KD)},
+                  {"Kvel", tfJson(r.Kvel)},      {"Kpos", tfJson(r.Kpos)},
+                  {"KA_d", dtfJson(r.KA_d)},     {"KD_d", dtfJson(r.KD_d)},
+                  {"Kvel_d", dtfJson(r.Kvel_d)}, {"Kpos_d", dtfJson(r.Kpos_d)},
+                  {"Gp_d", dtfJson(r.Gp_d)},     {"Gx_d", dtfJson(r.Gx_d)}};
   j["norms"] = {{"Hdelta_L1", num(r.norms.Hdelta_L1)},
                 {"Hdelta_Hinf", num(r.norms.Hdelta_Hinf)},
                 {"Hdelta_Hinf_w", num(r.norms.Hdelta_Hinf_w)},
@@ -512,11 +545,22 @@ nlohmann::json toJson(const AnalysisResult& r) {
   for (const Verdict& v : r.verdicts) {
     nlohmann::json xs = nlohmann::json::array();
     for (const Intersection& x : v.intersections)
-      xs.push_back({{"w", x.w}, {"uhat_rel", x.uhat_rel}, {"re", x.point.real()}, {"im", x.point.imag()},
-                    {"stable", x.stable}, {"residual", x.residual}});
-    vs.push_back({{"mode", name(v.mode)}, {"view", v.view}, {"sampled", v.sampled}, {"applicable", v.applicable},
-                  {"limit_cycle", v.limit_cycle}, {"intersections", xs}, {"margin", num(v.margin)},
-                  {"w_closest", num(v.w_closest)}, {"min_re", num(v.min_re)}, {"text", v.text}});
+      xs.push_back({{"w", x.w},
+                    {"uhat_rel", x.uhat_rel},
+                    {"re", x.point.real()},
+                    {"im", x.point.imag()},
+                    {"stable", x.stable},
+                    {"residual", x.residual}});
+    vs.push_back({{"mode", name(v.mode)},
+                  {"view", v.view},
+                  {"sampled", v.sampled},
+                  {"applicable", v.applicable},
+                  {"limit_cycle", v.limit_cycle},
+                  {"intersections", xs},
+                  {"margin", num(v.margin)},
+                  {"w_closest", num(v.w_closest)},
+                  {"min_re", num(v.min_re)},
+                  {"text", v.text}});
   }
   j["verdicts"] = vs;
   nlohmann::json ls = nlohmann::json::array();
@@ -526,8 +570,15 @@ nlohmann::json toJson(const AnalysisResult& r) {
       re.push_back(z.real());
       im.push_back(z.imag());
     }
-    ls.push_back({{"mode", name(l.mode)}, {"view", l.view}, {"sampled", l.sampled}, {"w", l.w}, {"re", re}, {"im", im},
-                  {"eigen_spread", l.eigen_spread}, {"eigen_deviation", l.eigen_deviation}, {"note", l.note}});
+    ls.push_back({{"mode", name(l.mode)},
+                  {"view", l.view},
+                  {"sampled", l.sampled},
+                  {"w", l.w},
+                  {"re", re},
+                  {"im", im},
+                  {"eigen_spread", l.eigen_spread},
+                  {"eigen_deviation", l.eigen_deviation},
+                  {"note", l.note}});
   }
   j["loci"] = ls;
   std::vector<double> dre;
@@ -541,8 +592,8 @@ std::string lociCsv(const AnalysisResult& r) {
   char buf[160];
   for (const Locus& l : r.loci)
     for (size_t i = 0; i < l.w.size(); ++i) {
-      std::snprintf(buf, sizeof buf, ",%d,%.17g,%.17g,%.17g\n", l.sampled ? 1 : 0, l.w[i], l.value[i].real(),
-                    l.value[i].imag());
+      std::snprintf(buf, sizeof buf, ",%d,%.17g,%.17g,%.17g\n", l.sampled ? 1 : 0, l.w[i],
+                    l.value[i].real(), l.value[i].imag());
       s += name(l.mode) + "," + l.view + buf;
     }
   return s;
@@ -553,18 +604,19 @@ std::string report(const AnalysisResult& r) {
   const CascadeDesign& c = r.cascade;
   s << "FIVEBAR anti-windup analysis (eq. 11-22)\n\n";
   s << "Cascade, eq. (12): V1 = " << fmt("%.4g", c.V1) << " 1/s, T_I = " << fmt("%.4g", c.T_I * 1e3)
-    << " ms, V2 = " << fmt("%.4g", c.V2) << " 1/s, T_R = " << fmt("%.4g", c.T_R * 1e3) << " ms, T_L = "
-    << fmt("%.4g", c.T_L * 1e3) << " ms\n";
-  s << "Design, eq. (14): T1 = " << fmt("%.4g", r.T1 * 1e3) << " ms, T2 = " << fmt("%.4g", r.T2 * 1e3)
-    << " ms; T_el = " << fmt("%.4g", r.T_el * 1e3) << " ms (plant " << fmt("%.4g", r.plant_T_el * 1e3)
-    << " ms), Ts = " << fmt("%.4g", r.Ts * 1e3) << " ms, u_max = " << fmt("%.4g", r.u_max) << " m/s^2\n\n";
+    << " ms, V2 = " << fmt("%.4g", c.V2) << " 1/s, T_R = " << fmt("%.4g", c.T_R * 1e3)
+    << " ms, T_L = " << fmt("%.4g", c.T_L * 1e3) << " ms\n";
+  s << "Design, eq. (14): T1 = " << fmt("%.4g", r.T1 * 1e3)
+    << " ms, T2 = " << fmt("%.4g", r.T2 * 1e3) << " ms; T_el = " << fmt("%.4g", r.T_el * 1e3)
+    << " ms (plant " << fmt("%.4g", r.plant_T_el * 1e3) << " ms), Ts = " << fmt("%.4g", r.Ts * 1e3)
+    << " ms, u_max = " << fmt("%.4g", r.u_max) << " m/s^2\n\n";
   s << "Filters (continuous):\n";
-  s << "  K_vel = " << r.Kvel.str() << "\n  K_pos = " << r.Kpos.str() << "\n  K_A   = " << r.KA.str()
-    << "   (K_D = 0)\n  K_D   = " << r.KD.str() << "   (K_A = 0)\n";
+  s << "  K_vel = " << r.Kvel.str() << "\n  K_pos = " << r.Kpos.str()
+    << "\n  K_A   = " << r.KA.str() << "   (K_D = 0)\n  K_D   = " << r.KD.str() << "   (K_A = 0)\n";
   s << "Filters (discrete, in z^-1, Ts = " << fmt("%.4g", r.Ts * 1e3) << " ms):\n";
   const auto dl = [&](const char* n, const DiscreteTf& g) {
-    s << "  " << n << " b = " << coeffs(g.b) << "\n  " << std::string(std::char_traits<char>::length(n), ' ')
-      << " a = " << coeffs(g.a) << "\n";
+    s << "  " << n << " b = " << coeffs(g.b) << "\n  "
+      << std::string(std::char_traits<char>::length(n), ' ') << " a = " << coeffs(g.a) << "\n";
   };
   dl("K_vel", r.Kvel_d);
   dl("K_pos", r.Kpos_d);
@@ -572,18 +624,21 @@ std::string report(const AnalysisResult& r) {
   dl("K_D  ", r.KD_d);
   dl("G_P  ", r.Gp_d);
   s << "\nNorms:\n";
-  s << "  ||H_delta||_1   = " << fmt("%.6g", r.norms.Hdelta_L1 * 1e3) << " ms (eq. 17: T1 = " << fmt("%.6g", r.T1 * 1e3)
-    << " ms)\n";
-  s << "  ||H_delta||_inf = " << fmt("%.6g", r.norms.Hdelta_Hinf * 1e3) << " ms at w = " << fmt("%.3g", r.norms.Hdelta_Hinf_w)
-    << " rad/s";
+  s << "  ||H_delta||_1   = " << fmt("%.6g", r.norms.Hdelta_L1 * 1e3)
+    << " ms (eq. 17: T1 = " << fmt("%.6g", r.T1 * 1e3) << " ms)\n";
+  s << "  ||H_delta||_inf = " << fmt("%.6g", r.norms.Hdelta_Hinf * 1e3)
+    << " ms at w = " << fmt("%.3g", r.norms.Hdelta_Hinf_w) << " rad/s";
   if (r.sampled) s << " (sampled " << fmt("%.6g", r.norms.Hdelta_Hinf_sampled * 1e3) << " ms)";
-  s << "\n  ||L_v||_inf     = " << (std::isfinite(r.norms.Lv_Hinf) ? fmt("%.6g", r.norms.Lv_Hinf) : std::string("inf"))
-    << " (integrator 1/(T1 s)); |L_v(j inf)| = " << fmt("%.4g", r.norms.Lv_feedthrough) << " = 1 - T2/T1\n";
+  s << "\n  ||L_v||_inf     = "
+    << (std::isfinite(r.norms.Lv_Hinf) ? fmt("%.6g", r.norms.Lv_Hinf) : std::string("inf"))
+    << " (integrator 1/(T1 s)); |L_v(j inf)| = " << fmt("%.4g", r.norms.Lv_feedthrough)
+    << " = 1 - T2/T1\n";
   s << "  eq. (21): direction (" << fmt("%g", r.direction[0]) << ", " << fmt("%g", r.direction[1])
-    << "), gamma(1,0) = " << fmt("%.4g", r.Gamma(1, 0)) << ", gamma(0,1) = " << fmt("%.4g", r.Gamma(0, 1))
-    << ": ||xdot_delta||_inf <= " << fmt("%.6g", r.norms.eq21_factor * 1e3) << " ms * ||delta||_inf (k = 0: "
-    << fmt("%.6g", r.norms.eq21_per_axis[0] * 1e3) << " ms, k = 1: " << fmt("%.6g", r.norms.eq21_per_axis[1] * 1e3)
-    << " ms)\n";
+    << "), gamma(1,0) = " << fmt("%.4g", r.Gamma(1, 0))
+    << ", gamma(0,1) = " << fmt("%.4g", r.Gamma(0, 1))
+    << ": ||xdot_delta||_inf <= " << fmt("%.6g", r.norms.eq21_factor * 1e3)
+    << " ms * ||delta||_inf (k = 0: " << fmt("%.6g", r.norms.eq21_per_axis[0] * 1e3)
+    << " ms, k = 1: " << fmt("%.6g", r.norms.eq21_per_axis[1] * 1e3) << " ms)\n";
   s << "\nMargins (continuous):\n";
   s << marginsLine("velocity loop   K_vel G_P:", r.velocity);
   s << marginsLine("position loop   K_pos T_vel/s:", r.position);
@@ -594,21 +649,23 @@ std::string report(const AnalysisResult& r) {
     s << marginsLine("position loop   K_pos T_vel/s:", r.position_sampled);
     s << marginsLine("cascade at u    K_vel G_P (1 + K_pos/s):", r.cascade_u_sampled);
   }
-  s << "\nHarmonic balance, eq. (16): -L_v(jw) N(u^) + 1 = 0 (w from " << fmt("%.3g", r.w_min) << " to "
-    << fmt("%.4g", r.w_max) << " rad/s";
+  s << "\nHarmonic balance, eq. (16): -L_v(jw) N(u^) + 1 = 0 (w from " << fmt("%.3g", r.w_min)
+    << " to " << fmt("%.4g", r.w_max) << " rad/s";
   if (r.sampled) s << ", sampled to pi/Ts = " << fmt("%.5g", r.w_nyquist);
   s << ")\n";
   for (const Verdict& v : r.verdicts) {
     s << "  " << v.text << "\n";
     for (const Intersection& x : v.intersections)
-      s << "      intersection: w = " << fmt("%.3f", x.w) << " rad/s, u^/u_max = " << fmt("%.4f", x.uhat_rel)
+      s << "      intersection: w = " << fmt("%.3f", x.w)
+        << " rad/s, u^/u_max = " << fmt("%.4f", x.uhat_rel)
         << ", -L_v = " << fmt("%.4f", x.point.real()) << fmt("%+.1e", x.point.imag()) << "j, "
         << (x.stable ? "stable" : "unstable") << ", |eq. 16| = " << fmt("%.1e", x.residual) << "\n";
   }
   for (const Locus& l : r.loci)
     if (l.mode == AwMode::Awca)
-      s << "  awca (" << l.view << (l.sampled ? ", sampled" : "") << "): eq. (20) eigenvalues of -L_v,k: spread "
-        << fmt("%.1e", l.eigen_spread) << ", deviation from -L_v " << fmt("%.1e", l.eigen_deviation) << "\n";
+      s << "  awca (" << l.view << (l.sampled ? ", sampled" : "")
+        << "): eq. (20) eigenvalues of -L_v,k: spread " << fmt("%.1e", l.eigen_spread)
+        << ", deviation from -L_v " << fmt("%.1e", l.eigen_deviation) << "\n";
   return s.str();
 }
 

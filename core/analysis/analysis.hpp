@@ -48,13 +48,13 @@ struct Locus {
   AwMode mode = AwMode::Awca;
   std::string view;
   bool sampled = false;
-  std::vector<double> w;     ///< rad/s, increasing
-  std::vector<cplx> value;   ///< -L_v(jw) (awca: the eigenvalue lambda_1{-L_v,k}, eq. 20)
+  std::vector<double> w;    ///< rad/s, increasing
+  std::vector<cplx> value;  ///< -L_v(jw) (awca: the eigenvalue lambda_1{-L_v,k}, eq. 20)
   /// awca: max over w of |lambda_1 - lambda_2| / |lambda_1| of -L_v,k (eq. 20: 0); else 0.
   double eigen_spread = 0;
   /// awca: max over w of |lambda_1{-L_v,k} + L_v| / |L_v| (eq. 20: 0); else 0.
   double eigen_deviation = 0;
-  std::string note;          ///< how the locus is obtained (e.g. clamping: the linear loop)
+  std::string note;  ///< how the locus is obtained (e.g. clamping: the linear loop)
 };
 
 struct DfLocus {
@@ -113,12 +113,12 @@ struct Norms {
 };
 
 struct AnalysisResult {
-  CascadeDesign cascade;  ///< eq. (12)
+  CascadeDesign cascade;                     ///< eq. (12)
   double T1 = 0, T2 = 0, Ts = 0, u_max = 0;  ///< u_max: of the saturated axis k (m/s^2)
   double T_el = 0, plant_T_el = 0;
   Vec2 direction{0.3, 0.15};
-  int k = 0;                          ///< the saturated (dominant) axis for awca and eq. (21)
-  Mat2 Gamma = Mat2::Zero();          ///< eq. (18)
+  int k = 0;                  ///< the saturated (dominant) axis for awca and eq. (21)
+  Mat2 Gamma = Mat2::Zero();  ///< eq. (18)
   double w_min = 0, w_max = 0, w_nyquist = 0;  ///< the frequency range of the loci, rad/s
   std::vector<Locus> loci;
   DfLocus df;
@@ -130,15 +130,15 @@ struct AnalysisResult {
   LoopMargins cascade_u, cascade_u_sampled;
   bool sampled = false;
   // filter coefficients
-  Tf KA, KD, Kvel, Kpos;                     ///< continuous (eq. 11, 14)
-  DiscreteTf KA_d, KD_d, Kvel_d, Kpos_d;     ///< as the controller discretizes them
-  DiscreteTf Gp_d, Gx_d;                     ///< zero-order hold of G_P and G_P/s
+  Tf KA, KD, Kvel, Kpos;                  ///< continuous (eq. 11, 14)
+  DiscreteTf KA_d, KD_d, Kvel_d, Kpos_d;  ///< as the controller discretizes them
+  DiscreteTf Gp_d, Gx_d;                  ///< zero-order hold of G_P and G_P/s
 };
 
 struct AnalysisOptions {
   std::vector<AwMode> modes{AwMode::Linear, AwMode::Awcs, AwMode::Awca};
-  bool sampled = false;  ///< also the sampled loci, verdicts and margins
-  Vec2 direction{0.3, 0.15};  ///< direction of motion for Gamma (the paper's part 2)
+  bool sampled = false;            ///< also the sampled loci, verdicts and margins
+  Vec2 direction{0.3, 0.15};       ///< direction of motion for Gamma (the paper's part 2)
   std::string realization = "KA";  ///< "KA" (K_D = 0, as the controller) or "KD" (K_A = 0)
   GridSettings grid;
 };
@@ -156,8 +156,9 @@ double describingFunctionInverse(double n);
 /// neighbouring nodes is refined by bisection; where Re f <= -1 there, u^ follows from
 /// N(u^) = -1/f and the stability from the Loeb criterion. `closed_end`: the last node is the
 /// Nyquist frequency of a sampled loop, where f is real and the mirror branch joins.
-std::vector<Intersection> harmonicBalance(const std::function<cplx(double)>& f, const std::vector<double>& w,
-                                          const std::vector<cplx>& v, bool closed_end = false);
+std::vector<Intersection> harmonicBalance(const std::function<cplx(double)>& f,
+                                          const std::vector<double>& w, const std::vector<cplx>& v,
+                                          bool closed_end = false);
 /// Distance of a point of -L_v to the -1/N locus, the ray (-inf, -1].
 double distanceToRay(cplx z);
 

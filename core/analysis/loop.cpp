@@ -7,7 +7,9 @@
 
 namespace fivebar::analysis {
 
-const char* viewName(View v) { return v == View::Velocity ? "velocity" : "full"; }
+const char* viewName(View v) {
+  return v == View::Velocity ? "velocity" : "full";
+}
 
 PlantFilters::PlantFilters(const ParamSet& p, bool sampled) {
   const double Tel = p.plant.T_el, Ts = p.controller.Ts;
@@ -28,15 +30,24 @@ ModeLoop::ModeLoop(const ParamSet& p, AwMode mode, bool sampled, const std::stri
     : mode_(mode), sampled_(sampled), Ts_(p.controller.Ts) {
   switch (mode) {
     case AwMode::Linear:
-    case AwMode::Saturated: structure_ = Structure::Linear; break;
+    case AwMode::Saturated:
+      structure_ = Structure::Linear;
+      break;
     case AwMode::Awcs:
-    case AwMode::Awca: structure_ = Structure::Glawc; break;
+    case AwMode::Awca:
+      structure_ = Structure::Glawc;
+      break;
     case AwMode::Backcalc:
-    case AwMode::Vector: structure_ = Structure::BackCalc; break;
-    case AwMode::Clamping: structure_ = Structure::Clamping; break;
+    case AwMode::Vector:
+      structure_ = Structure::BackCalc;
+      break;
+    case AwMode::Clamping:
+      structure_ = Structure::Clamping;
+      break;
   }
   if (realization != "KA" && realization != "KD")
-    throw ParamError("analysis realization", "KA (K_D = 0) or KD (K_A = 0)", "\"" + realization + "\"");
+    throw ParamError("analysis realization", "KA (K_D = 0) or KD (K_A = 0)",
+                     "\"" + realization + "\"");
   useKD_ = realization == "KD";
 
   const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2);
@@ -55,8 +66,10 @@ ModeLoop::ModeLoop(const ParamSet& p, AwMode mode, bool sampled, const std::stri
   gv_ = plant.Gv;
   gx_ = plant.Gx;
   if (structure_ == Structure::Glawc) {
-    if (useKD_) kd_ = make(d.KD());
-    else ka_ = make(d.KA());
+    if (useKD_)
+      kd_ = make(d.KD());
+    else
+      ka_ = make(d.KA());
   }
   if (structure_ == Structure::BackCalc) kpka_ = make(integrator);
 }
@@ -71,8 +84,10 @@ LoopPoint ModeLoop::at(double w) const {
   q.KPKA = 0.0;
   q.KD = 0.0;
   if (structure_ == Structure::Glawc) {
-    if (useKD_) q.KD = kd_.at(e);
-    else q.KPKA = q.Kvel * ka_.at(e);
+    if (useKD_)
+      q.KD = kd_.at(e);
+    else
+      q.KPKA = q.Kvel * ka_.at(e);
   } else if (structure_ == Structure::BackCalc) {
     q.KPKA = kpka_.at(e);
   }
@@ -109,7 +124,9 @@ Mat2 gammaMatrix(const Vec2& direction, double gamma_max) {
   return G;
 }
 
-int dominantAxis(const Vec2& direction) { return std::abs(direction[0]) >= std::abs(direction[1]) ? 0 : 1; }
+int dominantAxis(const Vec2& direction) {
+  return std::abs(direction[0]) >= std::abs(direction[1]) ? 0 : 1;
+}
 
 std::array<cplx, 2> eigenvalues2(const Eigen::Matrix2cd& M) {
   const cplx a = M(0, 0), b = M(0, 1), c = M(1, 0), d = M(1, 1);

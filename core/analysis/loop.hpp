@@ -8,7 +8,8 @@
 // With e = -G' v + (exogenous: references, feed-forward), eliminating utilde gives
 // u = L v + ... with
 //
-//   L = 1 - (1 - K_D)(1 + K_P K_A)^-1 (1 + K_P G'),   P = 1 - L,   H_delta = G_P / P_vel  (13c, 13d)
+//   L = 1 - (1 - K_D)(1 + K_P K_A)^-1 (1 + K_P G'),   P = 1 - L,   H_delta = G_P / P_vel  (13c,
+//   13d)
 //
 // and two views of the plant G' seen from the controller:
 //   velocity: G' = G_P (y = xdot = G_P v, the paper's Fig. 6),
@@ -54,7 +55,8 @@ const char* viewName(View v);
 /// The point of evaluation for a frequency w: s = jw, z^-1 = e^{-jwTs}.
 struct EvalPoint {
   cplx s, zi;
-  EvalPoint(double w, double Ts) : s(0.0, w), zi(Ts > 0 ? std::polar(1.0, -w * Ts) : cplx(1.0, 0.0)) {}
+  EvalPoint(double w, double Ts)
+      : s(0.0, w), zi(Ts > 0 ? std::polar(1.0, -w * Ts) : cplx(1.0, 0.0)) {}
 };
 
 /// A transfer function that is either continuous (evaluated at s = jw) or discrete (at

@@ -11,10 +11,13 @@ namespace fivebar::analysis {
 
 StateSpace toStateSpace(const Tf& g) {
   const int n = g.den.degree(), m = g.num.degree();
-  if (g.den.c.empty() || g.den.c[n] == 0.0) throw std::invalid_argument("toStateSpace: zero denominator");
+  if (g.den.c.empty() || g.den.c[n] == 0.0)
+    throw std::invalid_argument("toStateSpace: zero denominator");
   if (m > n) throw std::invalid_argument("toStateSpace: improper transfer function " + g.str());
   const double an = g.den.c[n];
-  const auto num = [&](int i) { return i < static_cast<int>(g.num.c.size()) ? g.num.c[i] / an : 0.0; };
+  const auto num = [&](int i) {
+    return i < static_cast<int>(g.num.c.size()) ? g.num.c[i] / an : 0.0;
+  };
   StateSpace ss;
   ss.D = m == n ? num(n) : 0.0;
   ss.A = Eigen::MatrixXd::Zero(n, n);
@@ -95,12 +98,14 @@ double l1Norm(const Tf& g) {
   const StateSpace ss = toStateSpace(g);
   const int n = ss.order();
   if (n == 0) return std::abs(ss.D);
-  double fast = 0, slow = std::numeric_limits<double>::infinity(), period = std::numeric_limits<double>::infinity();
+  double fast = 0, slow = std::numeric_limits<double>::infinity(),
+         period = std::numeric_limits<double>::infinity();
   for (const cplx& p : poles(g)) {
     if (!(p.real() < 0)) return std::numeric_limits<double>::infinity();
     fast = std::max(fast, std::abs(p));
     slow = std::min(slow, -p.real());
-    if (std::abs(p.imag()) > 0) period = std::min(period, 2 * std::numbers::pi / std::abs(p.imag()));
+    if (std::abs(p.imag()) > 0)
+      period = std::min(period, 2 * std::numbers::pi / std::abs(p.imag()));
   }
   const double horizon = 40.0 / slow;
   // Simpson's error per unit time is ~ (dt/tau)^4/180 of |h|: dt = tau/16 gives ~1e-7.
@@ -216,9 +221,11 @@ struct Refiner {
     const cplx c1 = fm - fa, c2 = fb - fm;
     const double n1 = fastAbs(c1), n2 = fastAbs(c2);
     // cos of the turn between the chords (1 when one of them vanishes)
-    const double cosTurn = (n1 > 0 && n2 > 0) ? (c1.real() * c2.real() + c1.imag() * c2.imag()) / (n1 * n2) : 1.0;
+    const double cosTurn =
+        (n1 > 0 && n2 > 0) ? (c1.real() * c2.real() + c1.imag() * c2.imag()) / (n1 * n2) : 1.0;
     const double scale = std::max(std::min(fastAbs(fa), fastAbs(fb)), s.floor);
-    const bool refine = depth < s.max_depth && (cosTurn < cosBend || fastAbs(fb - fa) > s.max_rel_step * scale);
+    const bool refine =
+        depth < s.max_depth && (cosTurn < cosBend || fastAbs(fb - fa) > s.max_rel_step * scale);
     if (refine) {
       run(a, fa, m, fm, depth + 1);
       run(m, fm, b, fb, depth + 1);

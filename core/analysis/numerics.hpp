@@ -21,10 +21,13 @@ using fivebar::cplx;
 /// (__divdc3), for finite values of moderate size as in these loops (|b|^2 must not overflow).
 inline cplx fastDiv(cplx a, cplx b) {
   const double d = b.real() * b.real() + b.imag() * b.imag();
-  return {(a.real() * b.real() + a.imag() * b.imag()) / d, (a.imag() * b.real() - a.real() * b.imag()) / d};
+  return {(a.real() * b.real() + a.imag() * b.imag()) / d,
+          (a.imag() * b.real() - a.real() * b.imag()) / d};
 }
 /// |z| as sqrt(re^2 + im^2) (no hypot: no overflow protection needed here).
-inline double fastAbs(cplx z) { return std::sqrt(z.real() * z.real() + z.imag() * z.imag()); }
+inline double fastAbs(cplx z) {
+  return std::sqrt(z.real() * z.real() + z.imag() * z.imag());
+}
 /// Polynomial with ascending coefficients at x (Horner).
 inline cplx polyAt(const std::vector<double>& c, cplx x) {
   cplx y = 0;
@@ -32,9 +35,13 @@ inline cplx polyAt(const std::vector<double>& c, cplx x) {
   return y;
 }
 /// g(s) = num(s)/den(s).
-inline cplx tfAt(const Tf& g, cplx s) { return fastDiv(polyAt(g.num.c, s), polyAt(g.den.c, s)); }
+inline cplx tfAt(const Tf& g, cplx s) {
+  return fastDiv(polyAt(g.num.c, s), polyAt(g.den.c, s));
+}
 /// g(z) of a DiscreteTf from z^-1 (for z = e^{jwTs}, z^-1 = conj(z)).
-inline cplx dtfAt(const DiscreteTf& g, cplx zi) { return fastDiv(polyAt(g.b, zi), polyAt(g.a, zi)); }
+inline cplx dtfAt(const DiscreteTf& g, cplx zi) {
+  return fastDiv(polyAt(g.b, zi), polyAt(g.a, zi));
+}
 
 /// Controllable canonical realization of a proper Tf: g(s) = C (sI - A)^-1 B + D.
 struct StateSpace {
@@ -76,11 +83,11 @@ double goldenMin(const std::function<double(double)>& g, double a, double b, int
 
 /// Settings of the adaptive frequency grid of a locus.
 struct GridSettings {
-  int per_decade = 6;        ///< initial log-spaced nodes per decade
-  double max_bend_deg = 3.0; ///< refine where successive chords turn by more than this
-  double max_rel_step = 0.25;///< ... or a chord exceeds this fraction of |value|
-  double floor = 1e-2;       ///< |value| below this counts as this for the relative step
-  int max_depth = 10;        ///< bisections of one initial interval, at most
+  int per_decade = 6;          ///< initial log-spaced nodes per decade
+  double max_bend_deg = 3.0;   ///< refine where successive chords turn by more than this
+  double max_rel_step = 0.25;  ///< ... or a chord exceeds this fraction of |value|
+  double floor = 1e-2;         ///< |value| below this counts as this for the relative step
+  int max_depth = 10;          ///< bisections of one initial interval, at most
 };
 
 /// Samples f on [w0, w1] (0 < w0 < w1), dense where the locus bends or moves fast: each initial

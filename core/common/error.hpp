@@ -17,7 +17,8 @@ class Error : public std::runtime_error {
 class ParamError : public Error {
  public:
   ParamError(std::string field, std::string bound, std::string value, std::string detail = {})
-      : Error(field + ": expected " + bound + ", got " + value + (detail.empty() ? "" : " (" + detail + ")")),
+      : Error(field + ": expected " + bound + ", got " + value +
+              (detail.empty() ? "" : " (" + detail + ")")),
         field_(std::move(field)),
         bound_(std::move(bound)),
         value_(std::move(value)) {}

@@ -8,14 +8,17 @@
 namespace fivebar {
 namespace {
 
-inline double sat(double u, double umax) { return std::clamp(u, -umax, umax); }
+inline double sat(double u, double umax) {
+  return std::clamp(u, -umax, umax);
+}
 
 // ---- linear, saturated, awcs, awca: the GLAWC family (eq. 13c with K_D = 0 per axis) --------
 //
 // Per axis, K_P = K_vel and the anti-windup feedback K_A (eq. 13c, 14; design.hpp):
 //   utilde = a_ff + K_vel (e + K_A (v - utilde))
 // awcs: u = utilde.  awca (eq. 25 with K_D = 0, so K_D,k = E_k = Gamma e_k e_k^T):
-//   u = (I - E_k) utilde + E_k v,   i.e. u_k = utilde_k,  u_i = utilde_i + gamma(i,k)(v_k - utilde_k).
+//   u = (I - E_k) utilde + E_k v,   i.e. u_k = utilde_k,  u_i = utilde_i + gamma(i,k)(v_k -
+//   utilde_k).
 // The filters are split into feedthrough and pending state, so each sample solves the
 // algebraic loop exactly: utilde_i = r_i + l0 v_i with l0 = g/(1 + g), g = K_vel(inf) K_A(inf).
 class GlawcLoop final : public VelocityLoop {
@@ -31,10 +34,14 @@ class GlawcLoop final : public VelocityLoop {
   }
   std::string name() const override {
     switch (kind_) {
-      case Kind::Linear: return "linear";
-      case Kind::Saturated: return "saturated";
-      case Kind::Awcs: return "awcs";
-      case Kind::Awca: break;
+      case Kind::Linear:
+        return "linear";
+      case Kind::Saturated:
+        return "saturated";
+      case Kind::Awcs:
+        return "awcs";
+      case Kind::Awca:
+        break;
     }
     return "awca";
   }
@@ -53,7 +60,8 @@ class GlawcLoop final : public VelocityLoop {
     double l0 = 0;
     for (int i = 0; i < 2; ++i) {
       const double kv0 = kv_[i].feedthrough();
-      const double c = in.a_ff[i] + kv_[i].pending() + kv0 * (in.e[i] + (aw ? ka_[i].pending() : 0.0));
+      const double c =
+          in.a_ff[i] + kv_[i].pending() + kv0 * (in.e[i] + (aw ? ka_[i].pending() : 0.0));
       const double g = aw ? kv0 * ka_[i].feedthrough() : 0.0;
       r[i] = c / (1 + g);
       l0 = g / (1 + g);
@@ -90,8 +98,10 @@ class GlawcLoop final : public VelocityLoop {
     // Direction of motion for Gamma (eq. 18): the reference velocity; while it rests, the
     // last direction ("last") or none ("zero", the paper's footnote: gamma = 0).
     const double speed = in.xd_ref.norm();
-    if (speed > 1e-9) dir_ = in.xd_ref / speed;
-    else if (aw_.gamma_rest == GammaRest::Zero) dir_ = Vec2::Zero();
+    if (speed > 1e-9)
+      dir_ = in.xd_ref / speed;
+    else if (aw_.gamma_rest == GammaRest::Zero)
+      dir_ = Vec2::Zero();
     // Uncoupled solution: which axes saturate?
     Vec2 u0;
     for (int i = 0; i < 2; ++i) u0[i] = solveScalarLoop(r[i], l0, in.u_max[i]);
@@ -103,8 +113,10 @@ class GlawcLoop final : public VelocityLoop {
     }
     int k;
     if (s0 && s1) {
-      if (aw_.k_select == KSelect::Dominant) k = std::abs(in.xd_ref[0]) >= std::abs(in.xd_ref[1]) ? 0 : 1;
-      else k = std::abs(u0[0]) / in.u_max[0] >= std::abs(u0[1]) / in.u_max[1] ? 0 : 1;
+      if (aw_.k_select == KSelect::Dominant)
+        k = std::abs(in.xd_ref[0]) >= std::abs(in.xd_ref[1]) ? 0 : 1;
+      else
+        k = std::abs(u0[0]) / in.u_max[0] >= std::abs(u0[1]) / in.u_max[1] ? 0 : 1;
     } else {
       k = s0 ? 0 : 1;
     }
@@ -137,13 +149,20 @@ class TextbookLoop final : public VelocityLoop {
   enum class Kind { Clamping, Backcalc, Vector };
   TextbookLoop(Kind kind, const AxisDesign& d, const AntiWindupParams& aw, double Ts,
                Discretization disc)
-      : kind_(kind), V1_(d.c.V1), ki_(d.c.V1 / d.c.T_I), Ts_(Ts), Tt_(aw.T_t),
+      : kind_(kind),
+        V1_(d.c.V1),
+        ki_(d.c.V1 / d.c.T_I),
+        Ts_(Ts),
+        Tt_(aw.T_t),
         h_(disc == Discretization::BackwardEuler ? Ts : Ts / 2) {}
   std::string name() const override {
     switch (kind_) {
-      case Kind::Clamping: return "clamping";
-      case Kind::Backcalc: return "backcalc";
-      case Kind::Vector: break;
+      case Kind::Clamping:
+        return "clamping";
+      case Kind::Backcalc:
+        return "backcalc";
+      case Kind::Vector:
+        break;
     }
     return "vector";
   }
@@ -237,18 +256,26 @@ double gammaFromDirection(const Vec2& dir, int i, int k, double gamma_max) {
   return std::clamp(dir[i] / dir[k], -gamma_max, gamma_max);
 }
 
-std::unique_ptr<VelocityLoop> makeVelocityLoop(AwMode mode, const AxisDesign& d, const AntiWindupParams& aw,
-                                               double Ts, Discretization disc) {
+std::unique_ptr<VelocityLoop> makeVelocityLoop(AwMode mode, const AxisDesign& d,
+                                               const AntiWindupParams& aw, double Ts,
+                                               Discretization disc) {
   using G = GlawcLoop::Kind;
   using T = TextbookLoop::Kind;
   switch (mode) {
-    case AwMode::Linear: return std::make_unique<GlawcLoop>(G::Linear, d, aw, Ts, disc);
-    case AwMode::Saturated: return std::make_unique<GlawcLoop>(G::Saturated, d, aw, Ts, disc);
-    case AwMode::Awcs: return std::make_unique<GlawcLoop>(G::Awcs, d, aw, Ts, disc);
-    case AwMode::Awca: return std::make_unique<GlawcLoop>(G::Awca, d, aw, Ts, disc);
-    case AwMode::Clamping: return std::make_unique<TextbookLoop>(T::Clamping, d, aw, Ts, disc);
-    case AwMode::Backcalc: return std::make_unique<TextbookLoop>(T::Backcalc, d, aw, Ts, disc);
-    case AwMode::Vector: return std::make_unique<TextbookLoop>(T::Vector, d, aw, Ts, disc);
+    case AwMode::Linear:
+      return std::make_unique<GlawcLoop>(G::Linear, d, aw, Ts, disc);
+    case AwMode::Saturated:
+      return std::make_unique<GlawcLoop>(G::Saturated, d, aw, Ts, disc);
+    case AwMode::Awcs:
+      return std::make_unique<GlawcLoop>(G::Awcs, d, aw, Ts, disc);
+    case AwMode::Awca:
+      return std::make_unique<GlawcLoop>(G::Awca, d, aw, Ts, disc);
+    case AwMode::Clamping:
+      return std::make_unique<TextbookLoop>(T::Clamping, d, aw, Ts, disc);
+    case AwMode::Backcalc:
+      return std::make_unique<TextbookLoop>(T::Backcalc, d, aw, Ts, disc);
+    case AwMode::Vector:
+      return std::make_unique<TextbookLoop>(T::Vector, d, aw, Ts, disc);
   }
   throw Error("unknown anti-windup mode");
 }

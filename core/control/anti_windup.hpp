@@ -28,9 +28,9 @@ struct VelocityLoopInput {
 };
 
 struct VelocityLoopOutput {
-  Vec2 u = Vec2::Zero();  ///< actuating variable into the saturation
-  Vec2 v = Vec2::Zero();  ///< out of the saturation (what the linearization applies)
-  int k = -1;             ///< awca: the axis the schedule uses (eq. 19, 25), else -1
+  Vec2 u = Vec2::Zero();      ///< actuating variable into the saturation
+  Vec2 v = Vec2::Zero();      ///< out of the saturation (what the linearization applies)
+  int k = -1;                 ///< awca: the axis the schedule uses (eq. 19, 25), else -1
   Vec2 gamma = Vec2::Zero();  ///< awca: (gamma(1,0), gamma(0,1)) in use
 };
 

@@ -16,7 +16,8 @@ Controller::Controller(const ParamSet& p, AwMode mode)
       aff_(p.controller.acceleration_feedforward),
       torqueMode_(p.saturation.mode == SaturationMode::Torque),
       umaxStatic_(p.saturation.u_max[0], p.saturation.u_max[1]) {
-  for (auto& f : kpos_) f = DiscreteFilter(discretize(design_.Kpos(), Ts_, p.controller.discretization));
+  for (auto& f : kpos_)
+    f = DiscreteFilter(discretize(design_.Kpos(), Ts_, p.controller.discretization));
   vloop_ = makeVelocityLoop(mode, design_, p.anti_windup, Ts_, p.controller.discretization);
 }
 
@@ -57,7 +58,8 @@ ControllerOutput Controller::step(const Reference& ref, const Vec2& q, const Vec
   return finish(ref, o, qd);
 }
 
-ControllerOutput Controller::step(const Reference& ref, const Vec2& q, const Vec2& qd, const Kinematics& atQ) {
+ControllerOutput Controller::step(const Reference& ref, const Vec2& q, const Vec2& qd,
+                                  const Kinematics& atQ) {
   (void)q;  // atQ.q == q
   ControllerOutput o;
   o.kin = atQ;

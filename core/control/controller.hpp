@@ -10,21 +10,21 @@
 #include "core/control/anti_windup.hpp"
 #include "core/control/design.hpp"
 #include "core/control/trajectory.hpp"
-#include "core/params/param_set.hpp"
 #include "core/model/fivebar.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar {
 
 struct ControllerOutput {
   Vec2 x = Vec2::Zero(), xd = Vec2::Zero();  ///< the controller's estimate of E and its velocity
-  Vec2 xd_cmd = Vec2::Zero();  ///< velocity command of the position loop
-  Vec2 u = Vec2::Zero();       ///< into the saturation (m/s^2)
-  Vec2 v = Vec2::Zero();       ///< out of the saturation (m/s^2)
-  Vec2 u_max = Vec2::Zero();   ///< bounds in use
-  Vec2 tau = Vec2::Zero();     ///< torque command, eq. (9)
+  Vec2 xd_cmd = Vec2::Zero();                ///< velocity command of the position loop
+  Vec2 u = Vec2::Zero();                     ///< into the saturation (m/s^2)
+  Vec2 v = Vec2::Zero();                     ///< out of the saturation (m/s^2)
+  Vec2 u_max = Vec2::Zero();                 ///< bounds in use
+  Vec2 tau = Vec2::Zero();                   ///< torque command, eq. (9)
   Vec2 gamma = Vec2::Zero();
   int k = -1;
-  Kinematics kin;              ///< the controller's kinematics at the measured q
+  Kinematics kin;  ///< the controller's kinematics at the measured q
   bool ok = true;
 };
 
@@ -41,8 +41,8 @@ class Controller {
   ControllerOutput step(const Reference& ref, const Vec2& q, const Vec2& qd, const Kinematics& atQ);
   /// One sample with the Cartesian state measured directly (the ideal plant); q, qd are still
   /// used for the torque of eq. (9).
-  ControllerOutput stepCartesian(const Reference& ref, const Vec2& x, const Vec2& xd,
-                                 const Vec2& q, const Vec2& qd);
+  ControllerOutput stepCartesian(const Reference& ref, const Vec2& x, const Vec2& xd, const Vec2& q,
+                                 const Vec2& qd);
 
   const AxisDesign& design() const { return design_; }
   const FiveBar& model() const { return model_; }

@@ -17,9 +17,15 @@ CascadeDesign CascadeDesign::fromDamping(double D, double T_el) {
 AxisDesign::AxisDesign(double D, double T_el_, double T1_, double T2_)
     : T_el(T_el_), c(CascadeDesign::fromDamping(D, T_el_)), T1(T1_), T2(T2_) {}
 
-Tf AxisDesign::Gp() const { return {Poly{1}, Poly{0, 1, T_el}}; }
-Tf AxisDesign::Kvel() const { return {Poly{c.V1, c.V1 * c.T_I}, Poly{0, c.T_I}}; }
-Tf AxisDesign::Kpos() const { return {Poly{c.V2, c.V2 * c.T_R}, Poly{1, c.T_L}}; }
+Tf AxisDesign::Gp() const {
+  return {Poly{1}, Poly{0, 1, T_el}};
+}
+Tf AxisDesign::Kvel() const {
+  return {Poly{c.V1, c.V1 * c.T_I}, Poly{0, c.T_I}};
+}
+Tf AxisDesign::Kpos() const {
+  return {Poly{c.V2, c.V2 * c.T_R}, Poly{1, c.T_L}};
+}
 
 Tf AxisDesign::KA() const {
   const double V1 = c.V1, TI = c.T_I;
@@ -29,16 +35,23 @@ Tf AxisDesign::KA() const {
 }
 
 Tf AxisDesign::KD() const {
-  // R = P/(1 + K_P G_P) = (T2 s + 1) T_I s (T_el s + 1) / (T1 (T_I T_el s^3 + T_I s^2 + V1 T_I s + V1))
+  // R = P/(1 + K_P G_P) = (T2 s + 1) T_I s (T_el s + 1) / (T1 (T_I T_el s^3 + T_I s^2 + V1 T_I s +
+  // V1))
   const double V1 = c.V1, TI = c.T_I;
   const Poly Rn = Poly{1, T2} * Poly{0, TI} * Poly{1, T_el};
   const Poly Rd = Poly{V1, V1 * TI, TI, TI * T_el} * T1;
   return {Rd - Rn, Rd};  // 1 - R
 }
 
-Tf AxisDesign::P() const { return {Poly{1, T2}, Poly{0, T1}}; }
-Tf AxisDesign::Hdelta() const { return {Poly{T1}, Poly{1, T_el} * Poly{1, T2}}; }
-Tf AxisDesign::Lv() const { return {Poly{-1, -(T2 - T1)}, Poly{0, T1}}; }
+Tf AxisDesign::P() const {
+  return {Poly{1, T2}, Poly{0, T1}};
+}
+Tf AxisDesign::Hdelta() const {
+  return {Poly{T1}, Poly{1, T_el} * Poly{1, T2}};
+}
+Tf AxisDesign::Lv() const {
+  return {Poly{-1, -(T2 - T1)}, Poly{0, T1}};
+}
 Tf AxisDesign::LvLinear() const {
   const Tf l = Kvel() * Gp();
   return {l.num * -1.0, l.den};

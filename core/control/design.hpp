@@ -37,10 +37,10 @@ struct AxisDesign {
   Tf KA() const;
   /// The alternative realization with K_A = 0: K_D = 1 - R.
   Tf KD() const;
-  Tf P() const;        ///< eq. (14): (T2 s + 1)/(T1 s)
-  Tf Hdelta() const;   ///< eq. (14): T1/((T_el s + 1)(T2 s + 1))
-  Tf Lv() const;       ///< eq. (14): -((T2 - T1) s + 1)/(T1 s)
-  Tf LvLinear() const; ///< K_A = K_D = 0: L_v = -K_P G_P (the plain linear controller)
+  Tf P() const;         ///< eq. (14): (T2 s + 1)/(T1 s)
+  Tf Hdelta() const;    ///< eq. (14): T1/((T_el s + 1)(T2 s + 1))
+  Tf Lv() const;        ///< eq. (14): -((T2 - T1) s + 1)/(T1 s)
+  Tf LvLinear() const;  ///< K_A = K_D = 0: L_v = -K_P G_P (the plain linear controller)
   /// L_v(infinity) = 1 - T2/T1 (the direct feedthrough of the algebraic loop u = f(sat(u))).
   double LvInf() const { return 1.0 - T2 / T1; }
 };

@@ -24,7 +24,8 @@ Profile profileAt(bool cycloidal, double tau) {
     return {tau - std::sin(w * tau) / w, 1 - std::cos(w * tau), w * std::sin(w * tau)};
   }
   const double t2 = tau * tau, t3 = t2 * tau;  // quintic (minimum jerk)
-  return {t3 * (10 - 15 * tau + 6 * t2), 30 * t2 * (1 - 2 * tau + t2), 60 * tau * (1 - 3 * tau + 2 * t2)};
+  return {t3 * (10 - 15 * tau + 6 * t2), 30 * t2 * (1 - 2 * tau + t2),
+          60 * tau * (1 - 3 * tau + 2 * t2)};
 }
 double profilePeak(ProfileKind p) {
   return p == ProfileKind::Cycloidal ? 2 * kPi : 10 / std::sqrt(3.0);
@@ -47,8 +48,9 @@ double wrapAngle(double a) {
 
 const std::vector<BuiltinScenario>& builtinScenarios() {
   static const std::vector<BuiltinScenario> b{
-      {"paper", "the paper's experiment: part 1 along x (0.7 u_max), part 2 diagonal (0.3, 0.15) m "
-                "at 1.1x the saturation limit of the dominant axis"},
+      {"paper",
+       "the paper's experiment: part 1 along x (0.7 u_max), part 2 diagonal (0.3, 0.15) m "
+       "at 1.1x the saturation limit of the dominant axis"},
       {"mild", "as paper, part 2 at 0.8x the saturation limit: nothing saturates"},
       {"severe", "as paper, part 2 at 1.6x the saturation limit"},
   };
@@ -59,11 +61,18 @@ std::vector<SegmentSpec> builtinScenario(ScenarioKind kind, Vec2* start) {
   // Accelerations are relative to the paper's saturation limit of 25 m/s^2 (defaults.md).
   double overload = 0;
   switch (kind) {
-    case ScenarioKind::Paper: overload = 1.1; break;
-    case ScenarioKind::Mild: overload = 0.8; break;
-    case ScenarioKind::Severe: overload = 1.6; break;
+    case ScenarioKind::Paper:
+      overload = 1.1;
+      break;
+    case ScenarioKind::Mild:
+      overload = 0.8;
+      break;
+    case ScenarioKind::Severe:
+      overload = 1.6;
+      break;
     case ScenarioKind::Custom:
-      throw ParamError("scenario.builtin", "one of paper, mild, severe", "\"custom\" (not a built-in scenario)");
+      throw ParamError("scenario.builtin", "one of paper, mild, severe",
+                       "\"custom\" (not a built-in scenario)");
   }
   const double umax = 25.0;
   if (start) *start = Vec2(0.10, 0.25);
@@ -106,21 +115,26 @@ Trajectory Trajectory::build(const Vec2& start, const std::vector<SegmentSpec>& 
       if (sp.type == SegmentType::Line) {
         g.p1 = sp.to;
         const Vec2 d = g.p1 - p;
-        if (!(d.norm() > 1e-9)) throw ParamError(f + ".to", "a point other than the start", "the start point");
+        if (!(d.norm() > 1e-9))
+          throw ParamError(f + ".to", "a point other than the start", "the start point");
         peakUnit = d.cwiseAbs().maxCoeff() * profilePeak(sp.profile);
       } else {
         g.center = sp.center;
         g.radius = (p - sp.center).norm();
-        if (!(g.radius > 1e-6)) throw ParamError(f + ".center", "away from the start point", "the start point");
+        if (!(g.radius > 1e-6))
+          throw ParamError(f + ".center", "away from the start point", "the start point");
         if (!(std::abs(sp.angle) > 1e-9) || !std::isfinite(sp.angle))
           throw ParamError(f + ".angle", "nonzero (rad)", num(sp.angle));
         g.theta0 = std::atan2(p.y() - sp.center.y(), p.x() - sp.center.x());
         g.dtheta = sp.angle;
-        g.p1 = g.center + g.radius * Vec2(std::cos(g.theta0 + g.dtheta), std::sin(g.theta0 + g.dtheta));
+        g.p1 = g.center +
+               g.radius * Vec2(std::cos(g.theta0 + g.dtheta), std::sin(g.theta0 + g.dtheta));
         for (int k = 0; k <= 2000; ++k) {
           const Profile pr = profileAt(sp.profile == ProfileKind::Cycloidal, k / 2000.0);
-          const double th = g.theta0 + g.dtheta * pr.s, w = g.dtheta * pr.ds, al = g.dtheta * pr.dds;
-          const Vec2 a = g.radius * (al * Vec2(-std::sin(th), std::cos(th)) - w * w * Vec2(std::cos(th), std::sin(th)));
+          const double th = g.theta0 + g.dtheta * pr.s, w = g.dtheta * pr.ds,
+                       al = g.dtheta * pr.dds;
+          const Vec2 a = g.radius * (al * Vec2(-std::sin(th), std::cos(th)) -
+                                     w * w * Vec2(std::cos(th), std::sin(th)));
           peakUnit = std::max(peakUnit, a.cwiseAbs().maxCoeff());
         }
       }
@@ -158,7 +172,8 @@ struct ScenarioSegments {
 ScenarioSegments scenarioSegments(const ScenarioParams& s) {
   // Reading files is io's job (core/io/param_files: resolveScenarioFile inlines a file).
   if (!s.file.empty())
-    throw ParamError("scenario.file", "inlined before the run (io's resolveScenarioFile)", "\"" + s.file + "\"");
+    throw ParamError("scenario.file", "inlined before the run (io's resolveScenarioFile)",
+                     "\"" + s.file + "\"");
   ScenarioSegments r;
   r.speed = s.speed_factor;
   if (s.builtin == ScenarioKind::Custom) {
@@ -177,7 +192,8 @@ Trajectory Trajectory::fromScenario(const ScenarioParams& s) {
   return build(sc.start, sc.segments, sc.speed);
 }
 
-Trajectory Trajectory::fromScenario(const ScenarioParams& s, const Vec2& from, double* approachDuration) {
+Trajectory Trajectory::fromScenario(const ScenarioParams& s, const Vec2& from,
+                                    double* approachDuration) {
   ScenarioSegments sc = scenarioSegments(s);
   if (approachDuration) *approachDuration = 0;
   if ((from - sc.start).norm() <= 1e-4) return build(sc.start, sc.segments, sc.speed);
@@ -273,7 +289,8 @@ double Trajectory::peakAcceleration() const {
   double peak = 0;
   for (const Segment& g : segs_) {
     if (g.kind == SegmentType::Rest) continue;
-    for (int k = 0; k <= 500; ++k) peak = std::max(peak, eval(g.t0 + g.T * k / 500.0).xdd.cwiseAbs().maxCoeff());
+    for (int k = 0; k <= 500; ++k)
+      peak = std::max(peak, eval(g.t0 + g.T * k / 500.0).xdd.cwiseAbs().maxCoeff());
   }
   return peak;
 }

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "core/params/param_set.hpp"
 #include "core/model/fivebar.hpp"
+#include "core/params/param_set.hpp"
 
 namespace fivebar {
 
@@ -19,8 +19,8 @@ struct Reference {
 
 /// Projection of a point onto a part's path.
 struct PathProjection {
-  double dist = 0;          ///< distance to the path itself (the bounded set x_traj, eq. 23)
-  double dist_extended = 0; ///< distance to the extrapolated path x*_traj (line / full circle)
+  double dist = 0;               ///< distance to the path itself (the bounded set x_traj, eq. 23)
+  double dist_extended = 0;      ///< distance to the extrapolated path x*_traj (line / full circle)
   Vec2 tangent = Vec2::UnitX();  ///< unit tangent of the extrapolated path at the projection
 };
 

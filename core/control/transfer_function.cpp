@@ -40,7 +40,9 @@ Poly Poly::operator+(const Poly& o) const {
   return Poly(std::move(r));
 }
 
-Poly Poly::operator-(const Poly& o) const { return *this + o * -1.0; }
+Poly Poly::operator-(const Poly& o) const {
+  return *this + o * -1.0;
+}
 
 Poly Poly::operator*(double k) const {
   Poly r = *this;
@@ -80,7 +82,9 @@ cplx DiscreteTf::operator()(cplx z) const {
   return n / d;
 }
 
-cplx DiscreteTf::atFrequency(double w) const { return (*this)(std::polar(1.0, w * Ts)); }
+cplx DiscreteTf::atFrequency(double w) const {
+  return (*this)(std::polar(1.0, w * Ts));
+}
 
 DiscreteTf tustin(const Tf& g, double Ts) {
   // Substitute s = k (1 - w)/(1 + w), w = z^-1, k = 2/Ts, and multiply num and den by (1 + w)^N.

@@ -187,28 +187,21 @@ const std::vector<std::pair<std::string, std::string>>& exportUnits() {
   static const std::vector<std::pair<std::string, std::string>> u = [] {
     std::vector<std::pair<std::string, std::string>> v;
     for (const FieldSpec* f : schemaFields()) {
-      if (f->type != FieldType::Number && f->type != FieldType::Pair && f->type != FieldType::Point &&
-          f->type != FieldType::PointPair)
+      if (f->type != FieldType::Number && f->type != FieldType::Pair &&
+          f->type != FieldType::Point && f->type != FieldType::PointPair)
         continue;
       std::string path = f->path;
       if (const size_t b = path.find("[]."); b != std::string::npos) path.replace(b, 3, ".");
       v.emplace_back(path, f->unit.empty() ? "1" : f->unit);
     }
     const std::vector<std::pair<std::string, std::string>> design{
-      {"export.design.V1", "1/s"},
-      {"export.design.T_I", "s"},
-      {"export.design.V2", "1/s"},
-      {"export.design.T_R", "s"},
-      {"export.design.T_L", "s"},
-      {"export.design.L_v_inf", "1"},
-      {"export.design.Ts", "s"},
-      {"export.design.l0", "1"},
-      {"export.design.K_vel.b", "1/s"},
-      {"export.design.K_vel.a", "1"},
-      {"export.design.K_pos.b", "1/s"},
-      {"export.design.K_pos.a", "1"},
-      {"export.design.K_A.b", "s"},
-      {"export.design.K_A.a", "1"},
+        {"export.design.V1", "1/s"},      {"export.design.T_I", "s"},
+        {"export.design.V2", "1/s"},      {"export.design.T_R", "s"},
+        {"export.design.T_L", "s"},       {"export.design.L_v_inf", "1"},
+        {"export.design.Ts", "s"},        {"export.design.l0", "1"},
+        {"export.design.K_vel.b", "1/s"}, {"export.design.K_vel.a", "1"},
+        {"export.design.K_pos.b", "1/s"}, {"export.design.K_pos.a", "1"},
+        {"export.design.K_A.b", "s"},     {"export.design.K_A.a", "1"},
     };
     v.insert(v.end(), design.begin(), design.end());
     return v;

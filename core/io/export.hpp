@@ -42,7 +42,7 @@ ParamSet importParams(const std::string& text, const std::string& format);
 
 /// What a real controller needs beyond the parameter set: eq. (12) and the filters at Ts.
 struct ExportDesign {
-  AxisDesign axis;             ///< eq. (10)-(14): T_el, cascade, T1, T2
+  AxisDesign axis;  ///< eq. (10)-(14): T_el, cascade, T1, T2
   Discretization discretization = Discretization::Tustin;
   double Ts = 0;
   DiscreteTf kvel, kpos, ka;  ///< K_vel, K_pos (eq. 11), K_A (eq. 13c, 14 with K_D = 0)

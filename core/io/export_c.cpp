@@ -137,7 +137,8 @@ std::string cHeader(const ParamSet& p) {
   o << "/* ---- codes of the options ---- */\n";
   // The codes are the modes' order in the name table (core/params/enums.hpp).
   for (const AwMode m : allModes())
-    define(o, modeMacro(m), std::to_string(static_cast<int>(m)), "anti_windup.mode \"" + name(m) + "\"");
+    define(o, modeMacro(m), std::to_string(static_cast<int>(m)),
+           "anti_windup.mode \"" + name(m) + "\"");
   define(o, "FIVEBAR_GAMMA_REST_ZERO", "0",
          "gamma = 0 while the reference rests (eq. 18 footnote)");
   define(o, "FIVEBAR_GAMMA_REST_LAST", "1", "the last direction of motion while it rests");
@@ -177,9 +178,10 @@ std::string cHeader(const ParamSet& p) {
   define(o, "FIVEBAR_GAMMA_REST",
          aw.gamma_rest == GammaRest::Zero ? "FIVEBAR_GAMMA_REST_ZERO" : "FIVEBAR_GAMMA_REST_LAST",
          "anti_windup.gamma_rest \"" + name(aw.gamma_rest) + "\"");
-  define(o, "FIVEBAR_K_SELECT",
-         aw.k_select == KSelect::Dominant ? "FIVEBAR_K_SELECT_DOMINANT" : "FIVEBAR_K_SELECT_OVERLOAD",
-         "anti_windup.k_select \"" + name(aw.k_select) + "\"");
+  define(
+      o, "FIVEBAR_K_SELECT",
+      aw.k_select == KSelect::Dominant ? "FIVEBAR_K_SELECT_DOMINANT" : "FIVEBAR_K_SELECT_OVERLOAD",
+      "anti_windup.k_select \"" + name(aw.k_select) + "\"");
 
   o << "\n/* ---- discrete filters at Ts: H(z) = (b[0] + b[1] z^-1 + ... + b[n] z^-n)/(a[0] + a[1] "
        "z^-1 + ...)\n"

@@ -21,7 +21,9 @@ std::string readTextFile(const std::string& path) {
   return s.str();
 }
 
-ParamSet readParamsFile(const std::string& path) { return paramsFromText(readTextFile(path), path); }
+ParamSet readParamsFile(const std::string& path) {
+  return paramsFromText(readTextFile(path), path);
+}
 
 void writeFileAtomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
@@ -68,8 +70,8 @@ void resolveScenarioFile(ParamSet& p) {
   const FieldSpec& sf = *findFieldSpec("scenario.speed_factor");
   if (!sf.inBounds(product))
     throw ParamError("scenario.speed_factor", sf.boundText() + " times the file's own speed_factor",
-                     numberText(p.scenario.speed_factor) + " x " + numberText(fs.speed_factor) + " = " +
-                         numberText(product),
+                     numberText(p.scenario.speed_factor) + " x " + numberText(fs.speed_factor) +
+                         " = " + numberText(product),
                      p.scenario.file);
   p.scenario.speed_factor = product;
   p.scenario.file.clear();

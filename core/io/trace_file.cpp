@@ -4,6 +4,8 @@
 
 namespace fivebar {
 
-void writeTraceCsv(const std::string& path, const Trace& tr) { writeFileAtomic(path, tr.csv()); }
+void writeTraceCsv(const std::string& path, const Trace& tr) {
+  writeFileAtomic(path, tr.csv());
+}
 
 }  // namespace fivebar

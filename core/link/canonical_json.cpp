@@ -1,7 +1,7 @@
 #include "core/link/canonical_json.hpp"
 
-#include "core/link/json_text.hpp"
 #include "core/common/sha256.hpp"
+#include "core/link/json_text.hpp"
 
 namespace fivebar::link {
 

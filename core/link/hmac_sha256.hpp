@@ -2,8 +2,8 @@
 // HMAC-SHA256 (RFC 2104 with SHA-256, test vectors in RFC 4231) through OpenSSL's libcrypto,
 // and a constant-time comparison for MACs.
 
-#include "core/link/byte_io.hpp"
 #include "core/common/sha256.hpp"
+#include "core/link/byte_io.hpp"
 
 namespace fivebar::link {
 

@@ -9,9 +9,15 @@
 namespace fivebar {
 namespace {
 
-inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-inline Vec2 perp(const Vec2& a) { return Vec2(-a.y(), a.x()); }
-inline Vec2 unitE(int i) { return i == 0 ? Vec2(1, 0) : Vec2(0, 1); }
+inline double cross(const Vec2& a, const Vec2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+inline Vec2 perp(const Vec2& a) {
+  return Vec2(-a.y(), a.x());
+}
+inline Vec2 unitE(int i) {
+  return i == 0 ? Vec2(1, 0) : Vec2(0, 1);
+}
 
 std::string fmtPose(const Vec2& v) {
   std::ostringstream s;
@@ -109,7 +115,8 @@ bool FiveBar::kinematics(const Vec2& q, Kinematics& k) const noexcept {
   const double l10 = p_.crank[0], l11 = p_.crank[1], r0 = p_.rod[0], r1 = p_.rod[1];
   const double c0 = std::cos(q[0]), s0 = std::sin(q[0]), c1 = std::cos(q[1]), s1 = std::sin(q[1]);
   // B_i = A_i + l1_i (cos, sin)(q_i),  Bq_i = dB_i/dq_i = l1_i (-sin, cos)(q_i).
-  const double B0x = A0x + l10 * c0, B0y = A0y + l10 * s0, B1x = A1x + l11 * c1, B1y = A1y + l11 * s1;
+  const double B0x = A0x + l10 * c0, B0y = A0y + l10 * s0, B1x = A1x + l11 * c1,
+               B1y = A1y + l11 * s1;
   const double t0x = -(l10 * s0), t0y = l10 * c0, t1x = -(l11 * s1), t1y = l11 * c1;
   k.q = q;
   k.B[0] = Vec2(B0x, B0y);
@@ -171,8 +178,8 @@ Kinematics FiveBar::checkedKinematics(const Vec2& q) const {
     if (!(k.sing.leg_sin[i] >= p_.min_leg_sin)) {
       std::ostringstream s;
       s << "pose E = " << fmtPose(k.E) << " m is too close to a leg singularity (leg " << i
-        << " stretched or folded): |sin(crank, rod)| = " << k.sing.leg_sin[i] << ", expected >= "
-        << p_.min_leg_sin;
+        << " stretched or folded): |sin(crank, rod)| = " << k.sing.leg_sin[i]
+        << ", expected >= " << p_.min_leg_sin;
       throw KinematicsError(KinematicsError::Kind::LegSingular, s.str());
     }
   if (!(k.sing.rod_sin >= p_.min_rod_sin)) {
@@ -208,9 +215,9 @@ void FiveBar::checkPose(const Vec2& E, const std::string& context) const {
     const Kinematics k = checkedKinematics(q);
     // The direct kinematics must return the same pose (same assembly mode).
     if ((k.E - E).norm() > 1e-9)
-      throw KinematicsError(KinematicsError::Kind::RodsAligned,
-                            "pose E = " + fmtPose(E) +
-                                " m is not reachable in the configured assembly mode");
+      throw KinematicsError(
+          KinematicsError::Kind::RodsAligned,
+          "pose E = " + fmtPose(E) + " m is not reachable in the configured assembly mode");
   } catch (const KinematicsError& e) {
     if (context.empty()) throw;
     throw KinematicsError(e.kind(), context + ": " + e.what());
@@ -229,9 +236,12 @@ Eigen::RowVector2d FiveBar::passiveJacobian(const Kinematics& k, int leg) const 
 
 Vec2 FiveBar::pointPosition(const Kinematics& k, const PointMass& pm) const {
   switch (pm.body) {
-    case Body::Crank: return p_.A[pm.leg] + pm.s * (k.B[pm.leg] - p_.A[pm.leg]);
-    case Body::Rod: return k.B[pm.leg] + pm.s * (k.E - k.B[pm.leg]);
-    case Body::EndEffector: break;
+    case Body::Crank:
+      return p_.A[pm.leg] + pm.s * (k.B[pm.leg] - p_.A[pm.leg]);
+    case Body::Rod:
+      return k.B[pm.leg] + pm.s * (k.E - k.B[pm.leg]);
+    case Body::EndEffector:
+      break;
   }
   return k.E;
 }
@@ -240,9 +250,12 @@ Mat2 FiveBar::pointJacobian(const Kinematics& k, const PointMass& pm) const {
   Mat2 JB = Mat2::Zero();
   if (pm.body != Body::EndEffector) JB.col(pm.leg) = k.Bq[pm.leg];
   switch (pm.body) {
-    case Body::Crank: return pm.s * JB;
-    case Body::Rod: return (1 - pm.s) * JB + pm.s * k.J;
-    case Body::EndEffector: break;
+    case Body::Crank:
+      return pm.s * JB;
+    case Body::Rod:
+      return (1 - pm.s) * JB + pm.s * k.J;
+    case Body::EndEffector:
+      break;
   }
   return k.J;
 }
@@ -277,9 +290,15 @@ std::array<Mat2, 2> FiveBar::pointJacobianDerivative(const Kinematics& k,
     if (pm.body != Body::EndEffector && pm.leg == kk)
       dJB.col(kk) = -(k.B[kk] - p_.A[kk]);  // d(Bq_i)/dq_i = Bqq_i
     switch (pm.body) {
-      case Body::Crank: d[kk] = pm.s * dJB; break;
-      case Body::Rod: d[kk] = (1 - pm.s) * dJB + pm.s * dJ[kk]; break;
-      case Body::EndEffector: d[kk] = dJ[kk]; break;
+      case Body::Crank:
+        d[kk] = pm.s * dJB;
+        break;
+      case Body::Rod:
+        d[kk] = (1 - pm.s) * dJB + pm.s * dJ[kk];
+        break;
+      case Body::EndEffector:
+        d[kk] = dJ[kk];
+        break;
     }
   }
   return d;

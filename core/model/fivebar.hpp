@@ -118,7 +118,7 @@ class FiveBar {
   struct Operational {
     Mat2 M_x, C_x;  ///< eq. (8b)
     Vec2 eta_x;
-    Mat2 Gdot;      ///< time derivative of G = J^-T
+    Mat2 Gdot;  ///< time derivative of G = J^-T
   };
   /// M_x = G M_q G^T, C_x = G (C_q G^T + M_q Gdot^T), eta_x = G eta_q (eq. 8b).
   Operational operational(const Kinematics& k, const Vec2& qd) const;

@@ -48,9 +48,9 @@ struct RobotParams {
 
   static std::vector<PointMass> defaultMasses() {
     return {
-        {"elbow0", Body::Crank, 0, 1.0, 0.20},    {"elbow1", Body::Crank, 1, 1.0, 0.20},
-        {"rod0_B", Body::Rod, 0, 0.0, 0.075},     {"rod0_E", Body::Rod, 0, 1.0, 0.075},
-        {"rod1_B", Body::Rod, 1, 0.0, 0.075},     {"rod1_E", Body::Rod, 1, 1.0, 0.075},
+        {"elbow0", Body::Crank, 0, 1.0, 0.20},     {"elbow1", Body::Crank, 1, 1.0, 0.20},
+        {"rod0_B", Body::Rod, 0, 0.0, 0.075},      {"rod0_E", Body::Rod, 0, 1.0, 0.075},
+        {"rod1_B", Body::Rod, 1, 0.0, 0.075},      {"rod1_E", Body::Rod, 1, 1.0, 0.075},
         {"tool", Body::EndEffector, 0, 1.0, 0.20},
     };
   }

@@ -70,8 +70,10 @@ WorkspaceBoundary computeWorkspaceBoundary(const RobotParams& robot, int n) {
     bool aOk = w.inside(i, j);
     for (int it = 0; it < 12; ++it) {  // bisection on poseOk: 1/4096 of a cell
       const Vec2 m = 0.5 * (a + b);
-      if (fb.poseOk(m) == aOk) a = m;
-      else b = m;
+      if (fb.poseOk(m) == aOk)
+        a = m;
+      else
+        b = m;
     }
     point[id] = 0.5 * (a + b);
     return id;
@@ -93,15 +95,40 @@ WorkspaceBoundary computeWorkspaceBoundary(const RobotParams& robot, int n) {
       const auto T = [&] { return crossing(i, j + 1, false); };
       const auto L = [&] { return crossing(i, j, true); };
       switch (code) {
-        case 1: case 14: link(L(), B()); break;
-        case 2: case 13: link(B(), Rt()); break;
-        case 3: case 12: link(L(), Rt()); break;
-        case 4: case 11: link(Rt(), T()); break;
-        case 6: case 9: link(B(), T()); break;
-        case 7: case 8: link(L(), T()); break;
-        case 5: link(L(), T()); link(B(), Rt()); break;   // saddles: keep the ok corners apart
-        case 10: link(L(), B()); link(Rt(), T()); break;
-        default: break;
+        case 1:
+        case 14:
+          link(L(), B());
+          break;
+        case 2:
+        case 13:
+          link(B(), Rt());
+          break;
+        case 3:
+        case 12:
+          link(L(), Rt());
+          break;
+        case 4:
+        case 11:
+          link(Rt(), T());
+          break;
+        case 6:
+        case 9:
+          link(B(), T());
+          break;
+        case 7:
+        case 8:
+          link(L(), T());
+          break;
+        case 5:
+          link(L(), T());
+          link(B(), Rt());
+          break;  // saddles: keep the ok corners apart
+        case 10:
+          link(L(), B());
+          link(Rt(), T());
+          break;
+        default:
+          break;
       }
     }
   // Chain the segments into polylines.

@@ -17,7 +17,8 @@ struct WorkspaceBoundary {
   double dx = 0, dy = 0;
   int nx = 0, ny = 0;
   std::vector<std::uint8_t> ok;  ///< ny rows of nx: 1 where poseOk
-  std::vector<std::vector<Vec2>> polylines;  ///< the boundary (closed loops repeat their first point)
+  std::vector<std::vector<Vec2>>
+      polylines;  ///< the boundary (closed loops repeat their first point)
   Vec2 lo = Vec2::Zero(), hi = Vec2::Zero();  ///< bounding box of the ok region (m)
   bool inside(int i, int j) const { return ok[static_cast<size_t>(j) * nx + i] != 0; }
 };

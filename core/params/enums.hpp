@@ -4,8 +4,8 @@
 //   name(AwMode::Awca) == "awca";   parseEnum<AwMode>("awca") == AwMode::Awca;
 //   enumNames<AwMode>() == {"linear", "saturated", ...} (in the enum's order).
 
-#include <iterator>
 #include <cstddef>
+#include <iterator>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -42,9 +42,9 @@ enum class ProfileKind { Quintic, Cycloidal };
 /// The name table of each enum: EnumTable<E>::names[static_cast<int>(e)].
 template <class E>
 struct EnumTable;
-#define FIVEBAR_ENUM_TABLE(E, ...)                           \
-  template <>                                                \
-  struct EnumTable<E> {                                      \
+#define FIVEBAR_ENUM_TABLE(E, ...)                             \
+  template <>                                                  \
+  struct EnumTable<E> {                                        \
     static constexpr std::string_view names[] = {__VA_ARGS__}; \
   }
 FIVEBAR_ENUM_TABLE(AwMode, "linear", "saturated", "awcs", "awca", "clamping", "backcalc", "vector");
@@ -62,7 +62,8 @@ FIVEBAR_ENUM_TABLE(Body, "crank", "rod", "end_effector");
 /// The names of E in the enum's order.
 template <class E>
 const std::vector<std::string>& enumNames() {
-  static const std::vector<std::string> v(std::begin(EnumTable<E>::names), std::end(EnumTable<E>::names));
+  static const std::vector<std::string> v(std::begin(EnumTable<E>::names),
+                                          std::end(EnumTable<E>::names));
   return v;
 }
 /// The name of a value ("awca").
@@ -98,19 +99,25 @@ std::vector<E> enumValues() {
 
 /// Streams the name ("awca"), as exports and reports write an option.
 template <class E>
-  requires requires { EnumTable<E>::names; }
+requires requires {
+  EnumTable<E>::names;
+}
 std::ostream& operator<<(std::ostream& o, E e) {
   return o << name(e);
 }
 
 /// JSON holds an option by its name (nlohmann would write the enum's integer otherwise).
 template <class E>
-  requires requires { EnumTable<E>::names; }
+requires requires {
+  EnumTable<E>::names;
+}
 void to_json(nlohmann::json& j, E e) {
   j = name(e);
 }
 template <class E>
-  requires requires { EnumTable<E>::names; }
+requires requires {
+  EnumTable<E>::names;
+}
 void from_json(const nlohmann::json& j, E& e);
 
 /// The value of a name; throws ParamError(field, "one of <names>", "\"s\"") for another name.
@@ -121,7 +128,9 @@ E parseEnum(std::string_view s, const std::string& field) {
 }
 
 template <class E>
-  requires requires { EnumTable<E>::names; }
+requires requires {
+  EnumTable<E>::names;
+}
 void from_json(const nlohmann::json& j, E& e) {
   if (!j.is_string()) throw ParamError("(option)", "one of " + enumNameList<E>(), j.dump());
   e = parseEnum<E>(j.get<std::string>(), "(option)");

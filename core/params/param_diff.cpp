@@ -33,7 +33,8 @@ void walk(const std::string& path, const json& a, const json& b, std::vector<Jso
     return;
   }
   if (a.is_array() && b.is_array() && a.size() == b.size()) {
-    for (size_t i = 0; i < a.size(); ++i) walk(path + "[" + std::to_string(i) + "]", a[i], b[i], out);
+    for (size_t i = 0; i < a.size(); ++i)
+      walk(path + "[" + std::to_string(i) + "]", a[i], b[i], out);
     return;
   }
   if (sameNumber(a, b)) return;

@@ -20,7 +20,11 @@ using schema_detail::show;
 std::string lineCol(const std::string& text, size_t byte) {
   size_t line = 1, col = 1;
   for (size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') { ++line; col = 1; } else ++col;
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else
+      ++col;
   }
   return "line " + std::to_string(line) + ", column " + std::to_string(col);
 }
@@ -54,8 +58,10 @@ class PathSax final : public nlohmann::json_sax<json> {
   std::string path() const {
     std::string p;
     for (const Frame& f : stack_) {
-      if (f.array) p += "[" + std::to_string(f.count) + "]";
-      else p += (p.empty() ? "" : ".") + f.key;
+      if (f.array)
+        p += "[" + std::to_string(f.count) + "]";
+      else
+        p += (p.empty() ? "" : ".") + f.key;
     }
     return p;
   }
@@ -93,7 +99,8 @@ json parseJsonText(const std::string& text, const std::string& source) {
   } catch (const json::parse_error& e) {
     std::string msg = e.what();
     const auto p = msg.find("]: ");
-    throw ParamError(source, "valid JSON", "a syntax error at " + lineCol(text, e.byte > 0 ? e.byte - 1 : 0),
+    throw ParamError(source, "valid JSON",
+                     "a syntax error at " + lineCol(text, e.byte > 0 ? e.byte - 1 : 0),
                      p == std::string::npos ? msg : msg.substr(p + 3));
   } catch (const json::out_of_range&) {
     // A number too large for a double: name its field (JSON cannot hold inf or NaN).
@@ -104,7 +111,6 @@ json parseJsonText(const std::string& text, const std::string& source) {
                      "in " + source + " at " + lineCol(text, sax.byte() > 0 ? sax.byte() - 1 : 0));
   }
 }
-
 
 namespace {
 
@@ -127,19 +133,22 @@ const Row<ParamSet>* rowOf(const std::string& path) {
   return nullptr;
 }
 
-void refuseUnknown(const json& j, const std::string& prefix, const std::vector<std::string>& known) {
+void refuseUnknown(const json& j, const std::string& prefix,
+                   const std::vector<std::string>& known) {
   for (auto it = j.begin(); it != j.end(); ++it)
     if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw ParamError(prefix + it.key(), "a known field (" + list + ")", "unknown field " + show(json(it.key())));
+      throw ParamError(prefix + it.key(), "a known field (" + list + ")",
+                       "unknown field " + show(json(it.key())));
     }
 }
 
 /// Reads the object j at `prefix` through the rows: each key in the schema's order (a field is
 /// type-checked and stored, a nested object read the same way), then unknown keys are refused.
 /// The recursion follows the schema's depth (at most three levels), never the input's.
-void readObject(const json& j, const std::string& prefix, ParamSet& p, std::vector<std::string> extra = {}) {
+void readObject(const json& j, const std::string& prefix, ParamSet& p,
+                std::vector<std::string> extra = {}) {
   const std::string field = prefix.empty() ? "(top level)" : prefix.substr(0, prefix.size() - 1);
   if (!j.is_object()) throw ParamError(field, "an object", show(j));
   std::vector<std::string> known = extra;
@@ -147,8 +156,10 @@ void readObject(const json& j, const std::string& prefix, ParamSet& p, std::vect
     known.push_back(key);
     const auto it = j.find(key);
     if (it == j.end()) continue;
-    if (const Row<ParamSet>* r = rowOf(prefix + key)) r->set(p, readJson(*r, *it, prefix + key));
-    else readObject(*it, prefix + key + ".", p);
+    if (const Row<ParamSet>* r = rowOf(prefix + key))
+      r->set(p, readJson(*r, *it, prefix + key));
+    else
+      readObject(*it, prefix + key + ".", p);
   }
   refuseUnknown(j, prefix, known);
 }
@@ -192,8 +203,12 @@ ParamSet paramsFromText(const std::string& text, const std::string& source) {
   return paramsFromJson(parseJsonText(text, source));
 }
 
-std::string canonicalText(const ParamSet& p) { return toJson(p).dump(); }
-std::string paramsHash(const ParamSet& p) { return sha256Hex(canonicalText(p)); }
+std::string canonicalText(const ParamSet& p) {
+  return toJson(p).dump();
+}
+std::string paramsHash(const ParamSet& p) {
+  return sha256Hex(canonicalText(p));
+}
 
 ScenarioParams scenarioFromJson(const json& j, const std::string& source) {
   if (!j.is_object()) throw ParamError(source, "a scenario object", show(j));
@@ -220,10 +235,12 @@ ScenarioParams scenarioFromJson(const json& j, const std::string& source) {
   } catch (const ParamError& e) {
     throw ParamError(source + ": " + e.field(), e.bound(), e.value());
   }
-  if (p.scenario.segments.empty()) throw ParamError(source + ": segments", "at least one segment", "none");
+  if (p.scenario.segments.empty())
+    throw ParamError(source + ": segments", "at least one segment", "none");
   const FieldSpec& sf = *rowOf("scenario.speed_factor");
   if (!sf.inBounds(p.scenario.speed_factor))
-    throw ParamError(source + ": speed_factor", sf.boundText(), numberText(p.scenario.speed_factor));
+    throw ParamError(source + ": speed_factor", sf.boundText(),
+                     numberText(p.scenario.speed_factor));
   return p.scenario;
 }
 

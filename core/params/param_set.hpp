@@ -23,23 +23,24 @@ struct ControllerParams {
   double T_el = 1e-3;              ///< inverter delay assumed by the design (s), eq. (10)
   double Ts = 2.5e-4;              ///< controller sample time (s)
   Discretization discretization = Discretization::Tustin;
-  bool velocity_feedforward = true;       ///< xdot_ref into the velocity loop
-  bool acceleration_feedforward = true;   ///< xddot_ref into u
+  bool velocity_feedforward = true;      ///< xdot_ref into the velocity loop
+  bool acceleration_feedforward = true;  ///< xddot_ref into u
 };
 
 /// Anti-windup strategies (selected by name, core/control/anti_windup).
 struct AntiWindupParams {
   AwMode mode = AwMode::Awca;
-  double T1 = 7e-3;           ///< eq. (14)
-  double T2 = 1.75e-3;        ///< eq. (14), 0 < T2 < T1
+  double T1 = 7e-3;     ///< eq. (14)
+  double T2 = 1.75e-3;  ///< eq. (14), 0 < T2 < T1
   /// gamma while the reference rests (eq. 18 footnote): zero (the paper) or the last direction
   /// of motion.
   GammaRest gamma_rest = GammaRest::Last;
   /// Which axis is k when both saturate: the largest |u_i|/u_max,i (overload) or the largest
   /// |xdot_ref,i| (dominant).
   KSelect k_select = KSelect::Overload;
-  double gamma_max = 10.0;  ///< |gamma(i,k)| is clipped to this (eq. 18 blows up as xdot_k,ref -> 0)
-  double T_t = 7e-3;        ///< tracking time constant of back-calculation (s)
+  double gamma_max =
+      10.0;           ///< |gamma(i,k)| is clipped to this (eq. 18 blows up as xdot_k,ref -> 0)
+  double T_t = 7e-3;  ///< tracking time constant of back-calculation (s)
 };
 
 struct SaturationParams {
@@ -52,18 +53,18 @@ struct SaturationParams {
 /// One segment of a scenario (C^2-continuous references).
 struct SegmentSpec {
   SegmentType type = SegmentType::Line;
-  Vec2 to = Vec2::Zero();     ///< line: end point (m)
-  Vec2 center = Vec2::Zero(); ///< arc: centre (m); the arc starts at the current point
-  double angle = 0;           ///< arc: signed swept angle (rad), positive counter-clockwise
-  double duration = 0;        ///< s (for motions: if 0, derived from peak_accel)
-  double peak_accel = 0;      ///< m/s^2: peak |xddot_ref| of the dominant axis, if duration = 0
+  Vec2 to = Vec2::Zero();      ///< line: end point (m)
+  Vec2 center = Vec2::Zero();  ///< arc: centre (m); the arc starts at the current point
+  double angle = 0;            ///< arc: signed swept angle (rad), positive counter-clockwise
+  double duration = 0;         ///< s (for motions: if 0, derived from peak_accel)
+  double peak_accel = 0;       ///< m/s^2: peak |xddot_ref| of the dominant axis, if duration = 0
   ProfileKind profile = ProfileKind::Quintic;
 };
 
 struct ScenarioParams {
   ScenarioKind builtin = ScenarioKind::Paper;  ///< custom: `start` and `segments`
   std::string file;  ///< a scenario file (overrides builtin when set; io inlines it before a run)
-  Vec2 start{0.10, 0.25};         ///< custom: start point (m)
+  Vec2 start{0.10, 0.25};             ///< custom: start point (m)
   std::vector<SegmentSpec> segments;  ///< custom
   /// Multiplies every motion's peak acceleration (the overload) by this factor: durations
   /// scale by 1/sqrt(speed_factor).
@@ -72,9 +73,9 @@ struct ScenarioParams {
 
 /// Plant differences from the controller's model (the controller keeps the nominal model).
 struct MismatchParams {
-  double payload = 0;          ///< extra mass at E (kg)
-  double crank_mass_scale = 1; ///< factor on the crank point masses
-  double rod_mass_scale = 1;   ///< factor on the rod point masses
+  double payload = 0;           ///< extra mass at E (kg)
+  double crank_mass_scale = 1;  ///< factor on the crank point masses
+  double rod_mass_scale = 1;    ///< factor on the rod point masses
   double rotor_inertia_scale = 1;
   double viscous_active = 0;   ///< N m s/rad on the motors (bullet)
   double coulomb_active = 0;   ///< N m on the motors (bullet)
@@ -84,15 +85,15 @@ struct MismatchParams {
 
 struct PlantParams {
   PlantType type = PlantType::Model;
-  double T_el = 1e-3;          ///< the drives' real inverter delay (s)
-  int substeps = 1;            ///< integrator sub-steps per controller sample
+  double T_el = 1e-3;  ///< the drives' real inverter delay (s)
+  int substeps = 1;    ///< integrator sub-steps per controller sample
   MismatchParams mismatch;
 };
 
 struct SimulationParams {
-  double diverge_error = 0.25;  ///< |x - x_ref| beyond this (m) is divergence
+  double diverge_error = 0.25;     ///< |x - x_ref| beyond this (m) is divergence
   double settle_tolerance = 1e-4;  ///< cycle time: within this distance of the end point (m)
-  double t_end = 0;             ///< 0: the scenario's own duration
+  double t_end = 0;                ///< 0: the scenario's own duration
 };
 
 struct ParamSet {

@@ -13,37 +13,44 @@ namespace {
 using nlohmann::json;
 using schema_detail::Row;
 
-std::string indexed(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
+std::string indexed(const std::string& path, size_t i) {
+  return path + "[" + std::to_string(i) + "]";
+}
 
 /// The static bounds of one field's value (numbers, integers and the elements of pairs).
 void checkStatic(const FieldSpec& f, const json& v, const std::string& field) {
   switch (f.type) {
     case FieldType::Number:
     case FieldType::Integer:
-      if (!f.inBounds(v.get<double>())) throw ParamError(field, f.boundText(), numberText(v.get<double>()));
+      if (!f.inBounds(v.get<double>()))
+        throw ParamError(field, f.boundText(), numberText(v.get<double>()));
       break;
     case FieldType::Pair:
     case FieldType::IntPair:
       for (size_t i = 0; i < 2; ++i)
-        if (!f.inBounds(v[i].get<double>())) throw ParamError(indexed(field, i), f.boundText(), numberText(v[i].get<double>()));
+        if (!f.inBounds(v[i].get<double>()))
+          throw ParamError(indexed(field, i), f.boundText(), numberText(v[i].get<double>()));
       break;
     case FieldType::Point:
-      if (!std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>())) throw ParamError(field, "finite", "non-finite");
+      if (!std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()))
+        throw ParamError(field, "finite", "non-finite");
       break;
     case FieldType::PointPair:
       for (size_t i = 0; i < 2; ++i)
         if (!std::isfinite(v[i][0].get<double>()) || !std::isfinite(v[i][1].get<double>()))
           throw ParamError(indexed(field, i), "finite", "non-finite");
       break;
-    default: break;
+    default:
+      break;
   }
 }
 
 template <class T>
-void checkElements(const std::vector<T>& list, const std::vector<Row<T>>& rows, const std::string& path,
-                   const std::string& prefix) {
+void checkElements(const std::vector<T>& list, const std::vector<Row<T>>& rows,
+                   const std::string& path, const std::string& prefix) {
   for (size_t i = 0; i < list.size(); ++i)
-    for (const Row<T>& r : rows) checkStatic(r, r.get(list[i]), indexed(path, i) + "." + r.path.substr(prefix.size()));
+    for (const Row<T>& r : rows)
+      checkStatic(r, r.get(list[i]), indexed(path, i) + "." + r.path.substr(prefix.size()));
 }
 
 }  // namespace
@@ -56,17 +63,22 @@ void validate(const ParamSet& p) {
       const FieldSpec* of = findFieldSpec(c.other);
       const std::string unit = of && !of->unit.empty() ? " " + of->unit : "";
       if (c.strict ? !(v < other) : !(v <= other))
-        throw ParamError(r.path, std::string(c.strict ? "< " : "<= ") + c.other + " (" + numberText(other) + unit + ")",
-                         numberText(v), c.why);
+        throw ParamError(
+            r.path,
+            std::string(c.strict ? "< " : "<= ") + c.other + " (" + numberText(other) + unit + ")",
+            numberText(v), c.why);
     }
     if (r.path == "robot.masses") {
-      if (p.robot.masses.size() < r.minItems) throw ParamError(r.path, "at least one point mass", "none");
+      if (p.robot.masses.size() < r.minItems)
+        throw ParamError(r.path, "at least one point mass", "none");
       checkElements(p.robot.masses, schema_detail::massRows(), r.path, "robot.masses[].");
     }
     if (r.path == "scenario.segments") {
-      if (p.scenario.builtin == ScenarioKind::Custom && p.scenario.file.empty() && p.scenario.segments.empty())
+      if (p.scenario.builtin == ScenarioKind::Custom && p.scenario.file.empty() &&
+          p.scenario.segments.empty())
         throw ParamError(r.path, "at least one segment for a custom scenario", "none");
-      checkElements(p.scenario.segments, schema_detail::segmentRows(), r.path, "scenario.segments[].");
+      checkElements(p.scenario.segments, schema_detail::segmentRows(), r.path,
+                    "scenario.segments[].");
     }
   }
 }

@@ -20,14 +20,18 @@ const std::vector<Preset>& presets() {
     };
     return std::vector<Preset>{
         {"paper", "the paper's experiment",
-         "the paper's scenario (part 2 at 1.1 x the bound) with u_max = 25 m/s^2 per axis (section V, Fig. 8-14)",
+         "the paper's scenario (part 2 at 1.1 x the bound) with u_max = 25 m/s^2 per axis (section "
+         "V, Fig. 8-14)",
          scenario("paper")},
-        {"mild", "mild", "the paper's path slower (0.8 x the bound): nothing saturates", scenario("mild")},
-        {"severe", "severe overload", "the paper's path faster (1.6 x the bound): both anti-windup modes overshoot",
+        {"mild", "mild", "the paper's path slower (0.8 x the bound): nothing saturates",
+         scenario("mild")},
+        {"severe", "severe overload",
+         "the paper's path faster (1.6 x the bound): both anti-windup modes overshoot",
          scenario("severe")},
         {"nosat", "no saturation",
          "u_max and tau_max at 1e6: nothing saturates, every mode runs as the linear cascade",
-         json{{"saturation", {{"u_max", {1e6, 1e6}}, {"mode", "static"}}}, {"robot", {{"tau_max", {1e6, 1e6}}}}}},
+         json{{"saturation", {{"u_max", {1e6, 1e6}}, {"mode", "static"}}},
+              {"robot", {{"tau_max", {1e6, 1e6}}}}}},
     };
   }();
   return p;

@@ -27,16 +27,26 @@ std::string numberText(double v) {
 
 const char* typeName(FieldType t) {
   switch (t) {
-    case FieldType::Number: return "number";
-    case FieldType::Integer: return "integer";
-    case FieldType::Flag: return "flag";
-    case FieldType::Pair: return "pair";
-    case FieldType::IntPair: return "integer pair";
-    case FieldType::Point: return "point";
-    case FieldType::PointPair: return "two points";
-    case FieldType::Enum: return "enum";
-    case FieldType::String: return "string";
-    case FieldType::List: return "list";
+    case FieldType::Number:
+      return "number";
+    case FieldType::Integer:
+      return "integer";
+    case FieldType::Flag:
+      return "flag";
+    case FieldType::Pair:
+      return "pair";
+    case FieldType::IntPair:
+      return "integer pair";
+    case FieldType::Point:
+      return "point";
+    case FieldType::PointPair:
+      return "two points";
+    case FieldType::Enum:
+      return "enum";
+    case FieldType::String:
+      return "string";
+    case FieldType::List:
+      return "list";
   }
   return "?";
 }
@@ -49,18 +59,23 @@ std::string FieldSpec::boundText() const {
       for (size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
       return s;
     }
-    case FieldType::Flag: return "true or false";
-    case FieldType::String: return "a string";
-    case FieldType::List: return "a list";
+    case FieldType::Flag:
+      return "true or false";
+    case FieldType::String:
+      return "a string";
+    case FieldType::List:
+      return "a list";
     case FieldType::Point:
-    case FieldType::PointPair: return "finite";
+    case FieldType::PointPair:
+      return "finite";
     case FieldType::Integer:
     case FieldType::IntPair:
       if (!allowed.empty()) {
         const bool sign = std::any_of(allowed.begin(), allowed.end(), [](int a) { return a < 0; });
         std::string s;
         for (size_t i = 0; i < allowed.size(); ++i)
-          s += (i ? " or " : "") + std::string(sign && allowed[i] > 0 ? "+" : "") + std::to_string(allowed[i]);
+          s += (i ? " or " : "") + std::string(sign && allowed[i] > 0 ? "+" : "") +
+               std::to_string(allowed[i]);
         return s;
       }
       [[fallthrough]];
@@ -97,25 +112,39 @@ using nlohmann::json;
 
 template <class V>
 constexpr FieldType typeOf() {
-  if constexpr (std::is_same_v<V, double>) return FieldType::Number;
-  else if constexpr (std::is_same_v<V, int>) return FieldType::Integer;
-  else if constexpr (std::is_same_v<V, bool>) return FieldType::Flag;
-  else if constexpr (std::is_same_v<V, std::string>) return FieldType::String;
-  else if constexpr (std::is_same_v<V, std::array<double, 2>>) return FieldType::Pair;
-  else if constexpr (std::is_same_v<V, std::array<int, 2>>) return FieldType::IntPair;
-  else if constexpr (std::is_same_v<V, Vec2>) return FieldType::Point;
-  else if constexpr (std::is_same_v<V, std::array<Vec2, 2>>) return FieldType::PointPair;
-  else if constexpr (std::is_enum_v<V>) return FieldType::Enum;
-  else return FieldType::List;
+  if constexpr (std::is_same_v<V, double>)
+    return FieldType::Number;
+  else if constexpr (std::is_same_v<V, int>)
+    return FieldType::Integer;
+  else if constexpr (std::is_same_v<V, bool>)
+    return FieldType::Flag;
+  else if constexpr (std::is_same_v<V, std::string>)
+    return FieldType::String;
+  else if constexpr (std::is_same_v<V, std::array<double, 2>>)
+    return FieldType::Pair;
+  else if constexpr (std::is_same_v<V, std::array<int, 2>>)
+    return FieldType::IntPair;
+  else if constexpr (std::is_same_v<V, Vec2>)
+    return FieldType::Point;
+  else if constexpr (std::is_same_v<V, std::array<Vec2, 2>>)
+    return FieldType::PointPair;
+  else if constexpr (std::is_enum_v<V>)
+    return FieldType::Enum;
+  else
+    return FieldType::List;
 }
 
 template <class V>
 json toJ(const V& v) {
-  if constexpr (std::is_same_v<V, Vec2>) return json::array({v.x(), v.y()});
-  else if constexpr (std::is_same_v<V, std::array<Vec2, 2>>) return json::array({toJ(v[0]), toJ(v[1])});
-  else if constexpr (std::is_same_v<V, std::array<double, 2>> || std::is_same_v<V, std::array<int, 2>>)
+  if constexpr (std::is_same_v<V, Vec2>)
+    return json::array({v.x(), v.y()});
+  else if constexpr (std::is_same_v<V, std::array<Vec2, 2>>)
+    return json::array({toJ(v[0]), toJ(v[1])});
+  else if constexpr (std::is_same_v<V, std::array<double, 2>> ||
+                     std::is_same_v<V, std::array<int, 2>>)
     return json::array({v[0], v[1]});
-  else if constexpr (std::is_enum_v<V>) return json(name(v));
+  else if constexpr (std::is_enum_v<V>)
+    return json(name(v));
   else if constexpr (std::is_same_v<V, std::vector<PointMass>>) {
     json a = json::array();
     for (const PointMass& m : v) a.push_back(massToJson(m));
@@ -124,39 +153,47 @@ json toJ(const V& v) {
     json a = json::array();
     for (const SegmentSpec& s : v) a.push_back(segmentToJson(s));
     return a;
-  } else return json(v);
+  } else
+    return json(v);
 }
 
 /// From JSON already normalized by readJson.
 template <class V>
 void fromJ(const json& j, V& out, const std::string& field) {
-  if constexpr (std::is_same_v<V, Vec2>) out = Vec2(j[0].get<double>(), j[1].get<double>());
+  if constexpr (std::is_same_v<V, Vec2>)
+    out = Vec2(j[0].get<double>(), j[1].get<double>());
   else if constexpr (std::is_same_v<V, std::array<Vec2, 2>>) {
     fromJ(j[0], out[0], field);
     fromJ(j[1], out[1], field);
-  } else if constexpr (std::is_same_v<V, std::array<double, 2>>) out = {j[0].get<double>(), j[1].get<double>()};
-  else if constexpr (std::is_same_v<V, std::array<int, 2>>) out = {j[0].get<int>(), j[1].get<int>()};
-  else if constexpr (std::is_enum_v<V>) out = parseEnum<V>(j.get<std::string>(), field);
+  } else if constexpr (std::is_same_v<V, std::array<double, 2>>)
+    out = {j[0].get<double>(), j[1].get<double>()};
+  else if constexpr (std::is_same_v<V, std::array<int, 2>>)
+    out = {j[0].get<int>(), j[1].get<int>()};
+  else if constexpr (std::is_enum_v<V>)
+    out = parseEnum<V>(j.get<std::string>(), field);
   else if constexpr (std::is_same_v<V, std::vector<PointMass>>) {
     out.clear();
-    for (size_t i = 0; i < j.size(); ++i) out.push_back(massFromJson(j[i], field + "[" + std::to_string(i) + "]"));
+    for (size_t i = 0; i < j.size(); ++i)
+      out.push_back(massFromJson(j[i], field + "[" + std::to_string(i) + "]"));
   } else if constexpr (std::is_same_v<V, std::vector<SegmentSpec>>) {
     out.clear();
-    for (size_t i = 0; i < j.size(); ++i) out.push_back(segmentFromJson(j[i], field + "[" + std::to_string(i) + "]"));
-  } else out = j.get<V>();
+    for (size_t i = 0; i < j.size(); ++i)
+      out.push_back(segmentFromJson(j[i], field + "[" + std::to_string(i) + "]"));
+  } else
+    out = j.get<V>();
 }
 
 /// A row of owner T for the member reached by the chain M... (p.*M1.*M2...).
 template <class T, auto... M>
 Row<T> row(FieldSpec spec, std::function<bool(const T&)> written = {}) {
-  using V = std::remove_cvref_t<decltype((std::declval<T&>() .* ... .* M))>;
+  using V = std::remove_cvref_t<decltype((std::declval<T&>().*....*M))>;
   Row<T> r;
   static_cast<FieldSpec&>(r) = std::move(spec);
   r.type = typeOf<V>();
   if constexpr (std::is_enum_v<V>) r.names = enumNames<V>();
-  r.get = [](const T& o) { return toJ((o .* ... .* M)); };
+  r.get = [](const T& o) { return toJ((o.*....*M)); };
   const std::string path = r.path;
-  r.set = [path](T& o, const json& j) { fromJ(j, (o .* ... .* M), path); };
+  r.set = [path](T& o, const json& j) { fromJ(j, (o.*....*M), path); };
   r.written = written ? std::move(written) : [](const T&) { return true; };
   static const T defaults{};
   r.def = r.get(defaults);
@@ -179,166 +216,314 @@ std::vector<Row<ParamSet>> buildParamRows() {
   using Si = SimulationParams;
   std::vector<Row<P>> v;
   // ---- robot (section II, eq. 1-8) ----
-  v.push_back(row<P, &P::robot, &R::A>({.path = "robot.A", .unit = "m", .equation = "eq. (1)-(2), Fig. 2",
+  v.push_back(row<P, &P::robot, &R::A>({.path = "robot.A",
+                                        .unit = "m",
+                                        .equation = "eq. (1)-(2), Fig. 2",
                                         .meaning = "motor axes A_0, A_1"}));
-  v.push_back(row<P, &P::robot, &R::crank>({.path = "robot.crank", .unit = "m", .lo = 1e-3, .hi = 10,
-                                            .equation = "eq. (2)", .meaning = "proximal link lengths l1_i"}));
-  v.push_back(row<P, &P::robot, &R::rod>({.path = "robot.rod", .unit = "m", .lo = 1e-3, .hi = 10,
-                                          .equation = "eq. (2)", .meaning = "distal link lengths l2_i"}));
+  v.push_back(row<P, &P::robot, &R::crank>({.path = "robot.crank",
+                                            .unit = "m",
+                                            .lo = 1e-3,
+                                            .hi = 10,
+                                            .equation = "eq. (2)",
+                                            .meaning = "proximal link lengths l1_i"}));
+  v.push_back(row<P, &P::robot, &R::rod>({.path = "robot.rod",
+                                          .unit = "m",
+                                          .lo = 1e-3,
+                                          .hi = 10,
+                                          .equation = "eq. (2)",
+                                          .meaning = "distal link lengths l2_i"}));
   v.push_back(row<P, &P::robot, &R::working_mode>(
-      {.path = "robot.working_mode", .allowed = {1, -1}, .equation = "inverse kinematics",
+      {.path = "robot.working_mode",
+       .allowed = {1, -1},
+       .equation = "inverse kinematics",
        .meaning = "elbow side of each leg; (+1, -1) puts both elbows outward"}));
   v.push_back(row<P, &P::robot, &R::assembly_mode>(
-      {.path = "robot.assembly_mode", .allowed = {1, -1}, .equation = "direct kinematics",
-       .meaning = "which intersection of the rod circles E is; +1: E on the left of B_0 -> B_1 (above the base)"}));
-  v.push_back(row<P, &P::robot, &R::masses>({.path = "robot.masses", .minItems = 1, .equation = "eq. (5b), Fig. 2",
-                                             .meaning = "discrete point masses m_j (elements below)"}));
-  v.push_back(row<P, &P::robot, &R::I_m>({.path = "robot.I_m", .unit = "kg m^2", .lo = 0,
-                                          .equation = "eq. (5b): diag{I_m, I_m}", .meaning = "rotor inertia of each motor"}));
+      {.path = "robot.assembly_mode",
+       .allowed = {1, -1},
+       .equation = "direct kinematics",
+       .meaning = "which intersection of the rod circles E is; +1: E on the left of B_0 -> B_1 "
+                  "(above the base)"}));
+  v.push_back(
+      row<P, &P::robot, &R::masses>({.path = "robot.masses",
+                                     .minItems = 1,
+                                     .equation = "eq. (5b), Fig. 2",
+                                     .meaning = "discrete point masses m_j (elements below)"}));
+  v.push_back(row<P, &P::robot, &R::I_m>({.path = "robot.I_m",
+                                          .unit = "kg m^2",
+                                          .lo = 0,
+                                          .equation = "eq. (5b): diag{I_m, I_m}",
+                                          .meaning = "rotor inertia of each motor"}));
   v.push_back(row<P, &P::robot, &R::tau_max>(
-      {.path = "robot.tau_max", .unit = "N m", .lo = 0, .loOpen = true, .equation = "eq. (24)",
-       .meaning = "torque limit of each motor (the plants clamp to it; saturation.mode torque derives u_max from it)"}));
+      {.path = "robot.tau_max",
+       .unit = "N m",
+       .lo = 0,
+       .loOpen = true,
+       .equation = "eq. (24)",
+       .meaning = "torque limit of each motor (the plants clamp to it; saturation.mode torque "
+                  "derives u_max from it)"}));
   v.push_back(row<P, &P::robot, &R::gravity>(
-      {.path = "robot.gravity", .unit = "m/s^2", .equation = "eq. (4), (5b): eta_q",
-       .meaning = "gravitational acceleration in the plane of motion; a vertical setup uses [0, -9.81]"}));
+      {.path = "robot.gravity",
+       .unit = "m/s^2",
+       .equation = "eq. (4), (5b): eta_q",
+       .meaning =
+           "gravitational acceleration in the plane of motion; a vertical setup uses [0, -9.81]"}));
   v.push_back(row<P, &P::robot, &R::min_leg_sin>(
-      {.path = "robot.min_leg_sin", .lo = 0, .hi = 0.9, .equation = "singularity margin",
-       .meaning = "poses with |sin(crank_i, rod_i)| below this (leg stretched or folded, type 1) are refused"}));
+      {.path = "robot.min_leg_sin",
+       .lo = 0,
+       .hi = 0.9,
+       .equation = "singularity margin",
+       .meaning = "poses with |sin(crank_i, rod_i)| below this (leg stretched or folded, type 1) "
+                  "are refused"}));
   v.push_back(row<P, &P::robot, &R::min_rod_sin>(
-      {.path = "robot.min_rod_sin", .lo = 0, .hi = 0.9, .equation = "singularity margin",
+      {.path = "robot.min_rod_sin",
+       .lo = 0,
+       .hi = 0.9,
+       .equation = "singularity margin",
        .meaning = "poses with |sin(rod_0, rod_1)| below this (rods aligned, type 2) are refused"}));
   // ---- controller (section III-A, eq. 9-12) ----
   v.push_back(row<P, &P::controller, &C::D>(
-      {.path = "controller.D", .lo = 0.05, .hi = 10, .equation = "eq. (12)",
-       .meaning = "damping of the cascade; V1, T_I, V2, T_R, T_L follow from D and T_el (1/sqrt(2): V1 = 437.5 1/s, "
+      {.path = "controller.D",
+       .lo = 0.05,
+       .hi = 10,
+       .equation = "eq. (12)",
+       .meaning = "damping of the cascade; V1, T_I, V2, T_R, T_L follow from D and T_el "
+                  "(1/sqrt(2): V1 = 437.5 1/s, "
                   "T_I = 7 ms, V2 = 125 1/s, T_R = 4 ms, T_L = 7 ms)"}));
-  v.push_back(row<P, &P::controller, &C::T_el>({.path = "controller.T_el", .unit = "s", .lo = 1e-5, .hi = 1,
+  v.push_back(row<P, &P::controller, &C::T_el>({.path = "controller.T_el",
+                                                .unit = "s",
+                                                .lo = 1e-5,
+                                                .hi = 1,
                                                 .equation = "eq. (10), (12), (14)",
                                                 .meaning = "inverter delay the design assumes"}));
   v.push_back(row<P, &P::controller, &C::Ts>(
-      {.path = "controller.Ts", .unit = "s", .lo = 1e-6, .hi = 0.01,
+      {.path = "controller.Ts",
+       .unit = "s",
+       .lo = 1e-6,
+       .hi = 0.01,
        .cross = {{"controller.T_el", false, "the inverter delay must be resolved by the sampling"}},
-       .meaning = "controller sample time (4 kHz); the plant is integrated over Ts with the command held"}));
+       .meaning = "controller sample time (4 kHz); the plant is integrated over Ts with the "
+                  "command held"}));
   v.push_back(row<P, &P::controller, &C::discretization>(
-      {.path = "controller.discretization", .equation = "eq. (11), (13c)",
+      {.path = "controller.discretization",
+       .equation = "eq. (11), (13c)",
        .meaning = "how K_pos, K_vel and K_A are discretized at Ts"}));
   v.push_back(row<P, &P::controller, &C::velocity_feedforward>(
-      {.path = "controller.velocity_feedforward", .equation = "Fig. 3", .meaning = "xdot_ref into the velocity loop"}));
+      {.path = "controller.velocity_feedforward",
+       .equation = "Fig. 3",
+       .meaning = "xdot_ref into the velocity loop"}));
   v.push_back(row<P, &P::controller, &C::acceleration_feedforward>(
-      {.path = "controller.acceleration_feedforward", .equation = "Fig. 3, eq. (10)", .meaning = "xddot_ref into u"}));
+      {.path = "controller.acceleration_feedforward",
+       .equation = "Fig. 3, eq. (10)",
+       .meaning = "xddot_ref into u"}));
   // ---- anti_windup (sections III-B, IV, eq. 13-25) ----
   v.push_back(row<P, &P::anti_windup, &A::mode>(
-      {.path = "anti_windup.mode", .equation = "eq. (13)-(25)",
-       .meaning = "linear: no saturation (the reference run); saturated: the linear controller with the saturation; "
-                  "awcs: single-axis GLAWC, eq. (13)-(14); awca: multi-axis GLAWC, eq. (18)-(19), (25); clamping: "
-                  "conditional integration; backcalc: back-calculation with T_t; vector: direction-preserving "
+      {.path = "anti_windup.mode",
+       .equation = "eq. (13)-(25)",
+       .meaning = "linear: no saturation (the reference run); saturated: the linear controller "
+                  "with the saturation; "
+                  "awcs: single-axis GLAWC, eq. (13)-(14); awca: multi-axis GLAWC, eq. (18)-(19), "
+                  "(25); clamping: "
+                  "conditional integration; backcalc: back-calculation with T_t; vector: "
+                  "direction-preserving "
                   "scaling of u with back-calculation"}));
-  v.push_back(row<P, &P::anti_windup, &A::T1>({.path = "anti_windup.T1", .unit = "s", .lo = 0, .hi = 10, .loOpen = true,
-                                               .equation = "eq. (14), (17)",
-                                               .meaning = "P = (T2 s + 1)/(T1 s); ||H_delta||_1 = T1"}));
+  v.push_back(
+      row<P, &P::anti_windup, &A::T1>({.path = "anti_windup.T1",
+                                       .unit = "s",
+                                       .lo = 0,
+                                       .hi = 10,
+                                       .loOpen = true,
+                                       .equation = "eq. (14), (17)",
+                                       .meaning = "P = (T2 s + 1)/(T1 s); ||H_delta||_1 = T1"}));
   v.push_back(row<P, &P::anti_windup, &A::T2>(
-      {.path = "anti_windup.T2", .unit = "s", .lo = 0, .loOpen = true,
-       .cross = {{"anti_windup.T1", true, "eq. (14) needs 0 < T2 < T1"}}, .equation = "eq. (14)",
+      {.path = "anti_windup.T2",
+       .unit = "s",
+       .lo = 0,
+       .loOpen = true,
+       .cross = {{"anti_windup.T1", true, "eq. (14) needs 0 < T2 < T1"}},
+       .equation = "eq. (14)",
        .meaning = "H_delta = T1/((T_el s + 1)(T2 s + 1)); L_v(inf) = 1 - T2/T1"}));
   v.push_back(row<P, &P::anti_windup, &A::gamma_rest>(
-      {.path = "anti_windup.gamma_rest", .equation = "eq. (18), footnote",
-       .meaning = "gamma while the reference rests: zero is the paper's, last keeps the last direction of motion"}));
+      {.path = "anti_windup.gamma_rest",
+       .equation = "eq. (18), footnote",
+       .meaning = "gamma while the reference rests: zero is the paper's, last keeps the last "
+                  "direction of motion"}));
   v.push_back(row<P, &P::anti_windup, &A::k_select>(
-      {.path = "anti_windup.k_select", .equation = "eq. (19), (25)",
-       .meaning = "the scheduled axis k when both axes saturate: largest |u_i|/u_max,i (overload) or largest "
+      {.path = "anti_windup.k_select",
+       .equation = "eq. (19), (25)",
+       .meaning = "the scheduled axis k when both axes saturate: largest |u_i|/u_max,i (overload) "
+                  "or largest "
                   "|xdot_i,ref| (dominant)"}));
-  v.push_back(row<P, &P::anti_windup, &A::gamma_max>({.path = "anti_windup.gamma_max", .lo = 1, .hi = 1e6,
-                                                      .equation = "eq. (18), (21)",
-                                                      .meaning = "|gamma(i,k)| is clipped to this where xdot_k,ref -> 0"}));
-  v.push_back(row<P, &P::anti_windup, &A::T_t>({.path = "anti_windup.T_t", .unit = "s", .lo = 1e-5, .hi = 10,
-                                                .meaning = "tracking time constant of backcalc and vector"}));
+  v.push_back(row<P, &P::anti_windup, &A::gamma_max>(
+      {.path = "anti_windup.gamma_max",
+       .lo = 1,
+       .hi = 1e6,
+       .equation = "eq. (18), (21)",
+       .meaning = "|gamma(i,k)| is clipped to this where xdot_k,ref -> 0"}));
+  v.push_back(row<P, &P::anti_windup, &A::T_t>(
+      {.path = "anti_windup.T_t",
+       .unit = "s",
+       .lo = 1e-5,
+       .hi = 10,
+       .meaning = "tracking time constant of backcalc and vector"}));
   // ---- saturation (Fig. 4, eq. 24) ----
   v.push_back(row<P, &P::saturation, &S::u_max>(
-      {.path = "saturation.u_max", .unit = "m/s^2", .lo = 1e-3, .hi = 1e6, .equation = "Fig. 4, eq. (15)",
-       .meaning = "per-axis bound of sat_u_max in the linear framework (the paper's experiment: 25 m/s^2)"}));
+      {.path = "saturation.u_max",
+       .unit = "m/s^2",
+       .lo = 1e-3,
+       .hi = 1e6,
+       .equation = "Fig. 4, eq. (15)",
+       .meaning = "per-axis bound of sat_u_max in the linear framework (the paper's experiment: 25 "
+                  "m/s^2)"}));
   v.push_back(row<P, &P::saturation, &S::mode>(
-      {.path = "saturation.mode", .equation = "eq. (24)",
-       .meaning = "static: u_max as given; torque: at each sample the largest box s u_max (u_max gives its shape) "
+      {.path = "saturation.mode",
+       .equation = "eq. (24)",
+       .meaning = "static: u_max as given; torque: at each sample the largest box s u_max (u_max "
+                  "gives its shape) "
                   "that keeps every torque of eq. (9) within robot.tau_max"}));
   // ---- scenario (section IV-B, V; Fig. 8-9) ----
   const auto custom = [](const P& p) { return p.scenario.builtin == ScenarioKind::Custom; };
   v.push_back(row<P, &P::scenario, &Sc::builtin>(
-      {.path = "scenario.builtin", .equation = "section V, Fig. 8",
+      {.path = "scenario.builtin",
+       .equation = "section V, Fig. 8",
        .meaning = "a built-in scenario, or custom for start and segments"}));
-  v.push_back(row<P, &P::scenario, &Sc::file>(
-      {.path = "scenario.file",
-       .meaning = "a scenario file; when set it overrides builtin (written only when set; relative to the working "
-                  "directory)"},
-      [](const P& p) { return !p.scenario.file.empty(); }));
+  v.push_back(
+      row<P, &P::scenario, &Sc::file>({.path = "scenario.file",
+                                       .meaning = "a scenario file; when set it overrides builtin "
+                                                  "(written only when set; relative to the working "
+                                                  "directory)"},
+                                      [](const P& p) { return !p.scenario.file.empty(); }));
   v.push_back(row<P, &P::scenario, &Sc::start>(
-      {.path = "scenario.start", .unit = "m",
-       .meaning = "custom: the start point (the robot starts at rest there; written only for custom)"},
+      {.path = "scenario.start",
+       .unit = "m",
+       .meaning =
+           "custom: the start point (the robot starts at rest there; written only for custom)"},
       custom));
   v.push_back(row<P, &P::scenario, &Sc::segments>(
-      {.path = "scenario.segments", .extraBound = "at least one segment for custom without file",
+      {.path = "scenario.segments",
+       .extraBound = "at least one segment for custom without file",
        .meaning = "custom: the segments, in order (elements below; written only for custom)"},
       custom));
   v.push_back(row<P, &P::scenario, &Sc::speed_factor>(
-      {.path = "scenario.speed_factor", .lo = 0.01, .hi = 100,
-       .meaning = "multiplies every motion's peak acceleration (durations scale by 1/sqrt(speed_factor)); with a "
+      {.path = "scenario.speed_factor",
+       .lo = 0.01,
+       .hi = 100,
+       .meaning = "multiplies every motion's peak acceleration (durations scale by "
+                  "1/sqrt(speed_factor)); with a "
                   "file, multiplies the file's own factor"}));
   // ---- plant ----
   v.push_back(row<P, &P::plant, &Pl::type>(
-      {.path = "plant.type", .equation = "eq. (10), (5a)",
-       .meaning = "ideal: the linearized axes T_el x''' + x'' = u; model: the nonlinear robot of eq. (5a) with the "
+      {.path = "plant.type",
+       .equation = "eq. (10), (5a)",
+       .meaning = "ideal: the linearized axes T_el x''' + x'' = u; model: the nonlinear robot of "
+                  "eq. (5a) with the "
                   "inverter lag, RK4; bullet: a Bullet multibody of the same robot"}));
-  v.push_back(row<P, &P::plant, &Pl::T_el>({.path = "plant.T_el", .unit = "s", .lo = 1e-5, .hi = 1, .equation = "eq. (10)",
-                                            .meaning = "the drives' real inverter delay (differs from controller.T_el "
-                                                       "to model a mismatch)"}));
-  v.push_back(row<P, &P::plant, &Pl::substeps>({.path = "plant.substeps", .lo = 1, .hi = 1000,
-                                                .meaning = "integrator sub-steps per controller sample"}));
+  v.push_back(row<P, &P::plant, &Pl::T_el>(
+      {.path = "plant.T_el",
+       .unit = "s",
+       .lo = 1e-5,
+       .hi = 1,
+       .equation = "eq. (10)",
+       .meaning = "the drives' real inverter delay (differs from controller.T_el "
+                  "to model a mismatch)"}));
+  v.push_back(
+      row<P, &P::plant, &Pl::substeps>({.path = "plant.substeps",
+                                        .lo = 1,
+                                        .hi = 1000,
+                                        .meaning = "integrator sub-steps per controller sample"}));
   const auto mm = [&v](auto r) { v.push_back(std::move(r)); };
-  mm(row<P, &P::plant, &Pl::mismatch, &Mm::payload>({.path = "plant.mismatch.payload", .unit = "kg", .lo = 0, .hi = 100,
-                                                     .equation = "eq. (9): M^ != M", .meaning = "extra mass at E"}));
+  mm(row<P, &P::plant, &Pl::mismatch, &Mm::payload>({.path = "plant.mismatch.payload",
+                                                     .unit = "kg",
+                                                     .lo = 0,
+                                                     .hi = 100,
+                                                     .equation = "eq. (9): M^ != M",
+                                                     .meaning = "extra mass at E"}));
   mm(row<P, &P::plant, &Pl::mismatch, &Mm::crank_mass_scale>(
-      {.path = "plant.mismatch.crank_mass_scale", .lo = 0.01, .hi = 10, .equation = "eq. (9): M^ != M",
+      {.path = "plant.mismatch.crank_mass_scale",
+       .lo = 0.01,
+       .hi = 10,
+       .equation = "eq. (9): M^ != M",
        .meaning = "factor on the crank point masses"}));
   mm(row<P, &P::plant, &Pl::mismatch, &Mm::rod_mass_scale>(
-      {.path = "plant.mismatch.rod_mass_scale", .lo = 0.01, .hi = 10, .equation = "eq. (9): M^ != M",
+      {.path = "plant.mismatch.rod_mass_scale",
+       .lo = 0.01,
+       .hi = 10,
+       .equation = "eq. (9): M^ != M",
        .meaning = "factor on the rod point masses"}));
   mm(row<P, &P::plant, &Pl::mismatch, &Mm::rotor_inertia_scale>(
-      {.path = "plant.mismatch.rotor_inertia_scale", .lo = 0.01, .hi = 10, .equation = "eq. (9): M^ != M",
+      {.path = "plant.mismatch.rotor_inertia_scale",
+       .lo = 0.01,
+       .hi = 10,
+       .equation = "eq. (9): M^ != M",
        .meaning = "factor on I_m"}));
   mm(row<P, &P::plant, &Pl::mismatch, &Mm::viscous_active>(
-      {.path = "plant.mismatch.viscous_active", .unit = "N m s/rad", .lo = 0, .hi = 100,
+      {.path = "plant.mismatch.viscous_active",
+       .unit = "N m s/rad",
+       .lo = 0,
+       .hi = 100,
        .meaning = "viscous friction at the motors (bullet only)"}));
-  mm(row<P, &P::plant, &Pl::mismatch, &Mm::coulomb_active>({.path = "plant.mismatch.coulomb_active", .unit = "N m",
-                                                            .lo = 0, .hi = 100,
-                                                            .meaning = "Coulomb friction at the motors (bullet only)"}));
+  mm(row<P, &P::plant, &Pl::mismatch, &Mm::coulomb_active>(
+      {.path = "plant.mismatch.coulomb_active",
+       .unit = "N m",
+       .lo = 0,
+       .hi = 100,
+       .meaning = "Coulomb friction at the motors (bullet only)"}));
   mm(row<P, &P::plant, &Pl::mismatch, &Mm::viscous_passive>(
-      {.path = "plant.mismatch.viscous_passive", .unit = "N m s/rad", .lo = 0, .hi = 100,
+      {.path = "plant.mismatch.viscous_passive",
+       .unit = "N m s/rad",
+       .lo = 0,
+       .hi = 100,
        .meaning = "viscous friction at the elbows (bullet only)"}));
-  mm(row<P, &P::plant, &Pl::mismatch, &Mm::coulomb_passive>({.path = "plant.mismatch.coulomb_passive", .unit = "N m",
-                                                             .lo = 0, .hi = 100,
-                                                             .meaning = "Coulomb friction at the elbows (bullet only)"}));
+  mm(row<P, &P::plant, &Pl::mismatch, &Mm::coulomb_passive>(
+      {.path = "plant.mismatch.coulomb_passive",
+       .unit = "N m",
+       .lo = 0,
+       .hi = 100,
+       .meaning = "Coulomb friction at the elbows (bullet only)"}));
   // ---- simulation (section V) ----
   v.push_back(row<P, &P::simulation, &Si::diverge_error>(
-      {.path = "simulation.diverge_error", .unit = "m", .lo = 1e-4, .hi = 10,
-       .meaning = "a position error |x - x_ref| beyond this stops the run as diverged at t (as do a non-finite "
+      {.path = "simulation.diverge_error",
+       .unit = "m",
+       .lo = 1e-4,
+       .hi = 10,
+       .meaning = "a position error |x - x_ref| beyond this stops the run as diverged at t (as do "
+                  "a non-finite "
                   "state, leaving the workspace and reaching a singularity margin)"}));
   v.push_back(row<P, &P::simulation, &Si::settle_tolerance>(
-      {.path = "simulation.settle_tolerance", .unit = "m", .lo = 1e-7, .hi = 0.1,
-       .meaning = "the cycle time is the first sample from which E stays within this distance of the final point"}));
-  v.push_back(row<P, &P::simulation, &Si::t_end>({.path = "simulation.t_end", .unit = "s", .lo = 0, .hi = 3600,
-                                                  .meaning = "length of the run; 0: the scenario's own duration"}));
+      {.path = "simulation.settle_tolerance",
+       .unit = "m",
+       .lo = 1e-7,
+       .hi = 0.1,
+       .meaning = "the cycle time is the first sample from which E stays within this distance of "
+                  "the final point"}));
+  v.push_back(row<P, &P::simulation, &Si::t_end>(
+      {.path = "simulation.t_end",
+       .unit = "s",
+       .lo = 0,
+       .hi = 3600,
+       .meaning = "length of the run; 0: the scenario's own duration"}));
   return v;
 }
 
 std::vector<Row<PointMass>> buildMassRows() {
   using M = PointMass;
   std::vector<Row<M>> v;
-  v.push_back(row<M, &M::name>({.path = "robot.masses[].name", .meaning = "label (plots, exports)"}));
-  v.push_back(row<M, &M::body>({.path = "robot.masses[].body", .equation = "eq. (5b)", .meaning = "the link it rides on"}));
-  v.push_back(row<M, &M::leg>({.path = "robot.masses[].leg", .allowed = {0, 1},
+  v.push_back(
+      row<M, &M::name>({.path = "robot.masses[].name", .meaning = "label (plots, exports)"}));
+  v.push_back(row<M, &M::body>(
+      {.path = "robot.masses[].body", .equation = "eq. (5b)", .meaning = "the link it rides on"}));
+  v.push_back(row<M, &M::leg>({.path = "robot.masses[].leg",
+                               .allowed = {0, 1},
                                .meaning = "the leg (ignored for end_effector)"}));
-  v.push_back(row<M, &M::s>({.path = "robot.masses[].s", .lo = 0, .hi = 1, .equation = "eq. (5b)",
-                             .meaning = "fraction along the link: crank A_i + s (B_i - A_i), rod B_i + s (E - B_i)"}));
-  v.push_back(row<M, &M::m>({.path = "robot.masses[].m", .unit = "kg", .lo = 0, .equation = "eq. (5b)",
+  v.push_back(row<M, &M::s>(
+      {.path = "robot.masses[].s",
+       .lo = 0,
+       .hi = 1,
+       .equation = "eq. (5b)",
+       .meaning = "fraction along the link: crank A_i + s (B_i - A_i), rod B_i + s (E - B_i)"}));
+  v.push_back(row<M, &M::m>({.path = "robot.masses[].m",
+                             .unit = "kg",
+                             .lo = 0,
+                             .equation = "eq. (5b)",
                              .meaning = "mass"}));
   return v;
 }
@@ -347,32 +532,46 @@ std::vector<Row<SegmentSpec>> buildSegmentRows() {
   using G = SegmentSpec;
   const auto motion = [](const G& s) { return s.type != SegmentType::Rest; };
   std::vector<Row<G>> v;
-  v.push_back(row<G, &G::type>({.path = "scenario.segments[].type", .meaning = "the kind of segment"}));
-  v.push_back(row<G, &G::to>({.path = "scenario.segments[].to", .unit = "m",
+  v.push_back(
+      row<G, &G::type>({.path = "scenario.segments[].type", .meaning = "the kind of segment"}));
+  v.push_back(row<G, &G::to>({.path = "scenario.segments[].to",
+                              .unit = "m",
                               .extraBound = "required for line; not the current point",
                               .meaning = "end point of a line"},
                              [](const G& s) { return s.type == SegmentType::Line; }));
-  v.push_back(row<G, &G::center>({.path = "scenario.segments[].center", .unit = "m",
-                                  .extraBound = "arc: away from the current point",
-                                  .meaning = "centre of an arc; the arc starts at the current point, its radius is "
-                                             "the distance to it"},
-                                 [](const G& s) { return s.type == SegmentType::Arc; }));
-  v.push_back(row<G, &G::angle>({.path = "scenario.segments[].angle", .unit = "rad", .extraBound = "arc: nonzero",
-                                 .meaning = "signed swept angle of an arc, positive counter-clockwise"},
-                                [](const G& s) { return s.type == SegmentType::Arc; }));
-  v.push_back(row<G, &G::duration>({.path = "scenario.segments[].duration", .unit = "s", .lo = 0,
-                                    .extraBound = "rest: > 0",
-                                    .meaning = "a rest's length; a motion's duration if > 0 (then divided by "
-                                               "sqrt(speed_factor)), else taken from peak_accel"},
-                                   [](const G& s) { return s.duration != 0; }));
-  v.push_back(row<G, &G::peak_accel>({.path = "scenario.segments[].peak_accel", .unit = "m/s^2", .lo = 0,
-                                      .extraBound = "motion with duration 0: > 0",
-                                      .meaning = "the peak |xddot_ref| component of the dominant axis over the "
-                                                 "segment; sets the duration"},
-                                     [](const G& s) { return s.type != SegmentType::Rest && s.peak_accel != 0; }));
-  v.push_back(row<G, &G::profile>({.path = "scenario.segments[].profile",
-                                   .meaning = "motion profile s(tau), zero velocity and acceleration at both ends"},
-                                  motion));
+  v.push_back(row<G, &G::center>(
+      {.path = "scenario.segments[].center",
+       .unit = "m",
+       .extraBound = "arc: away from the current point",
+       .meaning = "centre of an arc; the arc starts at the current point, its radius is "
+                  "the distance to it"},
+      [](const G& s) { return s.type == SegmentType::Arc; }));
+  v.push_back(
+      row<G, &G::angle>({.path = "scenario.segments[].angle",
+                         .unit = "rad",
+                         .extraBound = "arc: nonzero",
+                         .meaning = "signed swept angle of an arc, positive counter-clockwise"},
+                        [](const G& s) { return s.type == SegmentType::Arc; }));
+  v.push_back(row<G, &G::duration>(
+      {.path = "scenario.segments[].duration",
+       .unit = "s",
+       .lo = 0,
+       .extraBound = "rest: > 0",
+       .meaning = "a rest's length; a motion's duration if > 0 (then divided by "
+                  "sqrt(speed_factor)), else taken from peak_accel"},
+      [](const G& s) { return s.duration != 0; }));
+  v.push_back(row<G, &G::peak_accel>(
+      {.path = "scenario.segments[].peak_accel",
+       .unit = "m/s^2",
+       .lo = 0,
+       .extraBound = "motion with duration 0: > 0",
+       .meaning = "the peak |xddot_ref| component of the dominant axis over the "
+                  "segment; sets the duration"},
+      [](const G& s) { return s.type != SegmentType::Rest && s.peak_accel != 0; }));
+  v.push_back(row<G, &G::profile>(
+      {.path = "scenario.segments[].profile",
+       .meaning = "motion profile s(tau), zero velocity and acceleration at both ends"},
+      motion));
   return v;
 }
 
@@ -395,7 +594,8 @@ std::string show(const json& v) {
   // Never dump a deep or large value whole: scalars are shown directly, containers by a
   // bounded walk of their first elements.
   std::string s;
-  if (v.is_object()) s = v.empty() ? "{}" : "{...} (an object of " + std::to_string(v.size()) + " members)";
+  if (v.is_object())
+    s = v.empty() ? "{}" : "{...} (an object of " + std::to_string(v.size()) + " members)";
   else if (v.is_array()) {
     s = "[";
     size_t n = 0;
@@ -407,18 +607,21 @@ std::string show(const json& v) {
     s += "]";
   } else if (v.is_string()) {
     const std::string& t = v.get_ref<const std::string&>();
-    s = json(t.size() > 80 ? t.substr(0, 80) : t).dump(-1, ' ', false, json::error_handler_t::replace);
-  } else s = v.dump();
+    s = json(t.size() > 80 ? t.substr(0, 80) : t)
+            .dump(-1, ' ', false, json::error_handler_t::replace);
+  } else
+    s = v.dump();
   return s.size() > 60 ? s.substr(0, 57) + "..." : s;
 }
 
 namespace {
 
 int toInt(const json& v, const std::string& f) {
-  const bool fits = v.is_number_unsigned()
-                        ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())
-                        : v.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
-                              v.get<std::int64_t>() <= std::numeric_limits<int>::max();
+  const bool fits =
+      v.is_number_unsigned()
+          ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())
+          : v.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
+                v.get<std::int64_t>() <= std::numeric_limits<int>::max();
   if (!fits) throw ParamError(f, "an integer of 32 bits", show(v));
   return static_cast<int>(v.get<std::int64_t>());
 }
@@ -434,8 +637,8 @@ json vec2(const json& v, const std::string& f) {
 /// The strict reader of one object through rows: each row's key read and type-checked in table
 /// order, then any key no row knows is refused.
 template <class T>
-T objectFromJson(const json& j, const std::string& field, const std::vector<Row<T>>& rows, const std::string& prefix,
-                 T out) {
+T objectFromJson(const json& j, const std::string& field, const std::vector<Row<T>>& rows,
+                 const std::string& prefix, T out) {
   if (!j.is_object()) throw ParamError(field, "an object", show(j));
   std::vector<std::string> known;
   for (const Row<T>& r : rows) {
@@ -450,7 +653,8 @@ T objectFromJson(const json& j, const std::string& field, const std::vector<Row<
     if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw ParamError(field + "." + it.key(), "a known field (" + list + ")", "unknown field " + show(json(it.key())));
+      throw ParamError(field + "." + it.key(), "a known field (" + list + ")",
+                       "unknown field " + show(json(it.key())));
     }
   return out;
 }
@@ -483,18 +687,21 @@ json readJson(const FieldSpec& f, const json& v, const std::string& field) {
       if (!v.is_string()) throw ParamError(field, "a string", show(v));
       return v;
     case FieldType::Enum: {
-      if (!v.is_string() || std::find(f.names.begin(), f.names.end(), v.get<std::string>()) == f.names.end())
+      if (!v.is_string() ||
+          std::find(f.names.begin(), f.names.end(), v.get<std::string>()) == f.names.end())
         throw ParamError(field, f.boundText(), show(v));
       return v;
     }
     case FieldType::Pair:
-    case FieldType::Point: return vec2(v, field);
+    case FieldType::Point:
+      return vec2(v, field);
     case FieldType::IntPair:
       if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer())
         throw ParamError(field, "an array of 2 integers", show(v));
       return json::array({toInt(v[0], field + "[0]"), toInt(v[1], field + "[1]")});
     case FieldType::PointPair:
-      if (!v.is_array() || v.size() != 2) throw ParamError(field, "two points [[x, y], [x, y]]", show(v));
+      if (!v.is_array() || v.size() != 2)
+        throw ParamError(field, "two points [[x, y], [x, y]]", show(v));
       return json::array({vec2(v[0], field + "[0]"), vec2(v[1], field + "[1]")});
     case FieldType::List: {
       if (!v.is_array()) throw ParamError(field, "an array of objects", show(v));
@@ -532,7 +739,8 @@ PointMass massFromJson(const json& j, const std::string& field) {
 }
 
 SegmentSpec segmentFromJson(const json& j, const std::string& field) {
-  SegmentSpec s = objectFromJson<SegmentSpec>(j, field, segmentRows(), "scenario.segments[].", SegmentSpec{});
+  SegmentSpec s =
+      objectFromJson<SegmentSpec>(j, field, segmentRows(), "scenario.segments[].", SegmentSpec{});
   if (s.type == SegmentType::Line && !j.contains("to"))
     throw ParamError(field + ".to", "the end point [x, y] of the line", "nothing");
   return s;
@@ -573,7 +781,8 @@ size_t readIndices(const std::string& path, size_t at, std::vector<long>& index)
   size_t i = at;
   while (i < path.size() && path[i] == '[') {
     const size_t close = path.find(']', i);
-    if (close == std::string::npos) throw ParamError(path, "a path like saturation.u_max[1]", "an unclosed [");
+    if (close == std::string::npos)
+      throw ParamError(path, "a path like saturation.u_max[1]", "an unclosed [");
     const std::string num = path.substr(i + 1, close - i - 1);
     if (num.empty() || num.size() > 6 || num.find_first_not_of("0123456789") != std::string::npos)
       throw ParamError(path, "an index [0], [1], ...", "[" + num + "]");
@@ -597,7 +806,8 @@ PathParts splitPath(const std::string& path) {
     }
     return pp;
   }
-  throw ParamError(path, "a known parameter path (fivebar params --schema lists them)", show(json(path)));
+  throw ParamError(path, "a known parameter path (fivebar params --schema lists them)",
+                   show(json(path)));
 }
 
 size_t checkIndex(const std::string& path, long i, size_t n) {
@@ -607,8 +817,8 @@ size_t checkIndex(const std::string& path, long i, size_t n) {
 }
 
 template <class T>
-const Row<T>& elementRow(const std::vector<Row<T>>& rows, const std::string& prefix, const std::string& sub,
-                         const std::string& path) {
+const Row<T>& elementRow(const std::vector<Row<T>>& rows, const std::string& prefix,
+                         const std::string& sub, const std::string& path) {
   for (const Row<T>& r : rows)
     if (r.path == prefix + sub) return r;
   throw ParamError(path, "a known parameter path", show(json(path)));
@@ -617,7 +827,9 @@ const Row<T>& elementRow(const std::vector<Row<T>>& rows, const std::string& pre
 /// The value v at the indices (an element of a pair, a point, two points), for `path`.
 json atIndices(json v, const std::vector<long>& index, FieldType type, const std::string& path) {
   for (long i : index) {
-    if (!v.is_array()) throw ParamError(path, "no index on a " + std::string(typeName(type)), "[" + std::to_string(i) + "]");
+    if (!v.is_array())
+      throw ParamError(path, "no index on a " + std::string(typeName(type)),
+                       "[" + std::to_string(i) + "]");
     v = json(v[checkIndex(path, i, v.size())]);
   }
   return v;
@@ -626,7 +838,8 @@ json atIndices(json v, const std::vector<long>& index, FieldType type, const std
 /// `whole` with the element at the indices replaced by `value`, which must be a number where a
 /// number is (an integer where an integer is, finite): refused naming `path`
 /// ("saturation.u_max[1]", "scenario.segments[0].to[0]").
-json withElement(json whole, const std::vector<long>& index, const json& value, const std::string& path) {
+json withElement(json whole, const std::vector<long>& index, const json& value,
+                 const std::string& path) {
   json* at = &whole;
   for (long i : index) {
     if (!at->is_array()) throw ParamError(path, "no further index", "[" + std::to_string(i) + "]");
@@ -648,13 +861,14 @@ std::string subField(const std::string& sub, const std::string& path, std::vecto
   const size_t b = sub.find('[');
   if (b == std::string::npos) return sub;
   const size_t off = path.size() - sub.size();
-  if (readIndices(path, off + b, index) != path.size()) throw ParamError(path, "a known parameter path", schema_detail::show(json(path)));
+  if (readIndices(path, off + b, index) != path.size())
+    throw ParamError(path, "a known parameter path", schema_detail::show(json(path)));
   return sub.substr(0, b);
 }
 
 template <class T>
-json getElement(const std::vector<T>& list, const std::vector<Row<T>>& rows, const std::string& prefix,
-                const PathParts& pp, const std::string& path) {
+json getElement(const std::vector<T>& list, const std::vector<Row<T>>& rows,
+                const std::string& prefix, const PathParts& pp, const std::string& path) {
   const size_t i = checkIndex(path, pp.index[0], list.size());
   if (pp.sub.empty()) {
     json j = json::object();
@@ -668,7 +882,8 @@ json getElement(const std::vector<T>& list, const std::vector<Row<T>>& rows, con
 
 template <class T>
 void setElement(std::vector<T>& list, const std::vector<Row<T>>& rows, const std::string& prefix,
-                const PathParts& pp, const std::string& path, const json& value, T (*whole)(const json&, const std::string&)) {
+                const PathParts& pp, const std::string& path, const json& value,
+                T (*whole)(const json&, const std::string&)) {
   const size_t i = checkIndex(path, pp.index[0], list.size());
   if (pp.sub.empty()) {
     list[i] = whole(value, path);
@@ -676,8 +891,11 @@ void setElement(std::vector<T>& list, const std::vector<Row<T>>& rows, const std
   }
   std::vector<long> index;
   const Row<T>& r = elementRow(rows, prefix, subField(pp.sub, path, index), path);
-  if (index.empty()) r.set(list[i], schema_detail::readJson(r, value, path));
-  else r.set(list[i], schema_detail::readJson(r, withElement(r.get(list[i]), index, value, path), path));
+  if (index.empty())
+    r.set(list[i], schema_detail::readJson(r, value, path));
+  else
+    r.set(list[i],
+          schema_detail::readJson(r, withElement(r.get(list[i]), index, value, path), path));
 }
 
 }  // namespace
@@ -712,7 +930,8 @@ json getValue(const ParamSet& p, const std::string& path) {
     if (pp.index.empty()) return r.get(p);
     if (r.path == "robot.masses")
       return getElement(p.robot.masses, schema_detail::massRows(), "robot.masses[].", pp, path);
-    return getElement(p.scenario.segments, schema_detail::segmentRows(), "scenario.segments[].", pp, path);
+    return getElement(p.scenario.segments, schema_detail::segmentRows(), "scenario.segments[].", pp,
+                      path);
   }
   return atIndices(r.get(p), pp.index, r.type, path);
 }
@@ -722,11 +941,12 @@ void setValue(ParamSet& p, const std::string& path, const json& value) {
   const Row<ParamSet>& r = *pp.row;
   if (r.type == FieldType::List && !pp.index.empty()) {
     if (r.path == "robot.masses")
-      setElement<PointMass>(p.robot.masses, schema_detail::massRows(), "robot.masses[].", pp, path, value,
-                            &schema_detail::massFromJson);
+      setElement<PointMass>(p.robot.masses, schema_detail::massRows(), "robot.masses[].", pp, path,
+                            value, &schema_detail::massFromJson);
     else
-      setElement<SegmentSpec>(p.scenario.segments, schema_detail::segmentRows(), "scenario.segments[].", pp, path,
-                              value, &schema_detail::segmentFromJson);
+      setElement<SegmentSpec>(p.scenario.segments, schema_detail::segmentRows(),
+                              "scenario.segments[].", pp, path, value,
+                              &schema_detail::segmentFromJson);
     return;
   }
   if (pp.index.empty()) {
@@ -767,8 +987,10 @@ std::string parentOf(const std::string& path) {
 std::string mdEscape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '|') o += "\\|";
-    else o += c;
+    if (c == '|')
+      o += "\\|";
+    else
+      o += c;
   }
   return o;
 }
@@ -784,19 +1006,24 @@ std::string valueText(const json& v) {
 }
 
 std::string defaultText(const FieldSpec& f) {
-  if (f.type == FieldType::List) return f.def.empty() ? "`[]`" : std::to_string(f.def.size()) + " elements (below)";
+  if (f.type == FieldType::List)
+    return f.def.empty() ? "`[]`" : std::to_string(f.def.size()) + " elements (below)";
   if (f.type == FieldType::String && f.def.get<std::string>().empty()) return "`\"\"`";
   return "`" + valueText(f.def) + "`";
 }
 
 std::string boundsText(const FieldSpec& f) {
   std::string b;
-  if (f.type == FieldType::Pair || f.type == FieldType::IntPair) b = "each " + f.boundText();
+  if (f.type == FieldType::Pair || f.type == FieldType::IntPair)
+    b = "each " + f.boundText();
   else if (f.type == FieldType::Enum) {
     for (size_t i = 0; i < f.names.size(); ++i) b += (i ? ", " : "") + ("`" + f.names[i] + "`");
-  } else if (f.type != FieldType::Flag && f.type != FieldType::String && f.type != FieldType::List) b = f.boundText();
-  for (const CrossBound& c : f.cross) b += (b.empty() ? "" : "; ") + std::string(c.strict ? "< `" : "<= `") + c.other + "`";
-  if (f.minItems > 0) b += (b.empty() ? "" : "; ") + std::string("at least ") + std::to_string(f.minItems);
+  } else if (f.type != FieldType::Flag && f.type != FieldType::String && f.type != FieldType::List)
+    b = f.boundText();
+  for (const CrossBound& c : f.cross)
+    b += (b.empty() ? "" : "; ") + std::string(c.strict ? "< `" : "<= `") + c.other + "`";
+  if (f.minItems > 0)
+    b += (b.empty() ? "" : "; ") + std::string("at least ") + std::to_string(f.minItems);
   if (!f.extraBound.empty()) b += (b.empty() ? "" : "; ") + f.extraBound;
   return b.empty() ? "–" : b;
 }
@@ -821,9 +1048,10 @@ std::string schemaMarkdown(const std::string& section) {
   o << "| --- | --- | --- | --- | --- | --- | --- |\n";
   for (const FieldSpec* f : schemaFields()) {
     if (parentOf(f->path) != section) continue;
-    o << "| `" << f->path << "` | " << typeName(f->type) << " | " << (f->unit.empty() ? "–" : f->unit) << " | "
-      << mdEscape(defaultText(*f)) << " | " << mdEscape(boundsText(*f)) << " | "
-      << (f->equation.empty() ? "–" : mdEscape(f->equation)) << " | " << mdEscape(f->meaning) << " |\n";
+    o << "| `" << f->path << "` | " << typeName(f->type) << " | "
+      << (f->unit.empty() ? "–" : f->unit) << " | " << mdEscape(defaultText(*f)) << " | "
+      << mdEscape(boundsText(*f)) << " | " << (f->equation.empty() ? "–" : mdEscape(f->equation))
+      << " | " << mdEscape(f->meaning) << " |\n";
   }
   return o.str();
 }
@@ -831,8 +1059,9 @@ std::string schemaMarkdown(const std::string& section) {
 json schemaJson() {
   json out = json::array();
   for (const FieldSpec* f : schemaFields()) {
-    json j{{"path", f->path}, {"type", typeName(f->type)}, {"unit", f->unit}, {"default", f->def},
-           {"bound", boundsText(*f)}, {"equation", f->equation}, {"meaning", f->meaning}};
+    json j{{"path", f->path},      {"type", typeName(f->type)}, {"unit", f->unit},
+           {"default", f->def},    {"bound", boundsText(*f)},   {"equation", f->equation},
+           {"meaning", f->meaning}};
     if (f->isNumeric() || f->type == FieldType::Integer) {
       if (std::isfinite(f->lo)) j["min"] = f->lo;
       if (std::isfinite(f->hi)) j["max"] = f->hi;
@@ -841,7 +1070,8 @@ json schemaJson() {
     }
     if (!f->allowed.empty()) j["allowed"] = f->allowed;
     if (!f->names.empty()) j["names"] = f->names;
-    for (const CrossBound& c : f->cross) j["cross"].push_back({{"other", c.other}, {"strict", c.strict}, {"why", c.why}});
+    for (const CrossBound& c : f->cross)
+      j["cross"].push_back({{"other", c.other}, {"strict", c.strict}, {"why", c.why}});
     out.push_back(j);
   }
   return out;

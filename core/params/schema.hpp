@@ -42,29 +42,29 @@ const char* typeName(FieldType t);
 
 /// A cross-field bound: this field < (or <=) another numeric field.
 struct CrossBound {
-  std::string other{};    ///< dotted path of the other field ("anti_windup.T1")
+  std::string other{};  ///< dotted path of the other field ("anti_windup.T1")
   bool strict = true;   ///< < (true) or <= (false)
-  std::string why{};      ///< the reason, quoted in the error ("eq. (14) needs 0 < T2 < T1")
+  std::string why{};    ///< the reason, quoted in the error ("eq. (14) needs 0 < T2 < T1")
 };
 
 /// The description of one field (the part that tools read: docs, studio, sweeps).
 struct FieldSpec {
-  std::string path{};      ///< "anti_windup.T2"; list elements: "robot.masses[].m"
+  std::string path{};  ///< "anti_windup.T2"; list elements: "robot.masses[].m"
   FieldType type = FieldType::Number;
-  std::string unit{};      ///< SI ("s", "m/s^2", "N m"); empty: dimensionless or not a number
+  std::string unit{};  ///< SI ("s", "m/s^2", "N m"); empty: dimensionless or not a number
   /// Static bounds of a number, an integer, or each element of a pair or point. For points,
   /// only finiteness is required (lo = -inf, hi = +inf).
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   bool loOpen = false, hiOpen = false;  ///< (lo, ...: lo excluded
-  std::vector<int> allowed{};             ///< integers: the allowed values ({+1, -1}); else bounds
-  std::vector<std::string> names{};       ///< enums: the names, in the enum's order
-  std::vector<CrossBound> cross{};        ///< cross-field bounds
-  std::string extraBound{};   ///< a further bound in words, checked in code (docs only)
-  std::size_t minItems = 0; ///< lists: the fewest elements (when the list is in use)
-  std::string equation{};     ///< "eq. (14)", "Fig. 4"; empty where the paper has none
-  std::string meaning{};      ///< one line
-  nlohmann::json def{};       ///< the default, as written in JSON (filled from ParamSet{})
+  std::vector<int> allowed{};           ///< integers: the allowed values ({+1, -1}); else bounds
+  std::vector<std::string> names{};     ///< enums: the names, in the enum's order
+  std::vector<CrossBound> cross{};      ///< cross-field bounds
+  std::string extraBound{};             ///< a further bound in words, checked in code (docs only)
+  std::size_t minItems = 0;             ///< lists: the fewest elements (when the list is in use)
+  std::string equation{};               ///< "eq. (14)", "Fig. 4"; empty where the paper has none
+  std::string meaning{};                ///< one line
+  nlohmann::json def{};  ///< the default, as written in JSON (filled from ParamSet{})
   /// The bound as text, as ParamError says it ("in [0.05, 10]", "> 0 s", "+1 or -1").
   std::string boundText() const;
   /// True when v is within the static bounds.

@@ -6,8 +6,8 @@
 namespace fivebar {
 
 const std::vector<std::string>& metricNames() {
-  static const std::vector<std::string> n{"d_max", "area", "d_lat_max", "dxd_max", "delta_max",
-                                          "cycle_time", "t_sat"};
+  static const std::vector<std::string> n{"d_max",     "area",       "d_lat_max", "dxd_max",
+                                          "delta_max", "cycle_time", "t_sat"};
   return n;
 }
 
@@ -72,7 +72,8 @@ Metrics computeMetrics(const Trace& tr, const Trajectory& traj, double tol) {
     m.dxd_max = std::max(m.dxd_max, std::hypot(r[kVxRef] - r[kVx], r[kVyRef] - r[kVy]));
     m.delta_max = std::max(m.delta_max, std::hypot(r[kVxSat] - r[kUx], r[kVySat] - r[kUy]));
     m.u_max_abs = std::max({m.u_max_abs, std::abs(r[kUx]), std::abs(r[kUy])});
-    if (std::abs(r[kUx]) > r[kUmaxX] || std::abs(r[kUy]) > r[kUmaxY]) m.t_sat += dtFwd;  // held until the next row
+    if (std::abs(r[kUx]) > r[kUmaxX] || std::abs(r[kUy]) > r[kUmaxY])
+      m.t_sat += dtFwd;  // held until the next row
     if ((x - finalPoint).norm() > tol) lastOutside = r[kT];
     if ((x - traj.partPath(part).p1).norm() > tol) partLastOutside[part] = r[kT];
   }
@@ -84,7 +85,8 @@ Metrics computeMetrics(const Trace& tr, const Trajectory& traj, double tol) {
     m.area += pm.area;
     // Settled within the part: the last sample outside the tolerance is before the part ends.
     const double partEnd = p + 1 < traj.parts() ? traj.partStart(p + 1) : tr.rows.back()[kT];
-    if (partLastOutside[p] + Ts < partEnd - 0.5 * Ts) pm.settle_time = partLastOutside[p] + Ts - traj.partStart(p);
+    if (partLastOutside[p] + Ts < partEnd - 0.5 * Ts)
+      pm.settle_time = partLastOutside[p] + Ts - traj.partStart(p);
   }
   const double tEnd = tr.rows.back()[kT];
   if (lastOutside + Ts < tEnd - 0.5 * Ts) m.cycle_time = lastOutside + Ts;
@@ -101,10 +103,14 @@ std::array<double, 2> axisSaturationTime(const Trace& tr, double Ts) {
 }
 
 nlohmann::json toJson(const Metrics& m) {
-  const auto val = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  const auto val = [](double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
   nlohmann::json parts = nlohmann::json::array();
   for (const PartMetrics& p : m.parts)
-    parts.push_back({{"d_max", p.d_max}, {"area", p.area}, {"d_lat_max", p.d_lat_max},
+    parts.push_back({{"d_max", p.d_max},
+                     {"area", p.area},
+                     {"d_lat_max", p.d_lat_max},
                      {"settle_time", val(p.settle_time)}});
   nlohmann::json j{{"diverged", m.diverged},
                    {"d_max", m.d_max},
@@ -116,8 +122,15 @@ nlohmann::json toJson(const Metrics& m) {
                    {"cycle_time", val(m.cycle_time)},
                    {"t_sat", m.t_sat},
                    {"parts", parts},
-                   {"units", {{"d_max", "m"}, {"area", "m^2"}, {"d_lat_max", "m"}, {"dxd_max", "m/s"},
-                              {"delta_max", "m/s^2"}, {"u_peak", "m/s^2"}, {"cycle_time", "s"}, {"t_sat", "s"}}}};
+                   {"units",
+                    {{"d_max", "m"},
+                     {"area", "m^2"},
+                     {"d_lat_max", "m"},
+                     {"dxd_max", "m/s"},
+                     {"delta_max", "m/s^2"},
+                     {"u_peak", "m/s^2"},
+                     {"cycle_time", "s"},
+                     {"t_sat", "s"}}}};
   if (m.diverged) {
     // A diverged run is reported as diverged at time t, never as numbers.
     return {{"diverged", true}, {"t_diverged", m.t_diverged}, {"reason", m.reason}};

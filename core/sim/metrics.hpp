@@ -23,14 +23,14 @@ struct PartMetrics {
 };
 
 struct Metrics {
-  double d_max = 0;       ///< m
-  double area = 0;        ///< Delta_A, m^2
-  double d_lat_max = 0;   ///< m
-  double dxd_max = 0;     ///< |xdot_ref - xdot_act|_max, m/s
-  double delta_max = 0;   ///< |v - u|_max, m/s^2
-  double u_max_abs = 0;   ///< max |u_i| reached (for the describing-function marker), m/s^2
+  double d_max = 0;      ///< m
+  double area = 0;       ///< Delta_A, m^2
+  double d_lat_max = 0;  ///< m
+  double dxd_max = 0;    ///< |xdot_ref - xdot_act|_max, m/s
+  double delta_max = 0;  ///< |v - u|_max, m/s^2
+  double u_max_abs = 0;  ///< max |u_i| reached (for the describing-function marker), m/s^2
   double cycle_time = std::numeric_limits<double>::quiet_NaN();  ///< s; NaN: end not reached
-  double t_sat = 0;       ///< time with some axis saturated, s
+  double t_sat = 0;  ///< time with some axis saturated, s
   std::vector<PartMetrics> parts;
   bool diverged = false;
   double t_diverged = std::numeric_limits<double>::quiet_NaN();

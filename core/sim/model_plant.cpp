@@ -10,7 +10,9 @@ namespace fivebar {
 ModelPlant::ModelPlant(FiveBar robot, PlantSettings settings)
     : robot_(std::move(robot)), set_(settings) {}
 
-void ModelPlant::reset(const Vec2& E) { setState(robot_.inverse(E), Vec2::Zero(), Vec2::Zero()); }
+void ModelPlant::reset(const Vec2& E) {
+  setState(robot_.inverse(E), Vec2::Zero(), Vec2::Zero());
+}
 
 void ModelPlant::setState(const Vec2& q, const Vec2& qd, const Vec2& tau) {
   s_ = {q, qd, tau};
@@ -108,7 +110,9 @@ void ModelPlant::updateOutput() {
 IdealPlant::IdealPlant(FiveBar robot, PlantSettings settings)
     : robot_(std::move(robot)), set_(settings) {}
 
-void IdealPlant::reset(const Vec2& E) { setState(E, Vec2::Zero(), Vec2::Zero()); }
+void IdealPlant::reset(const Vec2& E) {
+  setState(E, Vec2::Zero(), Vec2::Zero());
+}
 
 void IdealPlant::setState(const Vec2& x, const Vec2& xd, const Vec2& xdd) {
   x_ = x;
@@ -140,7 +144,8 @@ void IdealPlant::updateOutput() {
   out_.tau = tau_;
   Vec2 q;
   Kinematics k;
-  if (!std::isfinite(x_.sum() + xd_.sum()) || !robot_.tryInverse(x_, q) || !robot_.kinematics(q, k)) {
+  if (!std::isfinite(x_.sum() + xd_.sum()) || !robot_.tryInverse(x_, q) ||
+      !robot_.kinematics(q, k)) {
     out_.ok = false;
     out_.error = "ideal plant: the end effector left the workspace";
     return;

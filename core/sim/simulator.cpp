@@ -12,8 +12,8 @@
 
 namespace fivebar {
 
-Simulation::Simulation(const ParamSet& p, std::optional<AwMode> mode, std::optional<PlantType> plant,
-                       bool check_scenario)
+Simulation::Simulation(const ParamSet& p, std::optional<AwMode> mode,
+                       std::optional<PlantType> plant, bool check_scenario)
     : p_(p), mode_(mode.value_or(p.anti_windup.mode)) {
   if (plant) p_.plant.type = *plant;
   p_.anti_windup.mode = mode_;
@@ -57,7 +57,8 @@ bool Simulation::step() {
   if (!plant_->takesTorque()) {
     co = ctrl_->stepCartesian(ref, po.x, po.xd, po.q, po.qd);
   } else if (sharedKin_) {
-    co = ctrl_->step(ref, po.q, po.qd, *sharedKin_);  // the plant's kinematics at q: identical, cheaper
+    co = ctrl_->step(ref, po.q, po.qd,
+                     *sharedKin_);  // the plant's kinematics at q: identical, cheaper
   } else {
     co = ctrl_->step(ref, po.q, po.qd);
   }
@@ -65,20 +66,31 @@ bool Simulation::step() {
   const PathProjection pp = traj_.project(ref.part, po.x);
   Trace::Row row;
   row[kT] = t;
-  row[kXref] = ref.x.x(); row[kYref] = ref.x.y();
-  row[kVxRef] = ref.xd.x(); row[kVyRef] = ref.xd.y();
-  row[kAxRef] = ref.xdd.x(); row[kAyRef] = ref.xdd.y();
-  row[kX] = po.x.x(); row[kY] = po.x.y();
-  row[kVx] = po.xd.x(); row[kVy] = po.xd.y();
-  row[kUx] = co.u.x(); row[kUy] = co.u.y();
-  row[kVxSat] = co.v.x(); row[kVySat] = co.v.y();
+  row[kXref] = ref.x.x();
+  row[kYref] = ref.x.y();
+  row[kVxRef] = ref.xd.x();
+  row[kVyRef] = ref.xd.y();
+  row[kAxRef] = ref.xdd.x();
+  row[kAyRef] = ref.xdd.y();
+  row[kX] = po.x.x();
+  row[kY] = po.x.y();
+  row[kVx] = po.xd.x();
+  row[kVy] = po.xd.y();
+  row[kUx] = co.u.x();
+  row[kUy] = co.u.y();
+  row[kVxSat] = co.v.x();
+  row[kVySat] = co.v.y();
   row[kD] = pp.dist;
-  row[kQ1] = po.q.x(); row[kQ2] = po.q.y();
-  row[kTau1] = co.tau.x(); row[kTau2] = co.tau.y();
+  row[kQ1] = po.q.x();
+  row[kQ2] = po.q.y();
+  row[kTau1] = co.tau.x();
+  row[kTau2] = co.tau.y();
   row[kK] = co.k;
-  row[kUmaxX] = co.u_max.x(); row[kUmaxY] = co.u_max.y();
+  row[kUmaxX] = co.u_max.x();
+  row[kUmaxY] = co.u_max.y();
   row[kDLat] = pp.dist_extended;
-  row[kGammaX] = co.gamma.x(); row[kGammaY] = co.gamma.y();
+  row[kGammaX] = co.gamma.x();
+  row[kGammaY] = co.gamma.y();
   row[kLoopGap] = po.loop_gap;
   row[kSegment] = ref.segment;
   row[kPart] = ref.part;
@@ -90,14 +102,15 @@ bool Simulation::step() {
   }
   if (err > p_.simulation.diverge_error) {
     std::ostringstream s;
-    s << "position error " << err << " m exceeds simulation.diverge_error = "
-      << p_.simulation.diverge_error << " m";
+    s << "position error " << err
+      << " m exceeds simulation.diverge_error = " << p_.simulation.diverge_error << " m";
     fail(s.str());
     return false;
   }
   const RobotParams& rp = ctrl_->model().params();
   const SingularityMeasure& sm = co.kin.sing;
-  if (sm.leg_sin[0] < rp.min_leg_sin || sm.leg_sin[1] < rp.min_leg_sin || sm.rod_sin < rp.min_rod_sin) {
+  if (sm.leg_sin[0] < rp.min_leg_sin || sm.leg_sin[1] < rp.min_leg_sin ||
+      sm.rod_sin < rp.min_rod_sin) {
     std::ostringstream s;
     s << "the robot reached a singularity margin at E = (" << po.x.x() << ", " << po.x.y() << ") m";
     fail(s.str());
@@ -142,8 +155,8 @@ std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<AwMode
   // Validate once up front so that errors surface on the caller's thread.
   { Simulation probe(p, modes.empty() ? std::optional<AwMode>{} : modes.front(), plant); }
   std::vector<RunResult> out(modes.size());
-  const int n = threads > 0 ? threads
-                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int n =
+      threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   std::atomic<size_t> next{0};
   std::vector<std::string> errors(modes.size());
   const auto worker = [&] {
@@ -156,7 +169,8 @@ std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<AwMode
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < std::min<int>(n, static_cast<int>(modes.size())); ++t) pool.emplace_back(worker);
+  for (int t = 1; t < std::min<int>(n, static_cast<int>(modes.size())); ++t)
+    pool.emplace_back(worker);
   worker();
   for (auto& th : pool) th.join();
   for (size_t i = 0; i < modes.size(); ++i)

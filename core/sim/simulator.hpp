@@ -26,8 +26,8 @@ class Simulation {
   /// segment), builds controller and plant. mode/plant unset: those of p. The scenario must be
   /// read already (a scenario.file is inlined by io's resolveScenarioFile).
   /// check_scenario = false skips the workspace check (for runs of a set already checked).
-  explicit Simulation(const ParamSet& p, std::optional<AwMode> mode = {}, std::optional<PlantType> plant = {},
-                      bool check_scenario = true);
+  explicit Simulation(const ParamSet& p, std::optional<AwMode> mode = {},
+                      std::optional<PlantType> plant = {}, bool check_scenario = true);
   ~Simulation();
   /// One controller sample. Returns false when the run is over (done or diverged).
   bool step();
@@ -74,8 +74,8 @@ struct RunResult {
 };
 
 /// Runs one mode whole.
-RunResult simulate(const ParamSet& p, std::optional<AwMode> mode = {}, std::optional<PlantType> plant = {},
-                   bool check_scenario = true);
+RunResult simulate(const ParamSet& p, std::optional<AwMode> mode = {},
+                   std::optional<PlantType> plant = {}, bool check_scenario = true);
 /// Runs several modes, in parallel on the machine's cores (std::thread).
 std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<AwMode>& modes,
                                      std::optional<PlantType> plant = {}, int threads = 0);

@@ -10,10 +10,36 @@
 namespace fivebar {
 
 enum Col : int {
-  kT, kXref, kYref, kVxRef, kVyRef, kAxRef, kAyRef, kX, kY, kVx, kVy, kUx, kUy, kVxSat, kVySat,
-  kD, kQ1, kQ2, kTau1, kTau2, kK,
+  kT,
+  kXref,
+  kYref,
+  kVxRef,
+  kVyRef,
+  kAxRef,
+  kAyRef,
+  kX,
+  kY,
+  kVx,
+  kVy,
+  kUx,
+  kUy,
+  kVxSat,
+  kVySat,
+  kD,
+  kQ1,
+  kQ2,
+  kTau1,
+  kTau2,
+  kK,
   // extras
-  kUmaxX, kUmaxY, kDLat, kGammaX, kGammaY, kLoopGap, kSegment, kPart,
+  kUmaxX,
+  kUmaxY,
+  kDLat,
+  kGammaX,
+  kGammaY,
+  kLoopGap,
+  kSegment,
+  kPart,
   kNumCols
 };
 

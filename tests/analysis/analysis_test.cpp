@@ -26,7 +26,9 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-double rel(cplx a, cplx b) { return std::abs(a - b) / std::abs(b); }
+double rel(cplx a, cplx b) {
+  return std::abs(a - b) / std::abs(b);
+}
 
 std::vector<double> logspace(double a, double b, int n) {
   std::vector<double> w;
@@ -76,7 +78,8 @@ TEST(Loop, ContinuousAwcsLoopIsEq14InBothRealizations) {
     for (const char* real : {"KA", "KD"}) {
       const fa::ModeLoop loop(p, AwMode::Awcs, false, real);
       for (double w : logspace(0.1, 1e5, 120)) {
-        EXPECT_LT(rel(loop.L(w, fa::View::Velocity), d.Lv().atFrequency(w)), 1e-9) << real << " w " << w;
+        EXPECT_LT(rel(loop.L(w, fa::View::Velocity), d.Lv().atFrequency(w)), 1e-9)
+            << real << " w " << w;
         EXPECT_LT(rel(loop.Hdelta(w), d.Hdelta().atFrequency(w)), 1e-9) << real << " w " << w;
         EXPECT_LT(rel(loop.P(w, fa::View::Velocity), d.P().atFrequency(w)), 1e-9);
       }
@@ -87,7 +90,8 @@ TEST(Loop, ContinuousAwcsLoopIsEq14InBothRealizations) {
 TEST(Loop, LinearAndFullViewForms) {
   const ParamSet p;
   const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2);
-  const fa::ModeLoop lin(p, AwMode::Linear, false), sat(p, AwMode::Saturated, false), aw(p, AwMode::Awcs, false);
+  const fa::ModeLoop lin(p, AwMode::Linear, false), sat(p, AwMode::Saturated, false),
+      aw(p, AwMode::Awcs, false);
   for (double w : logspace(0.5, 2e4, 80)) {
     const cplx s(0, w);
     const cplx KG = d.Kvel()(s) * d.Gp()(s), Kpos = d.Kpos()(s);
@@ -105,7 +109,8 @@ TEST(Loop, BackCalculationClosedForm) {
   ParamSet p;
   p.anti_windup.T_t = 3e-3;
   const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2);
-  const fa::ModeLoop bc(p, AwMode::Backcalc, false), vec(p, AwMode::Vector, false), cl(p, AwMode::Clamping, false);
+  const fa::ModeLoop bc(p, AwMode::Backcalc, false), vec(p, AwMode::Vector, false),
+      cl(p, AwMode::Clamping, false);
   EXPECT_TRUE(bc.lti());
   EXPECT_FALSE(cl.lti());
   for (double w : logspace(1, 1e4, 50)) {
@@ -156,11 +161,13 @@ TEST(Awca, EigenvaluesOfLvkEqualLv) {
           const Eigen::Matrix2cd M = aw.Lk(w, v, G, k);
           const cplx L = aw.L(w, v);
           Eigen::ComplexEigenSolver<Eigen::Matrix2cd> es(M);
-          for (int i = 0; i < 2; ++i) EXPECT_LT(rel(es.eigenvalues()(i), L), 1e-9) << dir.transpose() << " w " << w;
+          for (int i = 0; i < 2; ++i)
+            EXPECT_LT(rel(es.eigenvalues()(i), L), 1e-9) << dir.transpose() << " w " << w;
           for (const cplx& ev : fa::eigenvalues2(M)) EXPECT_LT(rel(ev, L), 1e-9);
           // eq. (19): L_v,k = I L_v + E_k P
           if (v == fa::View::Velocity) {
-            EXPECT_LT((M - (L * Eigen::Matrix2cd::Identity() + E.cast<cplx>() * aw.P(w, v))).norm(), 1e-12 * std::abs(L));
+            EXPECT_LT((M - (L * Eigen::Matrix2cd::Identity() + E.cast<cplx>() * aw.P(w, v))).norm(),
+                      1e-12 * std::abs(L));
           }
         }
     }
@@ -261,7 +268,10 @@ TEST(HarmonicBalance, TextbookStableLimitCycle) {
   // G = K/(s + 1)^3 with a saturation: -1/N meets G at w = sqrt(3), G = -K/8; the classic
   // stable limit cycle (the locus crosses the negative real axis upwards).
   const double K = 20;
-  const auto G = [&](double w) { const cplx s(0, w); return K / ((s + 1.0) * (s + 1.0) * (s + 1.0)); };
+  const auto G = [&](double w) {
+    const cplx s(0, w);
+    return K / ((s + 1.0) * (s + 1.0) * (s + 1.0));
+  };
   std::vector<double> w;
   std::vector<cplx> v;
   fa::adaptiveGrid(G, 0.01, 100, {}, w, v);
@@ -347,7 +357,8 @@ TEST(HarmonicBalance, AntiWindupHasNoIntersectionForAnyT2) {
     const double T2 = 7e-3 * (i + 0.5) / 50;
     const fa::AnalysisResult r = fa::analyze(withT2(T2), o);
     for (const auto& v : r.verdicts) {
-      EXPECT_FALSE(v.limit_cycle) << v.mode << " " << v.view << (v.sampled ? " sampled" : "") << " T2 = " << T2;
+      EXPECT_FALSE(v.limit_cycle) << v.mode << " " << v.view << (v.sampled ? " sampled" : "")
+                                  << " T2 = " << T2;
       EXPECT_GT(v.margin, 0.0);
     }
     // Continuous velocity view: Re(-L_v) = (T2 - T1)/T1 > -1 for all w, the closest approach
@@ -357,7 +368,8 @@ TEST(HarmonicBalance, AntiWindupHasNoIntersectionForAnyT2) {
   }
 }
 
-// ---- the sampled loop ----------------------------------------------------------------------------
+// ---- the sampled loop
+// ----------------------------------------------------------------------------
 
 TEST(Sampled, ControllerFiltersApproachContinuousAtLowFrequency) {
   const ParamSet p;
@@ -400,12 +412,14 @@ TEST(Sampled, LociApproachContinuousAtLowFrequency) {
     const fa::ModeLoop c(p, m, false), s(p, m, true);
     for (fa::View v : {fa::View::Velocity, fa::View::Full}) {
       EXPECT_LT(rel(s.minusL(5.0, v), c.minusL(5.0, v)), 1e-3) << m;
-      EXPECT_GT(rel(s.minusL(3000.0, v), c.minusL(3000.0, v)), 1e-3) << m;  // the hold's delay shows
+      EXPECT_GT(rel(s.minusL(3000.0, v), c.minusL(3000.0, v)), 1e-3)
+          << m;  // the hold's delay shows
     }
   }
 }
 
-// ---- margins -------------------------------------------------------------------------------------
+// ---- margins
+// -------------------------------------------------------------------------------------
 
 TEST(Margins, NominalLoops) {
   fa::AnalysisOptions o;
@@ -433,17 +447,19 @@ TEST(Margins, NominalLoops) {
   EXPECT_NEAR(std::abs(Lpos(r.position.w_c)), 1.0, 1e-9);
   EXPECT_NEAR(r.position.w_c, d.c.V2, 0.2 * d.c.V2);
   EXPECT_GT(r.position.phase_margin_deg, 45);
-  EXPECT_LT(std::abs(std::arg(Lpos(r.position.w_180)) - kPi) , 1e-6);
+  EXPECT_LT(std::abs(std::arg(Lpos(r.position.w_180)) - kPi), 1e-6);
   EXPECT_NEAR(r.position.gain_margin_db, -20 * std::log10(std::abs(Lpos(r.position.w_180))), 1e-9);
   // the cascade broken at u is conditionally stable: its gain reduction margin is where the
   // saturation's describing function destabilizes it (-L_full = -4.125 at 150.8 rad/s)
   const fa::Verdict& v = verdict(r, AwMode::Linear, "full");
   ASSERT_EQ(v.intersections.size(), 1u);
   EXPECT_NEAR(r.cascade_u.w_180_low, v.intersections[0].w, 1e-6 * v.intersections[0].w);
-  EXPECT_NEAR(r.cascade_u.gain_reduction_margin_db, 20 * std::log10(-v.intersections[0].point.real()), 1e-6);
+  EXPECT_NEAR(r.cascade_u.gain_reduction_margin_db,
+              20 * std::log10(-v.intersections[0].point.real()), 1e-6);
 }
 
-// ---- outputs and errors --------------------------------------------------------------------------
+// ---- outputs and errors
+// --------------------------------------------------------------------------
 
 TEST(Output, JsonAndCsv) {
   fa::AnalysisOptions o;
@@ -483,7 +499,9 @@ TEST(Output, AdaptiveGridFollowsTheBends) {
     double turn = 0, step = 0, dmin = 1e9, dmax = 0;
     for (size_t i = 1; i < l.value.size(); ++i) {
       const cplx c = l.value[i] - l.value[i - 1];
-      step = std::max(step, std::abs(c) / std::max(std::min(std::abs(l.value[i]), std::abs(l.value[i - 1])), g.floor));
+      step = std::max(
+          step, std::abs(c) /
+                    std::max(std::min(std::abs(l.value[i]), std::abs(l.value[i - 1])), g.floor));
       if (i + 1 < l.value.size())
         turn = std::max(turn, std::abs(std::arg((l.value[i + 1] - l.value[i]) / c)) * 180 / kPi);
       const double d = std::log(l.w[i] / l.w[i - 1]);
@@ -499,11 +517,16 @@ TEST(Output, AdaptiveGridFollowsTheBends) {
     }
   }
   // A sharp resonance (zeta = 0.005): the grid concentrates around it.
-  const auto res = [](double w) { const cplx s(0, w); return 1.0 / (s * s + 0.01 * s + 1.0); };
+  const auto res = [](double w) {
+    const cplx s(0, w);
+    return 1.0 / (s * s + 0.01 * s + 1.0);
+  };
   std::vector<double> w;
   std::vector<cplx> v;
   fa::adaptiveGrid(res, 0.01, 100, g, w, v);
-  const auto count = [&](double a, double b) { return std::count_if(w.begin(), w.end(), [&](double x) { return x >= a && x <= b; }); };
+  const auto count = [&](double a, double b) {
+    return std::count_if(w.begin(), w.end(), [&](double x) { return x >= a && x <= b; });
+  };
   EXPECT_GE(count(0.98, 1.02), 40);  // a log-uniform grid of 6 per decade has no node there
   EXPECT_LE(count(0.01, 0.1), 25);
   EXPECT_LT(w.size(), 1000u);

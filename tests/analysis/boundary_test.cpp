@@ -46,7 +46,8 @@ SatRun runSaturated(double factor) {
   p.scenario.builtin = fivebar::ScenarioKind::Paper;
   p.scenario.speed_factor = factor;  // multiplies the paper's 1.1x overload of part 2
   p.simulation.t_end = kTEnd;
-  const fivebar::RunResult r = fivebar::simulate(p, fivebar::AwMode::Saturated, fivebar::PlantType::Ideal);
+  const fivebar::RunResult r =
+      fivebar::simulate(p, fivebar::AwMode::Saturated, fivebar::PlantType::Ideal);
   const auto traj = fivebar::Trajectory::fromScenario(p.scenario);
   const auto& last = traj.segments().back();
   EXPECT_EQ(last.kind, fivebar::SegmentType::Rest);
@@ -70,7 +71,8 @@ Prediction predict() {
   Prediction pr;
   pr.u_max = a.u_max;
   for (const auto& v : a.verdicts)
-    if (v.mode == fivebar::AwMode::Linear && v.view == "full" && v.intersections.size() == 1 && !v.intersections[0].stable)
+    if (v.mode == fivebar::AwMode::Linear && v.view == "full" && v.intersections.size() == 1 &&
+        !v.intersections[0].stable)
       (v.sampled ? pr.uhat_sampled : pr.uhat) = v.intersections[0].uhat_rel * a.u_max;
   return pr;
 }
@@ -83,9 +85,13 @@ TEST(HarmonicBalanceVsSimulation, UnstableLimitCycleSeparatesRecoveringFromDiver
   ASSERT_TRUE(std::isfinite(pr.uhat_sampled));
   const double uhat = pr.uhat, um = pr.u_max;  // the continuous prediction, 5.22 u_max
   const auto show = [&](const SatRun& r) {
-    std::cout << "  overload " << 1.1 * r.factor << "x: peak |u| " << r.peak / um << " u_max, after the reference "
+    std::cout << "  overload " << 1.1 * r.factor << "x: peak |u| " << r.peak / um
+              << " u_max, after the reference "
               << "rests " << r.free_peak / um << " u_max: "
-              << (r.diverged ? "diverged" : r.recovered(um) ? "recovered" : "undecided") << "\n";
+              << (r.diverged        ? "diverged"
+                  : r.recovered(um) ? "recovered"
+                                    : "undecided")
+              << "\n";
   };
   // Sweep 1.023x .. 1.1x overload (factor 0.93 .. 1.0 of the paper's 1.1x).
   std::vector<SatRun> runs;
@@ -132,10 +138,11 @@ TEST(HarmonicBalanceVsSimulation, UnstableLimitCycleSeparatesRecoveringFromDiver
     (m.diverged ? hi : lo) = m.factor;
     (m.diverged ? rhi : rlo) = m;
   }
-  std::cout << "  boundary between overload " << 1.1 * lo << "x (recovers; free peak " << rlo.free_peak / um
-            << " u_max, whole-run peak " << rlo.peak / um << " u_max) and " << 1.1 * hi << "x (diverges; free "
-            << "peak " << rhi.free_peak / um << " u_max); predicted u^ = " << uhat / um << " u_max (sampled loop: "
-            << pr.uhat_sampled / um << " u_max)\n";
+  std::cout << "  boundary between overload " << 1.1 * lo << "x (recovers; free peak "
+            << rlo.free_peak / um << " u_max, whole-run peak " << rlo.peak / um << " u_max) and "
+            << 1.1 * hi << "x (diverges; free "
+            << "peak " << rhi.free_peak / um << " u_max); predicted u^ = " << uhat / um
+            << " u_max (sampled loop: " << pr.uhat_sampled / um << " u_max)\n";
   EXPECT_TRUE(rlo.recovered(um));
   EXPECT_TRUE(rhi.diverged);
   EXPECT_GT(1.1 * lo, 1.02);

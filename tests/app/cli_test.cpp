@@ -56,7 +56,9 @@ class Scratch {
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return r;
   }
-  void write(const std::string& name, const std::string& text) const { std::ofstream(dir_ / name) << text; }
+  void write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir_ / name) << text;
+  }
   std::string read(const std::string& name) const {
     std::ifstream f(dir_ / name, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(f), {});
@@ -88,7 +90,8 @@ TEST(Cli, RunWritesTraceAndMetrics) {
   const Result r = s.run("run --mode awca --plant ideal --trace t.csv --metrics m.json");
   ASSERT_EQ(r.code, 0) << r.out;
   const std::string csv = s.read("t.csv");
-  const std::string head = "t,x_ref,y_ref,vx_ref,vy_ref,ax_ref,ay_ref,x,y,vx,vy,u_x,u_y,v_x,v_y,d,q1,q2,tau1,tau2,k";
+  const std::string head =
+      "t,x_ref,y_ref,vx_ref,vy_ref,ax_ref,ay_ref,x,y,vx,vy,u_x,u_y,v_x,v_y,d,q1,q2,tau1,tau2,k";
   ASSERT_EQ(csv.compare(0, head.size(), head), 0) << csv.substr(0, 200);
   EXPECT_TRUE(csv.size() == head.size() || csv[head.size()] == ',' || csv[head.size()] == '\n');
   // Every row has the header's number of fields, and there is one row per sample.
@@ -119,7 +122,8 @@ TEST(Cli, RunWritesTraceAndMetrics) {
   EXPECT_GT(mm.at("t_sat").get<double>(), 0);
   EXPECT_TRUE(mm.at("cycle_time").is_number());
   // No temp files are left behind.
-  for (const auto& e : fs::directory_iterator(s / "")) EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos);
+  for (const auto& e : fs::directory_iterator(s / ""))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos);
 }
 
 TEST(Cli, DivergedRunIsReportedNotFailed) {
@@ -148,7 +152,8 @@ TEST(Cli, BadParameterFilesExitTwoNamingTheField) {
       {"t2", R"({"anti_windup": {"T1": 0.005, "T2": 0.005}})", "anti_windup.T2"},
       {"negative", R"({"robot": {"masses": [{"body": "rod", "m": -0.1}]}})", "robot.masses[0].m"},
       {"negative-bound", R"({"saturation": {"u_max": [25, -25]}})", "saturation.u_max[1]"},
-      {"type", R"({"controller": {"velocity_feedforward": "yes"}})", "controller.velocity_feedforward"},
+      {"type", R"({"controller": {"velocity_feedforward": "yes"}})",
+       "controller.velocity_feedforward"},
       {"int", R"({"plant": {"substeps": 1.5}})", "plant.substeps"},
       {"version", R"({"version": 2})", "version"},
       {"mode", R"({"anti_windup": {"mode": "awcz"}})", "anti_windup.mode"},
@@ -190,7 +195,8 @@ std::vector<std::string> subcommands(const std::string& help) {
   std::string line;
   bool inList = false;
   while (std::getline(in, line)) {
-    if (line.find("ubcommands:") != std::string::npos || line.find("UBCOMMANDS:") != std::string::npos) {
+    if (line.find("ubcommands:") != std::string::npos ||
+        line.find("UBCOMMANDS:") != std::string::npos) {
       inList = true;
       continue;
     }
@@ -213,7 +219,8 @@ TEST(Cli, HelpOfEveryCommandExitsZero) {
   ASSERT_EQ(top.code, 0) << top.out;
   const std::vector<std::string> names = subcommands(top.out);
   const std::set<std::string> have(names.begin(), names.end());
-  for (const std::string need : {"params", "run", "compare"}) EXPECT_TRUE(have.count(need)) << need << "\n" << top.out;
+  for (const std::string need : {"params", "run", "compare"})
+    EXPECT_TRUE(have.count(need)) << need << "\n" << top.out;
   for (const std::string& n : names) {
     const Result r = s.run(n + " --help");
     EXPECT_EQ(r.code, 0) << n << ": " << r.out;
@@ -222,7 +229,8 @@ TEST(Cli, HelpOfEveryCommandExitsZero) {
   }
   // `run --help` documents its options.
   const Result run = s.run("run --help");
-  for (const std::string opt : {"--params", "--mode", "--plant", "--scenario", "--trace", "--metrics"})
+  for (const std::string opt :
+       {"--params", "--mode", "--plant", "--scenario", "--trace", "--metrics"})
     EXPECT_NE(run.out.find(opt), std::string::npos) << opt;
 }
 
@@ -261,7 +269,8 @@ TEST(Cli, CompareJsonHasEveryMode) {
     for (const std::string& m : allNames) EXPECT_NE(r.out.find(m), std::string::npos) << m;
   }
   // --modes restricts the set.
-  const Result r = s.run("compare --plant ideal --modes linear,awca --normalize linear --json c2.json");
+  const Result r =
+      s.run("compare --plant ideal --modes linear,awca --normalize linear --json c2.json");
   ASSERT_EQ(r.code, 0) << r.out;
   const json j = json::parse(s.read("c2.json"));
   ASSERT_EQ(j.at("runs").size(), 2u);
@@ -278,9 +287,11 @@ TEST(Cli, PresetsAreNamedPartialSetsOfTheCore) {
   Scratch s;
   const Result list = s.run("params --list-presets");
   ASSERT_EQ(list.code, 0) << list.out;
-  for (const char* n : {"paper", "mild", "severe", "nosat"}) EXPECT_NE(list.out.find(std::string(n) + "\t"), std::string::npos) << n;
+  for (const char* n : {"paper", "mild", "severe", "nosat"})
+    EXPECT_NE(list.out.find(std::string(n) + "\t"), std::string::npos) << n;
   // A preset changes only its own fields of the set it is applied to.
-  s.write("start.json", R"({"controller": {"D": 0.9}, "scenario": {"builtin": "mild", "speed_factor": 1.4}})");
+  s.write("start.json",
+          R"({"controller": {"D": 0.9}, "scenario": {"builtin": "mild", "speed_factor": 1.4}})");
   const Result r = s.run("params --params start.json --preset severe");
   ASSERT_EQ(r.code, 0) << r.out;
   const fivebar::ParamSet p = fivebar::paramsFromText(r.out, "stdout");

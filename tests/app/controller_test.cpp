@@ -3,8 +3,8 @@
 
 #include <fcntl.h>
 #include <poll.h>
-#include <sys/stat.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,11 +21,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "core/params/param_json.hpp"
+#include "core/common/sha256.hpp"
 #include "core/link/canonical_json.hpp"
 #include "core/link/frame.hpp"
-#include "core/common/sha256.hpp"
 #include "core/link/telemetry_gap.hpp"
+#include "core/params/param_json.hpp"
 #include "tests/app/controller_process.hpp"
 #include "tests/app/link_client.hpp"
 
@@ -104,7 +104,8 @@ TEST(Controller, UploadThenReadBackGivesTheSameSetAndHash) {
 }
 
 TEST(Controller, UploadOutsideTheEnvelopeIsRefusedWithTheField) {
-  const std::string env = tempFile("envelope.json", R"({"fields": {"controller.D": {"min": 0.5, "max": 0.8}},
+  const std::string env =
+      tempFile("envelope.json", R"({"fields": {"controller.D": {"min": 0.5, "max": 0.8}},
                                                         "modes": ["awca", "awcs"]})");
   ControllerProcess proc(FIVEBAR_CONTROLLER, {"--envelope", env});
   LinkClient c;
@@ -228,7 +229,8 @@ TEST(Controller, MalformedFramesCloseOrErrorAndOthersAreStillServed) {
   {
     LinkClient bad;
     bad.connect(proc.port());
-    bad.sendRaw(link::Bytes{'G', 'E', 'T', ' ', '/', ' ', 'H', 'T', 'T', 'P', '/', '1', '.', '1', '\r', '\n'});
+    bad.sendRaw(link::Bytes{'G', 'E', 'T', ' ', '/', ' ', 'H', 'T', 'T', 'P', '/', '1', '.', '1',
+                            '\r', '\n'});
     EXPECT_TRUE(bad.waitClosed(2000));
     ASSERT_TRUE(bad.lastError());
     EXPECT_TRUE(bad.lastError()->fatal);
@@ -281,7 +283,8 @@ TEST(Controller, MalformedFramesCloseOrErrorAndOthersAreStillServed) {
     link::Bytes noise(200000);
     for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
     bad.sendRaw(noise);
-    link::Bytes half = link::encodeFrame(link::MessageType::kSetParams, 99, link::asBytes(std::string(1000, ' ')));
+    link::Bytes half =
+        link::encodeFrame(link::MessageType::kSetParams, 99, link::asBytes(std::string(1000, ' ')));
     half.resize(500);
     bad.sendRaw(half);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));

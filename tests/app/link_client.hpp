@@ -49,9 +49,9 @@ class LinkClient {
 
   /// HELLO (and AUTH_RESPONSE when challenged). Returns WELCOME, or the ERROR that refused us.
   std::variant<link::Welcome, link::ErrorMessage> handshake(const std::string& name,
-                                                             const std::string& secret = {},
-                                                             std::uint32_t periodMs = 100,
-                                                             std::uint32_t timeoutMs = 500) {
+                                                            const std::string& secret = {},
+                                                            std::uint32_t periodMs = 100,
+                                                            std::uint32_t timeoutMs = 500) {
     link::Hello h;
     h.clientName = name;
     h.heartbeatPeriodMs = periodMs;
@@ -68,8 +68,9 @@ class LinkClient {
       if (!second) throw std::runtime_error("no answer to AUTH_RESPONSE");
       if (auto* w = std::get_if<link::Welcome>(&*second)) {
         if (!w->serverProof ||
-            !link::macEqual(*w->serverProof, link::serverProof(link::asBytes(secret), ch->serverNonce,
-                                                               r.clientNonce, name)))
+            !link::macEqual(
+                *w->serverProof,
+                link::serverProof(link::asBytes(secret), ch->serverNonce, r.clientNonce, name)))
           throw std::runtime_error("the server's proof is wrong");
         return established(*w);
       }
@@ -107,17 +108,19 @@ class LinkClient {
       while (auto ev = decoder_.next()) {
         if (auto* f = std::get_if<link::Frame>(&*ev)) {
           auto d = link::decodeMessage(*f);
-          if (!d) throw std::runtime_error("undecodable frame from the server: " + d.error().message);
+          if (!d)
+            throw std::runtime_error("undecodable frame from the server: " + d.error().message);
           return d.value();
         }
-        throw std::runtime_error("framing error from the server: " + std::get<link::FrameError>(*ev).message);
+        throw std::runtime_error("framing error from the server: " +
+                                 std::get<link::FrameError>(*ev).message);
       }
       if (closed_) return std::nullopt;
       heartbeatIfDue();
       const auto now = std::chrono::steady_clock::now();
       if (now >= until) return std::nullopt;
-      const int wait = static_cast<int>(
-          std::min<long>(20, std::chrono::duration_cast<std::chrono::milliseconds>(until - now).count() + 1));
+      const int wait = static_cast<int>(std::min<long>(
+          20, std::chrono::duration_cast<std::chrono::milliseconds>(until - now).count() + 1));
       pollfd p{fd_, POLLIN, 0};
       if (::poll(&p, 1, wait) > 0) {
         std::uint8_t buf[65536];
@@ -138,7 +141,8 @@ class LinkClient {
     const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeoutMs);
     while (true) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-                            until - std::chrono::steady_clock::now()).count();
+                            until - std::chrono::steady_clock::now())
+                            .count();
       if (left <= 0) return std::nullopt;
       auto m = nextMessage(static_cast<int>(left));
       if (!m) {

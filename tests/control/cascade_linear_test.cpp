@@ -15,11 +15,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-#include <unsupported/Eigen/MatrixFunctions>
 #include <array>
 #include <cmath>
 #include <iostream>
 #include <numbers>
+#include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
 #include "control_test_util.hpp"
@@ -39,8 +39,16 @@ using testing::tustinFirstOrder;
 // One affine expression in (z, r): z = (x, xdot, xddot, s_pos, s_vel), r = (x_ref, xdot_ref,
 // xddot_ref), packed as coefficients [z0..z4 | r0..r2].
 using Lin = Eigen::Matrix<double, 1, 8>;
-Lin zv(int i) { Lin l = Lin::Zero(); l[i] = 1; return l; }
-Lin rv(int j) { Lin l = Lin::Zero(); l[5 + j] = 1; return l; }
+Lin zv(int i) {
+  Lin l = Lin::Zero();
+  l[i] = 1;
+  return l;
+}
+Lin rv(int j) {
+  Lin l = Lin::Zero();
+  l[5 + j] = 1;
+  return l;
+}
 
 /// The discrete closed loop of one axis: z[n+1] = Phi z[n] + Gam r[n], u[n] = Cu z[n] + Du r[n].
 struct AxisLoop {
@@ -62,20 +70,24 @@ AxisLoop buildAxisLoop(const AxisDesign& d, double Ts, double T_el_plant) {
   const Eigen::Vector3d Gamp = E.topRightCorner<3, 1>();
 
   // Filters in direct form II transposed: y = b0 e + s, s' = b1 e - a1 y (a0 normalized to 1).
-  const testing::FirstOrderTustin kp = tustinFirstOrder(d.Kpos(), Ts), kv = tustinFirstOrder(d.Kvel(), Ts);
-  const double bp0 = kp.num.c[0] / kp.den.c[0], bp1 = kp.num.c[1] / kp.den.c[0], ap1 = kp.den.c[1] / kp.den.c[0];
-  const double bv0 = kv.num.c[0] / kv.den.c[0], bv1 = kv.num.c[1] / kv.den.c[0], av1 = kv.den.c[1] / kv.den.c[0];
+  const testing::FirstOrderTustin kp = tustinFirstOrder(d.Kpos(), Ts),
+                                  kv = tustinFirstOrder(d.Kvel(), Ts);
+  const double bp0 = kp.num.c[0] / kp.den.c[0], bp1 = kp.num.c[1] / kp.den.c[0],
+               ap1 = kp.den.c[1] / kp.den.c[0];
+  const double bv0 = kv.num.c[0] / kv.den.c[0], bv1 = kv.num.c[1] / kv.den.c[0],
+               av1 = kv.den.c[1] / kv.den.c[0];
 
-  const Lin ep = rv(0) - zv(0);           // position error
-  const Lin c1 = bp0 * ep + zv(3);        // K_pos output
-  const Lin xdcmd = rv(1) + c1;           // velocity feed-forward + K_pos (eq. 11)
-  const Lin e = xdcmd - zv(1);            // velocity error
-  const Lin c2 = bv0 * e + zv(4);         // K_vel output
-  const Lin u = rv(2) + c2;               // acceleration feed-forward + K_vel
+  const Lin ep = rv(0) - zv(0);     // position error
+  const Lin c1 = bp0 * ep + zv(3);  // K_pos output
+  const Lin xdcmd = rv(1) + c1;     // velocity feed-forward + K_pos (eq. 11)
+  const Lin e = xdcmd - zv(1);      // velocity error
+  const Lin c2 = bv0 * e + zv(4);   // K_vel output
+  const Lin u = rv(2) + c2;         // acceleration feed-forward + K_vel
   const Lin s1n = bp1 * ep - ap1 * c1;
   const Lin s2n = bv1 * e - av1 * c2;
   std::array<Lin, 5> next;
-  for (int i = 0; i < 3; ++i) next[i] = Phip(i, 0) * zv(0) + Phip(i, 1) * zv(1) + Phip(i, 2) * zv(2) + Gamp[i] * u;
+  for (int i = 0; i < 3; ++i)
+    next[i] = Phip(i, 0) * zv(0) + Phip(i, 1) * zv(1) + Phip(i, 2) * zv(2) + Gamp[i] * u;
   next[3] = s1n;
   next[4] = s2n;
   AxisLoop L;
@@ -124,8 +136,9 @@ Response runStep(const ParamSet& p, Plant& plant, const Vec2& x0, const Vec2& xr
   for (int i = 0; i < n; ++i) {
     const PlantOutput& po = plant.output();
     EXPECT_TRUE(po.ok) << po.error;
-    const ControllerOutput co = plant.takesTorque() ? ctrl.step(ref, po.q, po.qd)
-                                                    : ctrl.stepCartesian(ref, po.x, po.xd, po.q, po.qd);
+    const ControllerOutput co = plant.takesTorque()
+                                    ? ctrl.step(ref, po.q, po.qd)
+                                    : ctrl.stepCartesian(ref, po.x, po.xd, po.q, po.qd);
     out.x.push_back(po.x);
     out.u.push_back(co.u);
     plant.step({co.v, co.tau}, p.controller.Ts);
@@ -151,9 +164,9 @@ double maxUAbs(const Response& r) {
   return m;
 }
 
-const Vec2 kX0(0.02, 0.33);        // a central pose of the default robot (m)
-const Vec2 kStep(1.0e-3, -0.5e-3); // the position step (m)
-constexpr int kStepSamples = 400;  // 0.1 s: the step response has settled
+const Vec2 kX0(0.02, 0.33);         // a central pose of the default robot (m)
+const Vec2 kStep(1.0e-3, -0.5e-3);  // the position step (m)
+constexpr int kStepSamples = 400;   // 0.1 s: the step response has settled
 
 std::vector<std::array<Vec2, 3>> constantRef(const Vec2& x, int n) {
   return std::vector<std::array<Vec2, 3>>(static_cast<size_t>(n), {x, Vec2::Zero(), Vec2::Zero()});
@@ -226,8 +239,9 @@ TEST(CascadeLinear, StepOnModelPlantIsTheCascadeUpToIntegrationError) {
   for (int k = 0; k < 2; ++k) {
     ModelPlant plant(FiveBar(p.robot), PlantSettings{p.plant.T_el, substeps[k]});
     dev[k] = compare(runStep(p, plant, kX0, kX0 + tiny, kStepSamples), ltiTiny);
-    std::cout << "[model 1 um step, " << substeps[k] << " RK4 sub-step(s)] max |x - x_lti| = " << dev[k].x
-              << " m (" << dev[k].x / tiny.norm() << " of the step), max |u - u_lti| = " << dev[k].u
+    std::cout << "[model 1 um step, " << substeps[k]
+              << " RK4 sub-step(s)] max |x - x_lti| = " << dev[k].x << " m ("
+              << dev[k].x / tiny.norm() << " of the step), max |u - u_lti| = " << dev[k].u
               << " m/s^2 (" << dev[k].u / maxUAbs(ltiTiny) << " of peak |u|)\n";
   }
   EXPECT_LT(dev[0].x, 2e-6 * tiny.norm());
@@ -254,7 +268,8 @@ TEST(CascadeLinear, StepOnModelPlantIsTheCascadeUpToIntegrationError) {
 
 /// A smooth small motion: a 4 mm line with a quintic profile, then rest.
 ParamSet smallMotion(PlantType plant) {
-  return customParams(kX0, {rest(0.01), line(kX0 + Vec2(4e-3, 2e-3), 2.0), rest(0.05)}, AwMode::Linear, plant);
+  return customParams(kX0, {rest(0.01), line(kX0 + Vec2(4e-3, 2e-3), 2.0), rest(0.05)},
+                      AwMode::Linear, plant);
 }
 
 Response fromTrace(const Trace& tr) {
@@ -268,7 +283,8 @@ Response fromTrace(const Trace& tr) {
 std::vector<std::array<Vec2, 3>> refsFromTrace(const Trace& tr) {
   std::vector<std::array<Vec2, 3>> refs;
   for (const auto& row : tr.rows)
-    refs.push_back({Vec2(row[kXref], row[kYref]), Vec2(row[kVxRef], row[kVyRef]), Vec2(row[kAxRef], row[kAyRef])});
+    refs.push_back({Vec2(row[kXref], row[kYref]), Vec2(row[kVxRef], row[kVyRef]),
+                    Vec2(row[kAxRef], row[kAyRef])});
   return refs;
 }
 
@@ -278,14 +294,17 @@ TEST(CascadeLinear, SmoothReferenceThroughSimulationIsTheDiscreteCascade) {
     const RunResult r = simulate(p);
     ASSERT_FALSE(r.metrics.diverged) << r.metrics.reason;
     const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2);
-    const Response lti = runLti(buildAxisLoop(d, p.controller.Ts, p.plant.T_el), kX0, refsFromTrace(r.trace));
+    const Response lti =
+        runLti(buildAxisLoop(d, p.controller.Ts, p.plant.T_el), kX0, refsFromTrace(r.trace));
     const Deviation dev = compare(fromTrace(r.trace), lti);
     // Tracking error of the LTI loop itself: the measure of "excursion" the bounds refer to.
     double track = 0;
     for (size_t i = 0; i < lti.x.size(); ++i)
-      track = std::max(track, (lti.x[i] - Vec2(r.trace.rows[i][kXref], r.trace.rows[i][kYref])).norm());
-    std::cout << "[" << plant << " smooth] max |x - x_lti| = " << dev.x << " m, max |u - u_lti| = " << dev.u
-              << " m/s^2 (LTI tracking error " << track << " m, peak |u| " << maxUAbs(lti) << ")\n";
+      track =
+          std::max(track, (lti.x[i] - Vec2(r.trace.rows[i][kXref], r.trace.rows[i][kYref])).norm());
+    std::cout << "[" << plant << " smooth] max |x - x_lti| = " << dev.x
+              << " m, max |u - u_lti| = " << dev.u << " m/s^2 (LTI tracking error " << track
+              << " m, peak |u| " << maxUAbs(lti) << ")\n";
     ASSERT_GT(track, 0);
     if (plant == PlantType::Ideal) {
       EXPECT_LT(dev.x, 1e-9 * 4.5e-3);

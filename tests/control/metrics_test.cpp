@@ -68,9 +68,11 @@ TEST(Metrics, LateralOffsetAlongALine) {
   const Profile pr = trapezoidProfile(n, kL);
   ASSERT_NEAR(pr.s.back(), kL, 1e-15);
   Trace tr;
-  for (int i = 0; i <= n; ++i) tr.rows.push_back(row(i * kTs, kP0 + pr.s[i] * kDir + h * kNormal, pr.v[i] * kDir, 0));
+  for (int i = 0; i <= n; ++i)
+    tr.rows.push_back(row(i * kTs, kP0 + pr.s[i] * kDir + h * kNormal, pr.v[i] * kDir, 0));
   // Back onto the end point, and rest there.
-  for (int i = n + 1; i <= n + 60; ++i) tr.rows.push_back(row(i * kTs, kP0 + kL * kDir, Vec2::Zero(), 0));
+  for (int i = n + 1; i <= n + 60; ++i)
+    tr.rows.push_back(row(i * kTs, kP0 + kL * kDir, Vec2::Zero(), 0));
   // 20 saturated samples: u_x = 30 against the bound 25, v_x = 25.
   for (int i = 10; i < 30; ++i) {
     tr.rows[i][kUx] = 30;
@@ -106,7 +108,8 @@ TEST(Metrics, OffsetScalesAreaAndDistance) {
   const Profile pr = trapezoidProfile(n, kL);
   for (double h : {-2e-3, 4e-3}) {
     Trace tr;
-    for (int i = 0; i <= n; ++i) tr.rows.push_back(row(i * kTs, kP0 + pr.s[i] * kDir + h * kNormal, pr.v[i] * kDir, 0));
+    for (int i = 0; i <= n; ++i)
+      tr.rows.push_back(row(i * kTs, kP0 + pr.s[i] * kDir + h * kNormal, pr.v[i] * kDir, 0));
     const Metrics m = computeMetrics(tr, traj, kTol);
     EXPECT_NEAR(m.d_max, std::abs(h), 1e-12);
     EXPECT_NEAR(m.area, std::abs(h) * kL, 1e-12 * std::abs(h) * kL);
@@ -127,7 +130,8 @@ TEST(Metrics, RowsWithGapsIntegrateOverTheirOwnSpacing) {
   for (int i = 0; i <= n; ++i) {
     if ((i > 10 && i < 17) || (i > 30 && i % 4 != 0)) continue;  // a gap, then every 4th row
     const double s = kL * i / n;
-    tr.rows.push_back(row(i * kTs, kP0 + s * kDir + (H * s / kL) * kNormal, V * kDir + (H * V / kL) * kNormal, 0));
+    tr.rows.push_back(row(i * kTs, kP0 + s * kDir + (H * s / kL) * kNormal,
+                          V * kDir + (H * V / kL) * kNormal, 0));
     if (i >= 20 && i < 40) tr.rows.back()[kUx] = 30;  // saturated over [20, 40) Ts
   }
   const Metrics m = computeMetrics(tr, traj, kTol);
@@ -145,7 +149,8 @@ TEST(Metrics, WedgeAreaIsTheTriangle) {
   Trace tr;
   for (int i = 0; i <= n; ++i) {
     const double s = kL * i / n;
-    tr.rows.push_back(row(i * kTs, kP0 + s * kDir + (H * s / kL) * kNormal, V * kDir + (H * V / kL) * kNormal, 0));
+    tr.rows.push_back(row(i * kTs, kP0 + s * kDir + (H * s / kL) * kNormal,
+                          V * kDir + (H * V / kL) * kNormal, 0));
   }
   const Metrics m = computeMetrics(tr, traj, kTol);
   EXPECT_NEAR(m.area, 0.5 * H * kL, 1e-12 * H * kL);
@@ -158,7 +163,8 @@ TEST(Metrics, OvershootAlongTheLineIsDistortionButNotLateral) {
   const double over = 3e-3;
   Trace tr;
   for (int i = 0; i <= 40; ++i) {
-    const double s = kL + over * std::sin(std::numbers::pi * i / 40.0);  // out beyond the end and back
+    const double s =
+        kL + over * std::sin(std::numbers::pi * i / 40.0);  // out beyond the end and back
     tr.rows.push_back(row(i * kTs, kP0 + s * kDir, Vec2::Zero(), 0));
   }
   const Metrics m = computeMetrics(tr, traj, kTol);
@@ -171,7 +177,8 @@ TEST(Metrics, RadialOffsetOnAnArc) {
   const Vec2 c(0.0, 0.30);
   const double R = 0.08, th0 = -0.3, phi = 1.2, h = 5e-4;
   const Vec2 start = c + R * Vec2(std::cos(th0), std::sin(th0));
-  const Trajectory traj = Trajectory::build(start, {testing::arc(c, phi, 0, 0.2), testing::rest(0.1)});
+  const Trajectory traj =
+      Trajectory::build(start, {testing::arc(c, phi, 0, 0.2), testing::rest(0.1)});
   const int n = 200;
   Trace tr;
   // Angular positions by the same trapezoid as the speeds, so that the trace is consistent.
@@ -192,15 +199,16 @@ TEST(Metrics, AreasArePerPartAndNotBridged) {
   // second part starts with a nonzero integrand (a bridge across the part change would add
   // half a sample of it).
   const Vec2 p1 = kP0 + kL * kDir, p2 = p1 + 0.05 * kNormal;
-  const Trajectory traj = Trajectory::build(
-      kP0, {testing::line(p1, 0, 0.1), testing::rest(0.05), testing::line(p2, 0, 0.1), testing::rest(0.05)});
+  const Trajectory traj = Trajectory::build(kP0, {testing::line(p1, 0, 0.1), testing::rest(0.05),
+                                                  testing::line(p2, 0, 0.1), testing::rest(0.05)});
   ASSERT_EQ(traj.parts(), 2);
   const double h0 = 1e-3, h1 = 2e-3;
   const int n = 100;
   const Profile pr = trapezoidProfile(n, kL);
   Trace tr;
   int i = 0;
-  for (; i <= n; ++i) tr.rows.push_back(row(i * kTs, kP0 + pr.s[i] * kDir + h0 * kNormal, pr.v[i] * kDir, 0));
+  for (; i <= n; ++i)
+    tr.rows.push_back(row(i * kTs, kP0 + pr.s[i] * kDir + h0 * kNormal, pr.v[i] * kDir, 0));
   const double V = 0.05 / (40 * kTs);  // constant speed, 41 samples: covers 0.05 m by trapezoid
   for (int j = 0; j <= 40; ++j, ++i)
     tr.rows.push_back(row(i * kTs, p1 + (j * V * kTs) * kNormal + h1 * kDir, V * kNormal, 1));
@@ -241,7 +249,8 @@ TEST(Metrics, DivergedRunReportsTheTimeAndNoNumbers) {
   tight.run();
   ASSERT_TRUE(tight.diverged());
   EXPECT_LT(tight.metrics().t_diverged, m.t_diverged);
-  EXPECT_NE(tight.divergeReason().find("simulation.diverge_error"), std::string::npos) << tight.divergeReason();
+  EXPECT_NE(tight.divergeReason().find("simulation.diverge_error"), std::string::npos)
+      << tight.divergeReason();
 }
 
 TEST(Metrics, SimulationTraceDistanceIsTheMetricDistance) {

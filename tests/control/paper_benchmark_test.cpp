@@ -36,8 +36,8 @@ AngleStats velocityErrorAngle(const Trace& tr, bool useK, double minFraction) {
   double emax = 0;
   for (const auto& r : tr.rows) {
     if (static_cast<int>(r[kPart]) != 1) continue;
-    const bool saturating = useK ? r[kK] >= 0
-                                 : (std::abs(r[kUx]) > r[kUmaxX] || std::abs(r[kUy]) > r[kUmaxY]);
+    const bool saturating =
+        useK ? r[kK] >= 0 : (std::abs(r[kUx]) > r[kUmaxX] || std::abs(r[kUy]) > r[kUmaxY]);
     if (!saturating) continue;
     const Vec2 xdRef(r[kVxRef], r[kVyRef]), xd(r[kVx], r[kVy]);
     window.emplace_back(xdRef, xdRef - xd);
@@ -74,9 +74,10 @@ TEST(PaperScenario, AwcaKeepsTheVelocityErrorAlongTheReference) {
     const double minFraction = plant == PlantType::Ideal ? 0.0 : 0.1;
     const AngleStats a = velocityErrorAngle(awca.trace, true, minFraction);
     const AngleStats s = velocityErrorAngle(awcs.trace, false, minFraction);
-    std::cout << "[eq. 22, " << plant << "] awca: " << a.samples << " samples with k >= 0, angle max " << a.max_deg
-              << " deg, mean " << a.mean_deg << " deg; awcs: " << s.samples << " saturated samples, angle max "
-              << s.max_deg << " deg, mean " << s.mean_deg << " deg\n";
+    std::cout << "[eq. 22, " << plant << "] awca: " << a.samples
+              << " samples with k >= 0, angle max " << a.max_deg << " deg, mean " << a.mean_deg
+              << " deg; awcs: " << s.samples << " saturated samples, angle max " << s.max_deg
+              << " deg, mean " << s.mean_deg << " deg\n";
     ASSERT_GT(a.samples, 40);  // >= 10 ms of saturation in part 2
     ASSERT_GT(s.samples, 40);
     EXPECT_LT(a.max_deg, plant == PlantType::Ideal ? 1e-3 : 1.0) << plant;
@@ -91,7 +92,8 @@ struct ModeRuns {
 
 ModeRuns runFourModes(PlantType plant) {
   const ParamSet p = testing::scenarioParams(ScenarioKind::Paper, AwMode::Awca, plant);
-  const auto r = simulateModes(p, {AwMode::Linear, AwMode::Saturated, AwMode::Awcs, AwMode::Awca}, plant, 2);
+  const auto r =
+      simulateModes(p, {AwMode::Linear, AwMode::Saturated, AwMode::Awcs, AwMode::Awca}, plant, 2);
   return {r[0], r[1], r[2], r[3]};
 }
 
@@ -100,11 +102,12 @@ void expectFig14(PlantType plant) {
   ASSERT_FALSE(m.linear.metrics.diverged) << m.linear.metrics.reason;
   ASSERT_FALSE(m.awcs.metrics.diverged) << m.awcs.metrics.reason;
   ASSERT_FALSE(m.awca.metrics.diverged) << m.awca.metrics.reason;
-  const Metrics &L = m.linear.metrics, &S = m.awcs.metrics, &A = m.awca.metrics, &X = m.saturated.metrics;
+  const Metrics &L = m.linear.metrics, &S = m.awcs.metrics, &A = m.awca.metrics,
+                &X = m.saturated.metrics;
   std::cout << "[Fig. 14, " << plant << "] d_lat_max: linear " << L.d_lat_max * 1e3 << " mm, awcs "
             << S.d_lat_max * 1e3 << " mm, awca " << A.d_lat_max * 1e3 << " mm (awca/awcs "
-            << A.d_lat_max / S.d_lat_max << "); area: awcs " << S.area * 1e6 << " mm^2, awca " << A.area * 1e6
-            << " mm^2 (awca/awcs " << A.area / S.area << "); saturated: "
+            << A.d_lat_max / S.d_lat_max << "); area: awcs " << S.area * 1e6 << " mm^2, awca "
+            << A.area * 1e6 << " mm^2 (awca/awcs " << A.area / S.area << "); saturated: "
             << (X.diverged ? X.reason : "d_max " + std::to_string(X.d_max * 1e3) + " mm") << "\n";
   // `saturated` diverges, or distorts far more (10x) than each of the others.
   if (!X.diverged) {
@@ -115,7 +118,8 @@ void expectFig14(PlantType plant) {
   } else {
     EXPECT_TRUE(std::isfinite(X.t_diverged));
     // It diverges after part 2 has started, where the saturation acts.
-    const Trajectory traj = Trajectory::fromScenario(testing::scenarioParams(ScenarioKind::Paper, AwMode::Awca, plant).scenario);
+    const Trajectory traj = Trajectory::fromScenario(
+        testing::scenarioParams(ScenarioKind::Paper, AwMode::Awca, plant).scenario);
     EXPECT_GT(X.t_diverged, traj.partStart(1));
   }
   // awcs leaves the path sideways; awca keeps to it.
@@ -130,8 +134,12 @@ void expectFig14(PlantType plant) {
   EXPECT_GT(S.t_sat, 0.01);
 }
 
-TEST(PaperScenario, Fig14OnIdealPlant) { expectFig14(PlantType::Ideal); }
-TEST(PaperScenario, Fig14OnModelPlant) { expectFig14(PlantType::Model); }
+TEST(PaperScenario, Fig14OnIdealPlant) {
+  expectFig14(PlantType::Ideal);
+}
+TEST(PaperScenario, Fig14OnModelPlant) {
+  expectFig14(PlantType::Model);
+}
 
 }  // namespace
 }  // namespace fivebar

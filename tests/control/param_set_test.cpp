@@ -4,10 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdlib>
-#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -39,7 +39,9 @@ ParamSet everythingChanged() {
   r.rod = {0.36, 1.0 / 3.0};
   r.working_mode = {-1, +1};
   r.assembly_mode = -1;
-  r.masses = {{"a", Body::Crank, 0, 0.5, 0.3}, {"b", Body::Rod, 1, 0.25, 0.1}, {"c", Body::EndEffector, 0, 1.0, 0.7}};
+  r.masses = {{"a", Body::Crank, 0, 0.5, 0.3},
+              {"b", Body::Rod, 1, 0.25, 0.1},
+              {"c", Body::EndEffector, 0, 1.0, 0.7}};
   r.I_m = 6.5e-4;
   r.tau_max = {15, 18.5};
   r.gravity = Vec2(0.0, -9.81);
@@ -67,7 +69,8 @@ ParamSet everythingChanged() {
   s.start = Vec2(0.05, 0.3);
   SegmentSpec arc = testing::arc(Vec2(0.0, 0.3), -1.25, 12.5);
   arc.profile = ProfileKind::Cycloidal;
-  s.segments = {testing::rest(0.05), testing::line(Vec2(0.1, 0.35), 17.0), arc, testing::line(Vec2(0.0, 0.3), 0, 0.125)};
+  s.segments = {testing::rest(0.05), testing::line(Vec2(0.1, 0.35), 17.0), arc,
+                testing::line(Vec2(0.0, 0.3), 0, 0.125)};
   s.speed_factor = 1.3;
   PlantParams& pl = p.plant;
   pl.type = PlantType::Ideal;
@@ -227,7 +230,8 @@ TEST(ParamSet, WrongTypesAreRefused) {
       {R"({"robot": {"A": [[0, 0]]}})", "robot.A"},
       {R"({"robot": {"masses": [{"body": "wheel"}]}})", "robot.masses[0].body"},
       {R"({"scenario": {"builtin": "custom", "segments": {"type": "rest"}}})", "scenario.segments"},
-      {R"({"scenario": {"builtin": "custom", "segments": [{"type": "line"}]}})", "scenario.segments[0].to"},
+      {R"({"scenario": {"builtin": "custom", "segments": [{"type": "line"}]}})",
+       "scenario.segments[0].to"},
   });
 }
 
@@ -250,9 +254,10 @@ TEST(ParamSet, MalformedJsonNamesLineAndColumn) {
   };
   const std::vector<Case> cases{
       {"{\n  \"controller\": {\n    \"D\": 0.7,\n  }\n}\n", "line 4, column 3"},  // trailing comma
-      {"{\n  \"controller\": {\"D\": 0.7x}\n}", "line 2, column 26"},              // garbage after a number
-      {"{\n\n  \"plant\" \"ideal\"\n}", "line 3, column 17"},  // missing colon: at the end of the token
-      {"{\"controller\": {", "line 1, column 17"},                                 // truncated
+      {"{\n  \"controller\": {\"D\": 0.7x}\n}", "line 2, column 26"},  // garbage after a number
+      {"{\n\n  \"plant\" \"ideal\"\n}",
+       "line 3, column 17"},                        // missing colon: at the end of the token
+      {"{\"controller\": {", "line 1, column 17"},  // truncated
   };
   for (const Case& c : cases) {
     std::string what;
@@ -360,7 +365,8 @@ TEST(ParamSet, ScenarioFilesReadAndNameTheirErrors) {
   TempDir dir;
   ScenarioParams s;
   s.start = Vec2(0.05, 0.3);
-  s.segments = {testing::line(Vec2(0.1, 0.35), 17.0), testing::arc(Vec2(0.0, 0.3), -1.0, 10.0), testing::rest(0.1)};
+  s.segments = {testing::line(Vec2(0.1, 0.35), 17.0), testing::arc(Vec2(0.0, 0.3), -1.0, 10.0),
+                testing::rest(0.1)};
   s.speed_factor = 1.5;
   const fs::path file = dir.path() / "s.json";
   writeFileAtomic(file.string(), scenarioToJson(s).dump(2));
@@ -404,13 +410,15 @@ TEST(ParamSet, ShippedArcScenarioPassesTheWorkspaceCheck) {
   ParamSet p;
   p.scenario.file = path;
   resolveScenarioFile(p);  // as the CLI and the studio do before a run
-  const RunResult r = simulate(p, AwMode::Awca, PlantType::Ideal);  // checks the workspace, then runs
+  const RunResult r =
+      simulate(p, AwMode::Awca, PlantType::Ideal);  // checks the workspace, then runs
   EXPECT_FALSE(r.metrics.diverged) << r.metrics.reason;
 }
 
 void leafPaths(const json& j, const std::string& prefix, std::set<std::string>& out) {
   if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it) leafPaths(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
+    for (auto it = j.begin(); it != j.end(); ++it)
+      leafPaths(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
   } else if (j.is_array() && !j.empty() && j[0].is_object()) {
     for (const json& e : j) leafPaths(e, prefix + "[]", out);
   } else {
@@ -444,7 +452,8 @@ TEST(ParamSet, ReferenceExamplesAreValid) {
     const json j = json::parse(text);
     if (j.at("format") == "fivebar-params") {
       const ParamSet p = paramsFromText(text, "example");
-      EXPECT_NO_THROW(Simulation(p, AwMode::Awcs, PlantType::Ideal)) << text;  // the scenario passes the checks
+      EXPECT_NO_THROW(Simulation(p, AwMode::Awcs, PlantType::Ideal))
+          << text;  // the scenario passes the checks
       ++sets;
     } else {
       const fs::path f = dir.path() / "example.json";

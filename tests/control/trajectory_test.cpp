@@ -30,8 +30,8 @@ Trajectory mixed() {
   SegmentSpec a = arc(Vec2(0.05, 0.32), 1.4, 12.0);
   a.profile = ProfileKind::Cycloidal;
   return Trajectory::build(Vec2(-0.05, 0.28),
-                           {rest(0.02), line(Vec2(0.05, 0.25), 15.0), a, rest(0.03), line(Vec2(-0.05, 0.28), 20.0),
-                            rest(0.02)});
+                           {rest(0.02), line(Vec2(0.05, 0.25), 15.0), a, rest(0.03),
+                            line(Vec2(-0.05, 0.28), 20.0), rest(0.02)});
 }
 
 struct Bounds {
@@ -97,7 +97,8 @@ TEST(Trajectory, DerivativesMatchFiniteDifferences) {
 double densePeakComponent(const Trajectory& tr, int seg) {
   const auto& g = tr.segments()[static_cast<size_t>(seg)];
   double peak = 0;
-  for (int k = 0; k <= 20000; ++k) peak = std::max(peak, tr.eval(g.t0 + g.T * k / 20000.0).xdd.cwiseAbs().maxCoeff());
+  for (int k = 0; k <= 20000; ++k)
+    peak = std::max(peak, tr.eval(g.t0 + g.T * k / 20000.0).xdd.cwiseAbs().maxCoeff());
   return peak;
 }
 
@@ -182,7 +183,9 @@ ParamError expectScenarioError(const ParamSet& p) {
 TEST(Trajectory, SegmentLeavingTheWorkspaceIsRefusedByIndex) {
   // Segment 2 goes out of reach (|E - A| > crank + rod = 0.6 m).
   const ParamSet p = testing::customParams(
-      Vec2(0.1, 0.25), {rest(0.05), line(Vec2(0.0, 0.4), 10.0), line(Vec2(0.0, 0.7), 10.0), rest(0.05)}, AwMode::Awca, PlantType::Ideal);
+      Vec2(0.1, 0.25),
+      {rest(0.05), line(Vec2(0.0, 0.4), 10.0), line(Vec2(0.0, 0.7), 10.0), rest(0.05)},
+      AwMode::Awca, PlantType::Ideal);
   const ParamError e = expectScenarioError(p);
   EXPECT_EQ(e.field().rfind("scenario.segments[2]", 0), 0u) << e.what();
   // The first refused sample is out of reach or, just before, a stretched leg: either way the
@@ -197,14 +200,16 @@ TEST(Trajectory, SegmentThroughASingularPoseIsRefusedByIndex) {
   FiveBar robot;
   ASSERT_TRUE(robot.poseOk(Vec2(-0.2, 0.1)));
   ASSERT_TRUE(robot.poseOk(Vec2(0.0, 0.1)));
-  const ParamSet p = testing::customParams(Vec2(0.0, 0.25), {line(Vec2(0.0, 0.1), 5.0), line(Vec2(-0.2, 0.1), 5.0)},
+  const ParamSet p = testing::customParams(Vec2(0.0, 0.25),
+                                           {line(Vec2(0.0, 0.1), 5.0), line(Vec2(-0.2, 0.1), 5.0)},
                                            AwMode::Awca, PlantType::Ideal);
   const ParamError e = expectScenarioError(p);
   EXPECT_EQ(e.field().rfind("scenario.segments[1]", 0), 0u) << e.what();
   EXPECT_NE(std::string(e.what()).find("singular"), std::string::npos) << e.what();
   // The same path stopping short of the fold is accepted.
-  const ParamSet ok = testing::customParams(Vec2(0.0, 0.25), {line(Vec2(0.0, 0.1), 5.0), line(Vec2(-0.05, 0.1), 5.0)},
-                                            AwMode::Awca, PlantType::Ideal);
+  const ParamSet ok = testing::customParams(
+      Vec2(0.0, 0.25), {line(Vec2(0.0, 0.1), 5.0), line(Vec2(-0.05, 0.1), 5.0)}, AwMode::Awca,
+      PlantType::Ideal);
   EXPECT_NO_THROW(Simulation{ok});
 }
 
@@ -232,8 +237,8 @@ TEST(Trajectory, BadSegmentsAreNamed) {
   EXPECT_EQ(field({arc(Vec2(0.1, 0.3), 0.0, 10)}), "scenario.segments[0].angle");
   EXPECT_EQ(field({arc(Vec2(0.0, 0.3), 1.0, 10)}), "scenario.segments[0].center");
   // A profile is an enum now: an unknown name is refused (and named) when the JSON is read.
-  nlohmann::json j = toJson(testing::customParams(Vec2(0.0, 0.3), {line(Vec2(0.1, 0.3), 10)}, AwMode::Awca,
-                                                  PlantType::Ideal));
+  nlohmann::json j = toJson(testing::customParams(Vec2(0.0, 0.3), {line(Vec2(0.1, 0.3), 10)},
+                                                  AwMode::Awca, PlantType::Ideal));
   j["scenario"]["segments"][0]["profile"] = "cubic";
   try {
     paramsFromJson(j);

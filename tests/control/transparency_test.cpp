@@ -65,7 +65,8 @@ TEST(Transparency, SaturatingRunsDoDiffer) {
   // linear in u (the saturation acts).
   const ParamSet p = testing::scenarioParams(ScenarioKind::Paper, AwMode::Linear, PlantType::Ideal);
   const RunResult lin = simulate(p, AwMode::Linear);
-  for (const AwMode mode : {AwMode::Awcs, AwMode::Awca, AwMode::Clamping, AwMode::Backcalc, AwMode::Vector}) {
+  for (const AwMode mode :
+       {AwMode::Awcs, AwMode::Awca, AwMode::Clamping, AwMode::Backcalc, AwMode::Vector}) {
     const RunResult r = simulate(p, mode);
     EXPECT_GT(testing::maxColumnDiff(r.trace, lin.trace, kUx), 1.0) << mode;
   }

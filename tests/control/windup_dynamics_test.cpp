@@ -62,7 +62,8 @@ struct VelocityRef {
   }
 };
 
-LoopRun runVelocityLoop(AwMode mode, const ParamSet& p, const VelocityRef& ref, double umax, int n) {
+LoopRun runVelocityLoop(AwMode mode, const ParamSet& p, const VelocityRef& ref, double umax,
+                        int n) {
   const AxisDesign d(p.controller.D, p.controller.T_el, p.anti_windup.T1, p.anti_windup.T2);
   auto loop = makeVelocityLoop(mode, d, p.anti_windup, p.controller.Ts, Discretization::Tustin);
   AxisPlant plant[2];
@@ -87,7 +88,9 @@ LoopRun runVelocityLoop(AwMode mode, const ParamSet& p, const VelocityRef& ref, 
   return r;
 }
 
-Poly polyOf(const std::vector<double>& c) { return Poly(c); }
+Poly polyOf(const std::vector<double>& c) {
+  return Poly(c);
+}
 
 /// The discrete rational functions of the loop, in w = z^-1.
 struct DiscreteLoop {
@@ -177,14 +180,16 @@ double maxAbsDelta(const LoopRun& r) {
 
 TEST(WindupDynamics, KAAndKDRealizeEquation14) {
   // eq. (13c), (13d) with S = T = 1 evaluated from K_P = K_vel, G_P and the design's K_A (K_D = 0)
-  // or K_D (K_A = 0) must give eq. (14): P = (T2 s + 1)/(T1 s), H_delta = T1/((T_el s + 1)(T2 s + 1)),
-  // L_v = -((T2 - T1) s + 1)/(T1 s), at every frequency; and K_A = K_D = 0 is the plain linear
+  // or K_D (K_A = 0) must give eq. (14): P = (T2 s + 1)/(T1 s), H_delta = T1/((T_el s + 1)(T2 s +
+  // 1)), L_v = -((T2 - T1) s + 1)/(T1 s), at every frequency; and K_A = K_D = 0 is the plain linear
   // loop L_v = -K_P G_P. Checked for the defaults and for another design.
-  for (const AxisDesign& d : {AxisDesign(std::sqrt(0.5), 1e-3, 7e-3, 1.75e-3), AxisDesign(1.2, 2e-3, 9e-3, 4e-3)}) {
+  for (const AxisDesign& d :
+       {AxisDesign(std::sqrt(0.5), 1e-3, 7e-3, 1.75e-3), AxisDesign(1.2, 2e-3, 9e-3, 4e-3)}) {
     const Tf zero = Tf::constant(0.0);
     for (double w = 0.1; w < 1e5; w *= 1.6) {
       const cplx s(0, w);
-      const cplx P = (d.T2 * s + 1.0) / (d.T1 * s), H = d.T1 / ((d.T_el * s + 1.0) * (d.T2 * s + 1.0));
+      const cplx P = (d.T2 * s + 1.0) / (d.T1 * s),
+                 H = d.T1 / ((d.T_el * s + 1.0) * (d.T2 * s + 1.0));
       const cplx Lv = -((d.T2 - d.T1) * s + 1.0) / (d.T1 * s);
       const GlawcResponse a = glawcAt(s, d.Gp(), d.Kvel(), d.KA(), zero);
       EXPECT_LT(std::abs(a.P - P), 1e-9 * std::abs(P)) << "K_A, w = " << w;
@@ -199,11 +204,13 @@ TEST(WindupDynamics, KAAndKDRealizeEquation14) {
       EXPECT_LT(std::abs(d.Lv()(s) - Lv), 1e-12 * std::abs(Lv));
       const GlawcResponse l = glawcAt(s, d.Gp(), d.Kvel(), zero, zero);
       EXPECT_LT(std::abs(l.Lv - d.LvLinear()(s)), 1e-9 * std::abs(l.Lv)) << "linear, w = " << w;
-      EXPECT_LT(std::abs(l.Lv + d.Kvel()(s) * d.Gp()(s)), 1e-9 * std::abs(l.Lv)) << "linear, w = " << w;
+      EXPECT_LT(std::abs(l.Lv + d.Kvel()(s) * d.Gp()(s)), 1e-9 * std::abs(l.Lv))
+          << "linear, w = " << w;
     }
     // L_v(inf) = 1 - T2/T1, the feedthrough of the algebraic loop.
     EXPECT_NEAR(d.LvInf(), 1 - d.T2 / d.T1, 1e-15);
-    EXPECT_NEAR(std::real(glawcAt(cplx(0, 1e9), d.Gp(), d.Kvel(), d.KA(), Tf::constant(0.0)).Lv), d.LvInf(), 1e-6);
+    EXPECT_NEAR(std::real(glawcAt(cplx(0, 1e9), d.Gp(), d.Kvel(), d.KA(), Tf::constant(0.0)).Lv),
+                d.LvInf(), 1e-6);
   }
 }
 
@@ -231,7 +238,8 @@ TEST(WindupDynamics, Eq13aHoldsForAwcs) {
   const DiscreteLoop L = discreteLoop(p);
   double ydMax = 0;
   const double err = eq13aError(sat, lin, plainDelta(sat), L.hStages(true), &ydMax);
-  std::cout << "[eq. 13a, awcs] max |y - y_l| = " << ydMax << " m/s, worst relative error " << err << "\n";
+  std::cout << "[eq. 13a, awcs] max |y - y_l| = " << ydMax << " m/s, worst relative error " << err
+            << "\n";
   EXPECT_GT(ydMax, 1e-3);
   EXPECT_LT(err, 1e-9);
   // Without the anti-windup factor (1 + K_P K_A) the prediction is wrong: the check can tell.
@@ -247,7 +255,8 @@ TEST(WindupDynamics, Eq13aHoldsForSaturatedWithKAZero) {
   const DiscreteLoop L = discreteLoop(p);
   double ydMax = 0;
   const double err = eq13aError(sat, lin, plainDelta(sat), L.hStages(false), &ydMax);
-  std::cout << "[eq. 13a, saturated] max |y - y_l| = " << ydMax << " m/s, worst relative error " << err << "\n";
+  std::cout << "[eq. 13a, saturated] max |y - y_l| = " << ydMax << " m/s, worst relative error "
+            << err << "\n";
   EXPECT_GT(ydMax, 1e-3);
   EXPECT_LT(err, 1e-9);
   EXPECT_GT(eq13aError(sat, lin, plainDelta(sat), L.hStages(true)), 1e-2);
@@ -270,8 +279,8 @@ TEST(WindupDynamics, Eq13aHoldsForAwcaWithTheScheduledCoupling) {
   const DiscreteLoop L = discreteLoop(p);
   double ydMax = 0;
   const double err = eq13aError(sat, lin, coupledDelta(sat), L.hStages(true), &ydMax);
-  std::cout << "[eq. 13a/19, awca] max |y - y_l| = " << ydMax << " m/s, worst relative error " << err
-            << " (" << scheduled << " scheduled samples)\n";
+  std::cout << "[eq. 13a/19, awca] max |y - y_l| = " << ydMax << " m/s, worst relative error "
+            << err << " (" << scheduled << " scheduled samples)\n";
   EXPECT_GT(ydMax, 1e-3);
   EXPECT_LT(err, 1e-9);
   // The coupling matters: the plain per-axis H_delta of delta misses the other axis' motion.

@@ -127,7 +127,8 @@ struct Out {
 
 int modeCode(const std::string& m) {
   const auto& all = allModes();  // the header's FIVEBAR_AW_* follow this order
-  return static_cast<int>(std::find(all.begin(), all.end(), parseEnum<AwMode>(m, "mode")) - all.begin());
+  return static_cast<int>(std::find(all.begin(), all.end(), parseEnum<AwMode>(m, "mode")) -
+                          all.begin());
 }
 
 /// The exported header of a set, compiled into the driver.
@@ -530,7 +531,8 @@ TEST(ExportC, StepMatchesTheCoreSampleBySample) {
     ASSERT_GT(rec.aw.size(), 1000u);
     // The reconstruction is the controller's own: the core's block reproduces the trace.
     const Diff self = compare(
-        coreAw(p, "awca", name(p.anti_windup.gamma_rest), name(p.anti_windup.k_select), rec.aw), rec.out);
+        coreAw(p, "awca", name(p.anti_windup.gamma_rest), name(p.anti_windup.k_select), rec.aw),
+        rec.out);
     EXPECT_EQ(self.bad, 0u) << "the recorded inputs do not reproduce the run";
     const size_t saturated = count(rec.out, [&](size_t j) {
       return std::abs(rec.out[j].u[0]) > rec.aw[j].u_max[0] ||

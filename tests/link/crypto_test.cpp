@@ -2,11 +2,11 @@
 
 #include <string>
 
-#include "core/link/challenge_response.hpp"
 #include "core/common/crc32.hpp"
 #include "core/common/hex.hpp"
-#include "core/link/hmac_sha256.hpp"
 #include "core/common/sha256.hpp"
+#include "core/link/challenge_response.hpp"
+#include "core/link/hmac_sha256.hpp"
 
 namespace fivebar::link {
 namespace {

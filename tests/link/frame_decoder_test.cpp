@@ -3,8 +3,8 @@
 #include <random>
 
 #include "core/common/crc32.hpp"
-#include "core/link/frame_decoder.hpp"
 #include "core/common/hex.hpp"
+#include "core/link/frame_decoder.hpp"
 #include "core/link/message.hpp"
 #include "sample_messages.hpp"
 

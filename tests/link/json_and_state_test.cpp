@@ -1,11 +1,11 @@
 #include <gtest/gtest.h>
 
+#include "core/common/sha256.hpp"
+#include "core/common/utf8.hpp"
 #include "core/link/canonical_json.hpp"
 #include "core/link/controller_state.hpp"
 #include "core/link/json_text.hpp"
-#include "core/common/sha256.hpp"
 #include "core/link/telemetry_gap.hpp"
-#include "core/common/utf8.hpp"
 
 namespace fivebar::link {
 namespace {

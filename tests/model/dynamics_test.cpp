@@ -23,7 +23,9 @@ RobotParams vertical(RobotParams p = {}) {
 }
 
 /// M_q from mass-matrix derivatives along qd: Mdot = sum_k dM/dq_k qd_k.
-Mat2 mdot(const std::array<Mat2, 2>& dM, const Vec2& qd) { return dM[0] * qd[0] + dM[1] * qd[1]; }
+Mat2 mdot(const std::array<Mat2, 2>& dM, const Vec2& qd) {
+  return dM[0] * qd[0] + dM[1] * qd[1];
+}
 
 TEST(MassMatrix, SymmetricPositiveDefiniteOverTheWorkspace) {
   for (const RobotParams& p : {RobotParams{}, mixedMassParams()}) {
@@ -46,7 +48,8 @@ TEST(MassMatrix, SymmetricPositiveDefiniteOverTheWorkspace) {
       EXPECT_GE(lmin, p.I_m * (1 - 1e-12)) << str(E);
       min_ratio = std::min(min_ratio, lmin / p.I_m);
     }
-    std::printf("[ measured ] smallest lambda_min(M_q) / I_m over the grid: %.6g (must be >= 1)\n", min_ratio);
+    std::printf("[ measured ] smallest lambda_min(M_q) / I_m over the grid: %.6g (must be >= 1)\n",
+                min_ratio);
   }
 }
 
@@ -59,7 +62,8 @@ TEST(MassMatrix, MatchesTheKineticEnergyOfThePointMasses) {
   const auto T_points = [&](const Vec2& q, const Vec2& qd) {
     double T = 0.5 * p.I_m * qd.squaredNorm();
     for (const PointMass& pm : p.masses) {
-      const Vec2 v = centralDiff([&](const Vec2& x) { return pointPositionFromScratch(robot, x, pm); }, q, qd);
+      const Vec2 v =
+          centralDiff([&](const Vec2& x) { return pointPositionFromScratch(robot, x, pm); }, q, qd);
       T += 0.5 * pm.m * v.squaredNorm();
     }
     return T;
@@ -95,7 +99,8 @@ TEST(Coriolis, MdotMinusTwoCIsSkewSymmetric) {
     const Kinematics k = kin(robot, s.q);
     const Mat2 Md = mdot(robot.massMatrixDerivative(k), s.qd);
     const Mat2 C = robot.coriolisMatrix(k, s.qd);
-    const Mat2 Mdfd = centralDiff([&](const Vec2& q) { return robot.massMatrix(kin(robot, q)); }, s.q, s.qd);
+    const Mat2 Mdfd =
+        centralDiff([&](const Vec2& q) { return robot.massMatrix(kin(robot, q)); }, s.q, s.qd);
     for (int t = 0; t < 4; ++t) {
       const Vec2 w(u(rng), u(rng));
       const double n2 = w.squaredNorm();
@@ -113,7 +118,8 @@ TEST(Coriolis, MatrixTimesVelocityEqualsTheFastForm) {
   Worst w("coriolisMatrix * qd vs coriolisVector (relative)", 1e-12);
   for (const State& s : states) {
     const Kinematics k = kin(robot, s.q);
-    w.add(relErr(Vec2(robot.coriolisMatrix(k, s.qd) * s.qd), robot.coriolisVector(k, s.qd)), str(s.q));
+    w.add(relErr(Vec2(robot.coriolisMatrix(k, s.qd) * s.qd), robot.coriolisVector(k, s.qd)),
+          str(s.q));
   }
 }
 
@@ -131,14 +137,16 @@ TEST(Coriolis, ChristoffelFormEqualsTheLagrangian) {
       return Vec2(robot.massMatrix(kin(robot, s.q + t * s.qd)) * (s.qd + t * qdd));
     };
     const Vec2 ddt = (Mqd(h) - Mqd(-h)) / (2 * h);
-    const Vec2 dTdq = fdGradient([&](const Vec2& q) { return robot.kineticEnergy(kin(robot, q), s.qd); }, s.q);
+    const Vec2 dTdq =
+        fdGradient([&](const Vec2& q) { return robot.kineticEnergy(kin(robot, q), s.qd); }, s.q);
     const Vec2 lhs = ddt - dTdq;
     const Vec2 rhs = robot.massMatrix(k) * qdd + robot.coriolisMatrix(k, s.qd) * s.qd;
     w.add(relErr(rhs, lhs), str(s.q));
     // The velocity terms alone (qdd = 0) are C qd, the fast form included.
-    const Vec2 Cqd_fd = centralDiff([&](const Vec2& q) { return Vec2(robot.massMatrix(kin(robot, q)) * s.qd); },
-                                    s.q, s.qd) -
-                        dTdq;
+    const Vec2 Cqd_fd =
+        centralDiff([&](const Vec2& q) { return Vec2(robot.massMatrix(kin(robot, q)) * s.qd); },
+                    s.q, s.qd) -
+        dTdq;
     w.add(relErr(robot.coriolisVector(k, s.qd), Cqd_fd), str(s.q));
   }
 }
@@ -154,10 +162,12 @@ TEST(Gravity, GravityVectorIsTheGradientOfThePotential) {
     Worst v("potentialEnergy vs -sum m g . p_j from scratch (J)", 1e-14);
     for (const State& s : states) {
       const Kinematics k = kin(robot, s.q);
-      const Vec2 dV = fdGradient([&](const Vec2& q) { return robot.potentialEnergy(kin(robot, q)); }, s.q);
+      const Vec2 dV =
+          fdGradient([&](const Vec2& q) { return robot.potentialEnergy(kin(robot, q)); }, s.q);
       w.add(relErr(robot.gravityVector(k), dV), str(s.q));
       double Vref = 0;
-      for (const PointMass& pm : p.masses) Vref -= pm.m * g.dot(pointPositionFromScratch(robot, s.q, pm));
+      for (const PointMass& pm : p.masses)
+        Vref -= pm.m * g.dot(pointPositionFromScratch(robot, s.q, pm));
       v.add(std::abs(robot.potentialEnergy(k) - Vref), str(s.q));
     }
   }
@@ -177,11 +187,13 @@ TEST(ForwardDynamics, SolvesEquation5a) {
     const Kinematics k = kin(robot, s.q);
     const Vec2 qdd = robot.forwardDynamics(k, s.qd, s.tau);
     const Mat2 M = robot.massMatrix(k);
-    const Vec2 res = M * qdd + robot.coriolisMatrix(k, s.qd) * s.qd + robot.gravityVector(k) - s.tau;
+    const Vec2 res =
+        M * qdd + robot.coriolisMatrix(k, s.qd) * s.qd + robot.gravityVector(k) - s.tau;
     w.add(res.norm() / ((M * qdd).norm() + s.tau.norm()), str(s.q));
     // Linear in tau: M (qdd(tau) - qdd(0)) = tau.
     const Vec2 qdd0 = robot.forwardDynamics(k, s.qd, Vec2::Zero());
-    EXPECT_LT((M * (qdd - qdd0) - s.tau).norm(), 1e-12 * s.tau.norm() * M.norm() * M.inverse().norm());
+    EXPECT_LT((M * (qdd - qdd0) - s.tau).norm(),
+              1e-12 * s.tau.norm() * M.norm() * M.inverse().norm());
   }
 }
 

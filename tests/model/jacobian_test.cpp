@@ -34,7 +34,9 @@ TEST(Jacobian, PassiveJointJacobiansMatchFiniteDifferences) {
     const Kinematics k = kin(robot, s.q);
     const Vec2 th = robot.passiveAngles(s.q);
     // Differences of the unwrapped angles.
-    const auto theta = [&](const Vec2& q) { return Vec2(th + wrapAngles(robot.passiveAngles(q) - th)); };
+    const auto theta = [&](const Vec2& q) {
+      return Vec2(th + wrapAngles(robot.passiveAngles(q) - th));
+    };
     const Mat2 Jfd = fdJacobian(theta, s.q);
     for (int leg = 0; leg < 2; ++leg)
       w.add(relErr(robot.passiveJacobian(k, leg), Jfd.row(leg)), str(s.q));
@@ -51,7 +53,8 @@ TEST(Jacobian, EveryPointMassJacobianMatchesFiniteDifferences) {
     for (const PointMass& pm : robot.params().masses) {
       const auto p = [&](const Vec2& q) { return robot.pointPosition(kin(robot, q), pm); };
       w.add(relErr(robot.pointJacobian(k, pm), fdJacobian(p, s.q)), pm.name + " at " + str(s.q));
-      pos.add((robot.pointPosition(k, pm) - pointPositionFromScratch(robot, s.q, pm)).norm(), pm.name);
+      pos.add((robot.pointPosition(k, pm) - pointPositionFromScratch(robot, s.q, pm)).norm(),
+              pm.name);
     }
   }
 }
@@ -88,15 +91,16 @@ TEST(Jacobian, JacobianDerivativesMatchFiniteDifferences) {
       const Vec2 e = kk == 0 ? Vec2::UnitX() : Vec2::UnitY();
       const Mat2 dJfd = centralDiff([&](const Vec2& q) { return kin(robot, q).J; }, s.q, e);
       wJ.add(relErr(dJ[kk], dJfd), str(s.q));
-      const Mat2 dMfd = centralDiff([&](const Vec2& q) { return robot.massMatrix(kin(robot, q)); }, s.q, e);
+      const Mat2 dMfd =
+          centralDiff([&](const Vec2& q) { return robot.massMatrix(kin(robot, q)); }, s.q, e);
       wM.add(relErr(dM[kk], dMfd), str(s.q));
     }
     for (const PointMass& pm : robot.params().masses) {
       const auto dJj = robot.pointJacobianDerivative(k, dJ, pm);
       for (int kk = 0; kk < 2; ++kk) {
         const Vec2 e = kk == 0 ? Vec2::UnitX() : Vec2::UnitY();
-        const Mat2 fd =
-            centralDiff([&](const Vec2& q) { return robot.pointJacobian(kin(robot, q), pm); }, s.q, e);
+        const Mat2 fd = centralDiff(
+            [&](const Vec2& q) { return robot.pointJacobian(kin(robot, q), pm); }, s.q, e);
         // Crank masses have dJ_j/dq_k = 0 for the other leg's angle: compare absolutely there.
         wJj.add(relErr(dJj[kk], fd, 1.0), pm.name + " at " + str(s.q));
       }
@@ -123,7 +127,8 @@ TEST(Jacobian, AccelerationBiasIsJdotTimesQdot) {
     // h |qd| = 1e-4 rad balances them near 1e-8.
     const double h = 1e-4 / s.qd.norm();
     const Vec2 E0 = robot.forward(s.q);
-    const Vec2 a_fd = (robot.forward(s.q + h * s.qd) - 2 * E0 + robot.forward(s.q - h * s.qd)) / (h * h);
+    const Vec2 a_fd =
+        (robot.forward(s.q + h * s.qd) - 2 * E0 + robot.forward(s.q - h * s.qd)) / (h * h);
     second.add(relErr(a, a_fd), str(s.q));
   }
 }

@@ -116,21 +116,24 @@ TEST(Kinematics, EveryAssemblyAndWorkingModeRoundTripsAndDiffers) {
             EXPECT_NEAR((E2 - B[i]).norm(), p.rod[i], 1e-12) << mode << " at " << str(E);
           EXPECT_EQ(assemblyModeOf(B, E2), -am) << mode << " at " << str(E);
           min_other_E = std::min(min_other_E, (E2 - E).norm());
-          // The other working mode of each leg: that crank only, to the mirror image about A_i -> E.
+          // The other working mode of each leg: that crank only, to the mirror image about A_i ->
+          // E.
           for (int i = 0; i < 2; ++i) {
             const Vec2 q2 = other_working[i].inverse(E);
             EXPECT_EQ(q2[1 - i], q[1 - i]) << mode << " at " << str(E);
             min_other_q = std::min(min_other_q, std::abs(wrapAngle(q2[i] - q[i])));
             const Vec2 Bi = p.A[i] + p.crank[i] * Vec2(std::cos(q2[i]), std::sin(q2[i]));
             EXPECT_NEAR((E - Bi).norm(), p.rod[i], 1e-12) << mode << " at " << str(E);
-            EXPECT_EQ(workingModeOf(p, i, q2, E), pw[i].working_mode[i]) << mode << " at " << str(E);
+            EXPECT_EQ(workingModeOf(p, i, q2, E), pw[i].working_mode[i])
+                << mode << " at " << str(E);
           }
         }
         // Clear of the singularities the two solutions are well apart.
         EXPECT_GT(min_other_E, 1e-3) << mode;
         EXPECT_GT(min_other_q, 1e-2) << mode;
         std::printf(
-            "[ measured ] %s: closest other-assembly pose %.3g m, other-working-mode angle %.3g rad\n",
+            "[ measured ] %s: closest other-assembly pose %.3g m, other-working-mode angle %.3g "
+            "rad\n",
             mode.c_str(), min_other_E, min_other_q);
       }
   EXPECT_GT(total, 6 * 200);

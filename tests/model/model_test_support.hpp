@@ -22,13 +22,20 @@ namespace fivebar::test {
 inline constexpr double kFdStep = 1e-6;
 
 /// Angle difference wrapped to (-pi, pi].
-inline double wrapAngle(double a) { return std::remainder(a, 2 * std::numbers::pi); }
-inline Vec2 wrapAngles(const Vec2& a) { return Vec2(wrapAngle(a[0]), wrapAngle(a[1])); }
+inline double wrapAngle(double a) {
+  return std::remainder(a, 2 * std::numbers::pi);
+}
+inline Vec2 wrapAngles(const Vec2& a) {
+  return Vec2(wrapAngle(a[0]), wrapAngle(a[1]));
+}
 
-inline double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+inline double cross2(const Vec2& a, const Vec2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 /// Poses E on a square grid (spacing `step`, |x|, |y| <= half) that the robot accepts.
-inline std::vector<Vec2> workspaceGrid(const FiveBar& robot, double step = 0.01, double half = 0.7) {
+inline std::vector<Vec2> workspaceGrid(const FiveBar& robot, double step = 0.01,
+                                       double half = 0.7) {
   std::vector<Vec2> poses;
   const int n = static_cast<int>(std::lround(half / step));
   for (int i = -n; i <= n; ++i)
@@ -110,15 +117,16 @@ class Worst {
   Worst(const Worst&) = delete;
   Worst& operator=(const Worst&) = delete;
   ~Worst() {
-    std::printf("[ measured ] %-58s worst %.3g  (tolerance %.3g, %d samples)\n", what_.c_str(), worst_,
-                tol_, n_);
+    std::printf("[ measured ] %-58s worst %.3g  (tolerance %.3g, %d samples)\n", what_.c_str(),
+                worst_, tol_, n_);
   }
   /// Records e and checks it against the tolerance. Returns false (after the failure) if above.
   bool add(double e, const std::string& where = {}) {
     ++n_;
     worst_ = std::max(worst_, std::isnan(e) ? std::numeric_limits<double>::infinity() : e);
     if (e <= tol_) return true;
-    ADD_FAILURE() << what_ << ": error " << e << " > " << tol_ << (where.empty() ? "" : " at ") << where;
+    ADD_FAILURE() << what_ << ": error " << e << " > " << tol_ << (where.empty() ? "" : " at ")
+                  << where;
     return false;
   }
   double worst() const { return worst_; }
@@ -157,9 +165,12 @@ inline Vec2 pointPositionFromScratch(const FiveBar& robot, const Vec2& q, const 
   const Vec2 E = robot.forward(q);
   const RobotParams& p = robot.params();
   switch (pm.body) {
-    case Body::Crank: return p.A[pm.leg] + pm.s * (B[pm.leg] - p.A[pm.leg]);
-    case Body::Rod: return B[pm.leg] + pm.s * (E - B[pm.leg]);
-    case Body::EndEffector: break;
+    case Body::Crank:
+      return p.A[pm.leg] + pm.s * (B[pm.leg] - p.A[pm.leg]);
+    case Body::Rod:
+      return B[pm.leg] + pm.s * (E - B[pm.leg]);
+    case Body::EndEffector:
+      break;
   }
   return E;
 }

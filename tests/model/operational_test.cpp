@@ -49,7 +49,8 @@ TEST(Operational, GdotIsTheTimeDerivativeOfG) {
   Worst w("Gdot vs differences of G = J^-T along qd (relative)", kFdTol);
   for (const State& s : states) {
     const Kinematics k = kin(robot, s.q);
-    const Mat2 Gfd = centralDiff([&](const Vec2& q) { return FiveBar::G(kin(robot, q)); }, s.q, s.qd);
+    const Mat2 Gfd =
+        centralDiff([&](const Vec2& q) { return FiveBar::G(kin(robot, q)); }, s.q, s.qd);
     w.add(relErr(robot.operational(k, s.qd).Gdot, Gfd), str(s.q));
   }
 }
@@ -70,9 +71,10 @@ TEST(Operational, MdotXMinusTwoCXIsSkewSymmetric) {
     const Mat2 G = FiveBar::G(k), M = robot.massMatrix(k);
     const auto dM = robot.massMatrixDerivative(k);
     const Mat2 Mdot = dM[0] * s.qd[0] + dM[1] * s.qd[1];
-    const Mat2 Mxdot = o.Gdot * M * G.transpose() + G * Mdot * G.transpose() + G * M * o.Gdot.transpose();
-    const Mat2 Mxdot_fd =
-        centralDiff([&](const Vec2& q) { return robot.operational(kin(robot, q), s.qd).M_x; }, s.q, s.qd);
+    const Mat2 Mxdot =
+        o.Gdot * M * G.transpose() + G * Mdot * G.transpose() + G * M * o.Gdot.transpose();
+    const Mat2 Mxdot_fd = centralDiff(
+        [&](const Vec2& q) { return robot.operational(kin(robot, q), s.qd).M_x; }, s.q, s.qd);
     wm.add(relErr(Mxdot, Mxdot_fd), str(s.q));
     for (int t = 0; t < 4; ++t) {
       const Vec2 w(u(rng), u(rng));

@@ -18,8 +18,12 @@ namespace {
 constexpr double kTs = 0.25e-3;  // controller sample time: 4 kHz
 constexpr int kOneSecond = 4000;
 
-double kinetic(const FiveBar& robot, const PlantOutput& o) { return robot.kineticEnergy(kin(robot, o.q), o.qd); }
-double potential(const FiveBar& robot, const PlantOutput& o) { return robot.potentialEnergy(kin(robot, o.q)); }
+double kinetic(const FiveBar& robot, const PlantOutput& o) {
+  return robot.kineticEnergy(kin(robot, o.q), o.qd);
+}
+double potential(const FiveBar& robot, const PlantOutput& o) {
+  return robot.potentialEnergy(kin(robot, o.q));
+}
 
 struct Coast {
   double max_drift = 0;  ///< max |H(t) - H(0)| (J)
@@ -71,8 +75,10 @@ TEST(ModelPlant, ConservesKineticEnergyWithoutTorqueOrGravity) {
     plant.setState(robot.inverse(st.E), st.qd);
     const double T0 = kinetic(robot, plant.output());
     const Coast r = coast(plant, kOneSecond);
-    std::printf("[ measured ] free motion from %s: travel %.3f m, T in [%.4g, %.4g] J, closest singularity %.3g\n",
-                str(st.E).c_str(), r.travel, r.min_T, r.max_T, r.min_sing);
+    std::printf(
+        "[ measured ] free motion from %s: travel %.3f m, T in [%.4g, %.4g] J, closest singularity "
+        "%.3g\n",
+        str(st.E).c_str(), r.travel, r.min_T, r.max_T, r.min_sing);
     EXPECT_GT(r.travel, 0.05);  // the test moves the mechanism through its workspace
     w.add(r.max_drift / T0, str(st.E));
   }
@@ -100,7 +106,8 @@ TEST(ModelPlant, ConservesKineticPlusPotentialEnergyUnderGravity) {
     plant.setState(robot.inverse(st.E), st.qd);
     const Coast r = coast(plant, kOneSecond);
     std::printf(
-        "[ measured ] swing from %s: travel %.3f m, T in [%.4g, %.4g] J, closest singularity %.3g, |dH| %.3g J\n",
+        "[ measured ] swing from %s: travel %.3f m, T in [%.4g, %.4g] J, closest singularity %.3g, "
+        "|dH| %.3g J\n",
         str(st.E).c_str(), r.travel, r.min_T, r.max_T, r.min_sing, r.max_drift);
     EXPECT_GT(r.max_T, 0.05);  // a real swing: energy exchanged between T and V
     EXPECT_GT(r.travel, 0.03);
@@ -132,7 +139,8 @@ TEST(ModelPlant, PowerBalanceUnderTorque) {
       const double dHdt = (H(h) - H(-h)) / (2 * h);
       const auto dM = r.massMatrixDerivative(k);
       const Mat2 Mdot = dM[0] * s.qd[0] + dM[1] * s.qd[1];
-      const double scale = std::abs(s.qd.dot(r.massMatrix(k) * qdd)) + 0.5 * std::abs(s.qd.dot(Mdot * s.qd)) +
+      const double scale = std::abs(s.qd.dot(r.massMatrix(k) * qdd)) +
+                           0.5 * std::abs(s.qd.dot(Mdot * s.qd)) +
                            std::abs(s.qd.dot(r.gravityVector(k))) + std::abs(s.tau.dot(s.qd));
       w.add(std::abs(dHdt - s.tau.dot(s.qd)) / scale, str(s.q));
     }
@@ -161,7 +169,8 @@ TEST(ModelPlant, PowerBalanceUnderTorque) {
       max_work = std::max(max_work, std::abs(work));
       max_err = std::max(max_err, std::abs(kinetic(robot, o) - T0 - work));
     }
-    std::printf("[ measured ] constant torque: max work %.4g J, max |dT - W| %.3g J\n", max_work, max_err);
+    std::printf("[ measured ] constant torque: max work %.4g J, max |dT - W| %.3g J\n", max_work,
+                max_err);
     EXPECT_GT(max_work, T0);  // the torque did change the energy
     w.add(max_err / max_work);
   }
@@ -186,7 +195,8 @@ TEST(ModelPlant, SubStepsAreShorterSteps) {
     for (int j = 0; j < n; ++j) fine.step(cmd, kTs);
     const PlantOutput &a = coarse.output(), &b = fine.output();
     ASSERT_TRUE(a.ok && b.ok) << a.error << b.error;
-    w.add(std::max({(a.q - b.q).norm(), (a.qd - b.qd).norm() / 10, (a.tau - b.tau).norm(), (a.x - b.x).norm()}),
+    w.add(std::max({(a.q - b.q).norm(), (a.qd - b.qd).norm() / 10, (a.tau - b.tau).norm(),
+                    (a.x - b.x).norm()}),
           "sample " + std::to_string(i));
   }
   EXPECT_GT((coarse.output().q - q0).norm(), 0.05);  // it moved
@@ -241,7 +251,8 @@ TEST(IdealPlant, ExactStepEqualsFineRk4) {
     cmd.u = u;
     plant.step(cmd, kTs);
     for (int j = 0; j < sub; ++j) {
-      const auto k1 = f(y, u), k2 = f(axpy(y, h / 2, k1), u), k3 = f(axpy(y, h / 2, k2), u), k4 = f(axpy(y, h, k3), u);
+      const auto k1 = f(y, u), k2 = f(axpy(y, h / 2, k1), u), k3 = f(axpy(y, h / 2, k2), u),
+                 k4 = f(axpy(y, h, k3), u);
       for (int c = 0; c < 3; ++c) y[c] += h / 6 * (k1[c] + 2 * k2[c] + 2 * k3[c] + k4[c]);
     }
     const PlantOutput& o = plant.output();

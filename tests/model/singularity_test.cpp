@@ -16,17 +16,21 @@ namespace {
 
 using Kind = KinematicsError::Kind;
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
 
 /// Calls f, expecting a KinematicsError of `kind` whose message contains every `parts`.
 template <class F>
-void expectKinematicsError(F f, Kind kind, std::initializer_list<const char*> parts, const std::string& where) {
+void expectKinematicsError(F f, Kind kind, std::initializer_list<const char*> parts,
+                           const std::string& where) {
   try {
     f();
     ADD_FAILURE() << where << ": no KinematicsError";
   } catch (const KinematicsError& e) {
     EXPECT_EQ(static_cast<int>(e.kind()), static_cast<int>(kind)) << where << ": " << e.what();
-    for (const char* p : parts) EXPECT_TRUE(contains(e.what(), p)) << where << ": '" << p << "' not in: " << e.what();
+    for (const char* p : parts)
+      EXPECT_TRUE(contains(e.what(), p)) << where << ": '" << p << "' not in: " << e.what();
   }
 }
 
@@ -50,12 +54,14 @@ double bisectEdge(const FiveBar& robot, int leg, double phi, double rho_ok, doub
 /// Checks that E is refused as a leg singularity of `leg`, with every entry point.
 void expectLegSingular(const FiveBar& robot, const Vec2& E, int leg, const std::string& where) {
   const std::string leg_name = "leg " + std::to_string(leg);
-  const std::initializer_list<const char*> parts = {"leg singularity", leg_name.c_str(), "stretched or folded"};
-  expectKinematicsError([&] { robot.checkPose(E); }, Kind::LegSingular, parts, where + " checkPose");
-  expectKinematicsError([&] { robot.checkedKinematics(robot.inverse(E)); }, Kind::LegSingular, parts,
-                        where + " checkedKinematics");
-  expectKinematicsError([&] { robot.checkPose(E, "segment 2"); }, Kind::LegSingular, {"segment 2: "},
-                        where + " checkPose with context");
+  const std::initializer_list<const char*> parts = {"leg singularity", leg_name.c_str(),
+                                                    "stretched or folded"};
+  expectKinematicsError([&] { robot.checkPose(E); }, Kind::LegSingular, parts,
+                        where + " checkPose");
+  expectKinematicsError([&] { robot.checkedKinematics(robot.inverse(E)); }, Kind::LegSingular,
+                        parts, where + " checkedKinematics");
+  expectKinematicsError([&] { robot.checkPose(E, "segment 2"); }, Kind::LegSingular,
+                        {"segment 2: "}, where + " checkPose with context");
   std::string why;
   EXPECT_FALSE(robot.poseOk(E, &why));
   EXPECT_TRUE(contains(why, "leg singularity")) << why;
@@ -81,7 +87,8 @@ TEST(Singularity, LegStretchedIsRefusedAndNamed) {
     const double edge = bisectEdge(robot, leg, phi, 0.45, reach - 1e-9);
     const Vec2 E = onRay(robot, leg, phi, 0.5 * (edge + reach));  // inside the refused band
     const std::string where = "leg " + std::to_string(leg) + " stretched at " + str(E);
-    std::printf("[ measured ] %s: accepted up to |E - A| = %.9f m of %.2f\n", where.c_str(), edge, reach);
+    std::printf("[ measured ] %s: accepted up to |E - A| = %.9f m of %.2f\n", where.c_str(), edge,
+                reach);
     EXPECT_GT((E - p.A[leg]).norm(), 0.999 * reach) << where;
     EXPECT_GT(crankRodCos(robot, E, leg), 0.99) << where;  // crank and rod in line, outward
     expectLegSingular(robot, E, leg, where);
@@ -92,12 +99,14 @@ TEST(Singularity, LegFoldedIsRefusedAndNamed) {
   const FiveBar robot;
   const RobotParams& p = robot.params();
   // Walk in towards the motor axis until the rod folds back over the crank.
-  for (const auto& [leg, phi] : {std::pair{0, std::numbers::pi / 2}, std::pair{1, std::numbers::pi / 2}}) {
+  for (const auto& [leg, phi] :
+       {std::pair{0, std::numbers::pi / 2}, std::pair{1, std::numbers::pi / 2}}) {
     const double inner = p.rod[leg] - p.crank[leg];
     const double edge = bisectEdge(robot, leg, phi, 0.2, inner + 1e-9);
     const Vec2 E = onRay(robot, leg, phi, 0.5 * (edge + inner));
     const std::string where = "leg " + std::to_string(leg) + " folded at " + str(E);
-    std::printf("[ measured ] %s: accepted down to |E - A| = %.9f m of %.2f\n", where.c_str(), edge, inner);
+    std::printf("[ measured ] %s: accepted down to |E - A| = %.9f m of %.2f\n", where.c_str(), edge,
+                inner);
     EXPECT_LT((E - p.A[leg]).norm(), 1.01 * inner) << where;
     EXPECT_LT(crankRodCos(robot, E, leg), -0.99) << where;  // the rod doubles back over the crank
     expectLegSingular(robot, E, leg, where);
@@ -119,20 +128,21 @@ TEST(Singularity, RodsAlignedIsRefusedAndNamed) {
       const auto B = robot.elbows(q);
       bool legs_clear = true;
       for (int i = 0; i < 2; ++i)
-        legs_clear = legs_clear && std::abs(cross2(B[i] - p.A[i], E - B[i])) / (p.crank[i] * p.rod[i]) > 0.2;
+        legs_clear =
+            legs_clear && std::abs(cross2(B[i] - p.A[i], E - B[i])) / (p.crank[i] * p.rod[i]) > 0.2;
       const double rods = std::abs(cross2(E - B[0], E - B[1])) / (p.rod[0] * p.rod[1]);
       if (legs_clear && rods < best) {
         best = rods;
         best_E = E;
       }
     }
-  std::printf("[ measured ] rods most nearly aligned at E = %s: |sin(rod0, rod1)| = %.3g\n", str(best_E).c_str(),
-              best);
+  std::printf("[ measured ] rods most nearly aligned at E = %s: |sin(rod0, rod1)| = %.3g\n",
+              str(best_E).c_str(), best);
   ASSERT_LT(best, p.min_rod_sin);
   const std::initializer_list<const char*> parts = {"rod singularity", "rods", "aligned"};
   expectKinematicsError([&] { robot.checkPose(best_E); }, Kind::RodsAligned, parts, "checkPose");
-  expectKinematicsError([&] { robot.checkedKinematics(robot.inverse(best_E)); }, Kind::RodsAligned, parts,
-                        "checkedKinematics");
+  expectKinematicsError([&] { robot.checkedKinematics(robot.inverse(best_E)); }, Kind::RodsAligned,
+                        parts, "checkedKinematics");
   EXPECT_FALSE(robot.poseOk(best_E));
   const SingularityMeasure s = robot.singularity(robot.inverse(best_E));
   EXPECT_NEAR(s.rod_sin, best, 1e-9);
@@ -146,10 +156,12 @@ TEST(Singularity, OutsideTheWorkspaceIsOutOfReach) {
   // Beyond the reach of both legs, beyond the reach of one, and inside a leg's inner hole.
   for (const Vec2& E : {Vec2(0.0, 0.8), Vec2(0.62, 0.05), Vec2(p.A[0] + Vec2(0.0, 0.05))}) {
     const std::string where = "E = " + str(E);
-    expectKinematicsError([&] { robot.inverse(E); }, Kind::OutOfReach, {"out of reach"}, where + " inverse");
-    expectKinematicsError([&] { robot.checkPose(E); }, Kind::OutOfReach, {"out of reach"}, where + " checkPose");
-    expectKinematicsError([&] { robot.checkPose(E, "target"); }, Kind::OutOfReach, {"target: ", "out of reach"},
-                          where + " checkPose with context");
+    expectKinematicsError([&] { robot.inverse(E); }, Kind::OutOfReach, {"out of reach"},
+                          where + " inverse");
+    expectKinematicsError([&] { robot.checkPose(E); }, Kind::OutOfReach, {"out of reach"},
+                          where + " checkPose");
+    expectKinematicsError([&] { robot.checkPose(E, "target"); }, Kind::OutOfReach,
+                          {"target: ", "out of reach"}, where + " checkPose with context");
     Vec2 q;
     EXPECT_FALSE(robot.tryInverse(E, q)) << where;
     std::string why;
@@ -164,7 +176,8 @@ TEST(Singularity, OutsideTheWorkspaceIsOutOfReach) {
   const Vec2 q(std::numbers::pi, 0.0);
   const std::initializer_list<const char*> parts = {"rods cannot meet"};
   expectKinematicsError([&] { robot2.forward(q); }, Kind::OutOfReach, parts, "forward");
-  expectKinematicsError([&] { robot2.checkedKinematics(q); }, Kind::OutOfReach, parts, "checkedKinematics");
+  expectKinematicsError([&] { robot2.checkedKinematics(q); }, Kind::OutOfReach, parts,
+                        "checkedKinematics");
   expectKinematicsError([&] { robot2.singularity(q); }, Kind::OutOfReach, parts, "singularity");
   Kinematics k = kin(robot2, Vec2(1.5, 1.6));  // a reachable q first: k must not keep its E
   EXPECT_FALSE(robot2.kinematics(q, k));
@@ -184,7 +197,8 @@ TEST(Singularity, MeasuresAreTheCrankRodAndRodRodSines) {
       w.add(std::abs(s.leg_sin[i] - leg), str(E));
       EXPECT_GE(s.leg_sin[i], p.min_leg_sin);  // accepted poses are clear of the margins
     }
-    w.add(std::abs(s.rod_sin - std::abs(cross2(E - B[0], E - B[1])) / (p.rod[0] * p.rod[1])), str(E));
+    w.add(std::abs(s.rod_sin - std::abs(cross2(E - B[0], E - B[1])) / (p.rod[0] * p.rod[1])),
+          str(E));
     EXPECT_GE(s.rod_sin, p.min_rod_sin);
     EXPECT_NO_THROW(robot.checkedKinematics(q));
   }

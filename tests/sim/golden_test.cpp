@@ -36,15 +36,18 @@ struct GoldenCase {
 };
 
 std::vector<GoldenCase> goldenCases() {
-  const std::vector<std::string> modes{"linear", "saturated", "awcs", "awca", "clamping", "backcalc", "vector"};
+  const std::vector<std::string> modes{"linear",   "saturated", "awcs",  "awca",
+                                       "clamping", "backcalc",  "vector"};
   std::vector<GoldenCase> cases;
   const std::string arc = std::string(FIVEBAR_SOURCE_DIR) + "/resources/scenarios/arc-demo.json";
   for (const std::string plant : {"ideal", "model"}) {
     for (const std::string scen : {"paper", "mild", "severe", "arc-demo"}) {
       for (const std::string& mode : modes) {
         json patch{{"anti_windup", {{"mode", mode}}}, {"plant", {{"type", plant}}}};
-        if (scen == "arc-demo") patch["scenario"] = {{"builtin", "custom"}, {"file", arc}, {"speed_factor", 1.5}};
-        else patch["scenario"] = {{"builtin", scen}};
+        if (scen == "arc-demo")
+          patch["scenario"] = {{"builtin", "custom"}, {"file", arc}, {"speed_factor", 1.5}};
+        else
+          patch["scenario"] = {{"builtin", scen}};
         cases.push_back({scen + "/" + mode + "/" + plant, patch});
       }
     }
@@ -52,10 +55,13 @@ std::vector<GoldenCase> goldenCases() {
   // Every option that is a name today, once each, on the paper scenario with every mode.
   const std::vector<std::pair<std::string, json>> variants{
       {"gamma_rest=zero", {{"anti_windup", {{"gamma_rest", "zero"}}}}},
-      {"k_select=dominant", {{"anti_windup", {{"k_select", "dominant"}}}, {"scenario", {{"speed_factor", 1.2}}}}},
+      {"k_select=dominant",
+       {{"anti_windup", {{"k_select", "dominant"}}}, {"scenario", {{"speed_factor", 1.2}}}}},
       {"backward_euler", {{"controller", {{"discretization", "backward_euler"}}}}},
-      {"torque_limits", {{"saturation", {{"mode", "torque"}}}, {"robot", {{"tau_max", {4.0, 3.5}}}}}},
-      {"no_feedforward", {{"controller", {{"velocity_feedforward", false}, {"acceleration_feedforward", false}}}}},
+      {"torque_limits",
+       {{"saturation", {{"mode", "torque"}}}, {"robot", {{"tau_max", {4.0, 3.5}}}}}},
+      {"no_feedforward",
+       {{"controller", {{"velocity_feedforward", false}, {"acceleration_feedforward", false}}}}},
       {"custom_cycloidal",
        {{"scenario",
          {{"builtin", "custom"},
@@ -63,7 +69,10 @@ std::vector<GoldenCase> goldenCases() {
           {"speed_factor", 1.2},
           {"segments",
            {{{"type", "rest"}, {"duration", 0.02}},
-            {{"type", "line"}, {"to", {-0.1, 0.36}}, {"peak_accel", 30.0}, {"profile", "cycloidal"}},
+            {{"type", "line"},
+             {"to", {-0.1, 0.36}},
+             {"peak_accel", 30.0},
+             {"profile", "cycloidal"}},
             {{"type", "arc"}, {"center", {-0.05, 0.36}}, {"angle", -2.0}, {"peak_accel", 28.0}},
             {{"type", "rest"}, {"duration", 0.1}}}}}}}},
   };
@@ -75,11 +84,13 @@ std::vector<GoldenCase> goldenCases() {
       cases.push_back({"variant:" + vname + "/" + mode, patch});
     }
   for (const std::string mode : {"awcs", "awca"})
-    cases.push_back({"paper/" + mode + "/bullet-mismatch",
-                     {{"anti_windup", {{"mode", mode}}},
-                      {"plant",
-                       {{"type", "bullet"},
-                        {"mismatch", {{"payload", 0.1}, {"viscous_active", 0.01}, {"coulomb_active", 0.02}}}}}}});
+    cases.push_back(
+        {"paper/" + mode + "/bullet-mismatch",
+         {{"anti_windup", {{"mode", mode}}},
+          {"plant",
+           {{"type", "bullet"},
+            {"mismatch",
+             {{"payload", 0.1}, {"viscous_active", 0.01}, {"coulomb_active", 0.02}}}}}}});
   return cases;
 }
 
@@ -100,7 +111,8 @@ std::string hexFloat(double v) {
 json runRecord(const GoldenCase& c) {
   const RunResult r = simulate(caseParams(c));
   const Trace& t = r.trace;
-  std::string bytes(reinterpret_cast<const char*>(t.rows.data()), t.rows.size() * sizeof(Trace::Row));
+  std::string bytes(reinterpret_cast<const char*>(t.rows.data()),
+                    t.rows.size() * sizeof(Trace::Row));
   json samples = json::object();
   if (!t.rows.empty()) {
     for (size_t i : {size_t{0}, t.rows.size() / 3, 2 * t.rows.size() / 3, t.rows.size() - 1}) {
@@ -122,7 +134,8 @@ std::vector<GoldenCase> goldenFiles() {
   std::vector<GoldenCase> files;
   files.push_back({"default", json::object()});
   for (const GoldenCase& c : goldenCases())
-    if (c.name.rfind("variant:", 0) == 0 && c.name.size() > 5 && c.name.substr(c.name.size() - 5) == "/awca")
+    if (c.name.rfind("variant:", 0) == 0 && c.name.size() > 5 &&
+        c.name.substr(c.name.size() - 5) == "/awca")
       files.push_back(c);
   return files;
 }
@@ -130,15 +143,17 @@ std::vector<GoldenCase> goldenFiles() {
 TEST(Golden, EveryBuiltInRunIsBitIdentical) {
   const std::vector<GoldenCase> cases = goldenCases();
   if (std::getenv("FIVEBAR_GOLDEN_UPDATE")) {
-    json out{{"about", "tests/sim/golden_test.cpp: regenerate only for an intended change of behaviour"},
-             {"runs", json::array()},
-             {"files", json::array()}};
+    json out{
+        {"about", "tests/sim/golden_test.cpp: regenerate only for an intended change of behaviour"},
+        {"runs", json::array()},
+        {"files", json::array()}};
     for (const GoldenCase& c : cases) out["runs"].push_back(runRecord(c));
     for (const GoldenCase& f : goldenFiles()) {
       json j = toJson(ParamSet{});
       j.merge_patch(f.patch);
       const ParamSet p = paramsFromJson(j);
-      out["files"].push_back({{"name", f.name}, {"text", toJson(p).dump(2) + "\n"}, {"hash", paramsHash(p)}});
+      out["files"].push_back(
+          {{"name", f.name}, {"text", toJson(p).dump(2) + "\n"}, {"hash", paramsHash(p)}});
     }
     std::ofstream(kGoldenFile) << out.dump(1) << "\n";
     GTEST_SKIP() << "wrote " << kGoldenFile;
@@ -165,7 +180,8 @@ TEST(Golden, ParameterFilesOfTheEarlierCodeLoadWithTheirHash) {
   const json golden = json::parse(in);
   ASSERT_GE(golden.at("files").size(), 2u);
   for (const json& f : golden["files"]) {
-    const ParamSet p = paramsFromText(f.at("text").get<std::string>(), f.at("name").get<std::string>());
+    const ParamSet p =
+        paramsFromText(f.at("text").get<std::string>(), f.at("name").get<std::string>());
     EXPECT_EQ(paramsHash(p), f.at("hash").get<std::string>()) << f["name"];
     EXPECT_EQ(toJson(p).dump(2) + "\n", f.at("text").get<std::string>()) << f["name"];
   }

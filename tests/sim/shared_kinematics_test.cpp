@@ -21,7 +21,8 @@ TEST(SharedKinematics, TheRunIsIdenticalToTheControllersOwnKinematics) {
 
   // The same loop by hand, the controller computing its own kinematics.
   auto plant = makePlant(p, PlantType::Model);
-  ASSERT_NE(plant->kinematicsFor(Controller(p).model().params()), nullptr) << "the geometries are equal";
+  ASSERT_NE(plant->kinematicsFor(Controller(p).model().params()), nullptr)
+      << "the geometries are equal";
   Controller ctrl(p);
   const Trajectory traj = Trajectory::fromScenario(p.scenario);
   plant->reset(traj.eval(0).x);

@@ -2,6 +2,8 @@
 // upload with a diff and a confirmation and read back the same hash, watch the controller's
 // run overlaid on the local simulation, record telemetry to CSV, see the controller killed and
 // reconnect when it comes back, refuse a wrong secret, mark the fields of a refused upload.
+#include <gtest/gtest.h>
+#include <signal.h>
 #include <QDir>
 #include <QFile>
 #include <QLabel>
@@ -14,15 +16,13 @@
 #include <QTcpSocket>
 #include <QTemporaryDir>
 #include <QTextStream>
-#include <gtest/gtest.h>
-#include <signal.h>
 
 #include <cmath>
 #include <random>
 
 #include "core/io/param_files.hpp"
-#include "core/params/param_json.hpp"
 #include "core/link/canonical_json.hpp"
+#include "core/params/param_json.hpp"
 #include "tests/ui/ui_test_support.h"
 #include "ui/link/controller_link.h"
 #include "ui/link/link_panel.h"
@@ -57,7 +57,8 @@ class Controller {
     const QRegularExpression re(QStringLiteral("listening on 127\\.0\\.0\\.1:(\\d+)"));
     const auto m = re.match(QString::fromUtf8(out));
     if (!ok || !m.hasMatch())
-      throw std::runtime_error("fivebar-controller said: " + out.toStdString() + proc_.readAllStandardError().toStdString());
+      throw std::runtime_error("fivebar-controller said: " + out.toStdString() +
+                               proc_.readAllStandardError().toStdString());
     port_ = static_cast<quint16>(m.captured(1).toInt());
   }
   void kill() {
@@ -94,13 +95,17 @@ struct Studio {
     });
   }
   bool connected(int timeoutMs = 10000) {
-    return waitFor([this] { return link->status() == Status::Connected && !link->controllerParamsHash().empty(); },
-                   timeoutMs);
+    return waitFor(
+        [this] {
+          return link->status() == Status::Connected && !link->controllerParamsHash().empty();
+        },
+        timeoutMs);
   }
   /// Uploads the document's set through the panel; the outcome.
   std::optional<UploadResult> upload() {
     std::optional<UploadResult> result;
-    auto c = QObject::connect(link, &ControllerLink::uploadFinished, [&](const UploadResult& r) { result = r; });
+    auto c = QObject::connect(link, &ControllerLink::uploadFinished,
+                              [&](const UploadResult& r) { result = r; });
     if (panel->uploadNow()) waitFor([&] { return result.has_value(); }, 10000);
     QObject::disconnect(c);
     return result;
@@ -123,7 +128,8 @@ TEST(StudioLink, UploadShowsTheDiffAndReadsBackTheSameSetAndHash) {
   ASSERT_TRUE(s.w.waitCurrent());
   ASSERT_TRUE(s.panel->connectNow());
   ASSERT_TRUE(s.connected()) << s.link->statusText().toStdString();
-  EXPECT_TRUE(s.panel->linkLabel()->text().contains("connected")) << s.panel->linkLabel()->text().toStdString();
+  EXPECT_TRUE(s.panel->linkLabel()->text().contains("connected"))
+      << s.panel->linkLabel()->text().toStdString();
   EXPECT_TRUE(s.panel->controllerLabel()->text().contains("idle"));
   // The round trip is measured (a GET_STATE answered).
   ASSERT_TRUE(waitFor([&] { return std::isfinite(s.link->rttMs()); }, 3000));
@@ -141,7 +147,8 @@ TEST(StudioLink, UploadShowsTheDiffAndReadsBackTheSameSetAndHash) {
   for (const auto& d : diffs) paths.push_back(d.path);
   EXPECT_NE(std::find(paths.begin(), paths.end(), "controller.D"), paths.end());
   EXPECT_NE(std::find(paths.begin(), paths.end(), "anti_windup.T1"), paths.end());
-  EXPECT_TRUE(s.panel->setLabel()->text().contains("differ")) << s.panel->setLabel()->text().toStdString();
+  EXPECT_TRUE(s.panel->setLabel()->text().contains("differ"))
+      << s.panel->setLabel()->text().toStdString();
 
   // Declined: nothing is sent.
   s.answer = false;
@@ -159,8 +166,10 @@ TEST(StudioLink, UploadShowsTheDiffAndReadsBackTheSameSetAndHash) {
   EXPECT_EQ(s.link->controllerParamsHash(), expected);
   EXPECT_TRUE(s.link->controllerRuns(s.w->document()->params()));
   EXPECT_TRUE(s.panel->differences().empty());
-  EXPECT_TRUE(s.panel->setLabel()->text().contains("the studio's set")) << s.panel->setLabel()->text().toStdString();
-  EXPECT_TRUE(s.panel->logText().contains("read back identical")) << s.panel->logText().toStdString();
+  EXPECT_TRUE(s.panel->setLabel()->text().contains("the studio's set"))
+      << s.panel->setLabel()->text().toStdString();
+  EXPECT_TRUE(s.panel->logText().contains("read back identical"))
+      << s.panel->logText().toStdString();
 }
 
 TEST(StudioLink, TheControllersRunIsOverlaidOnTheLocalSimulationAndRecorded) {
@@ -179,7 +188,8 @@ TEST(StudioLink, TheControllersRunIsOverlaidOnTheLocalSimulationAndRecorded) {
   s.panel->commandButton(link::MessageType::kStart)->click();
   ASSERT_TRUE(s.state(link::ControllerState::kRunning));
   // While it runs, the plots get the rows as they come.
-  ASSERT_TRUE(waitFor([&] { return s.w->controllerLane() >= 0 && s.w->controllerRowsShown() > 100; }, 5000));
+  ASSERT_TRUE(waitFor(
+      [&] { return s.w->controllerLane() >= 0 && s.w->controllerRowsShown() > 100; }, 5000));
   TelemetryOverlay* ov = s.w->telemetryOverlay();
   ASSERT_TRUE(waitFor([&] { return ov->finished(); }, 20000)) << "the run did not end";
   EXPECT_EQ(s.link->controllerState(), link::ControllerState::kArmed);
@@ -202,17 +212,23 @@ TEST(StudioLink, TheControllersRunIsOverlaidOnTheLocalSimulationAndRecorded) {
     worst = std::max(worst, std::hypot(row[kX] - sim.rows[i][kX], row[kY] - sim.rows[i][kY]));
     ++compared;
   }
-  std::cout << "controller vs local simulation: " << compared << " rows, worst |x_ctl - x_sim| = " << worst * 1e6
+  std::cout << "controller vs local simulation: " << compared
+            << " rows, worst |x_ctl - x_sim| = " << worst * 1e6
             << " um; controller d_max = " << ov->metrics().d_max * 1e3 << " mm, simulation "
             << study->runs[static_cast<size_t>(awca)].metrics.d_max * 1e3 << " mm\n";
   EXPECT_GT(compared, 1000u);
   EXPECT_LT(worst, 1e-6);  // the same code on the same plant: measured 0
   EXPECT_NEAR(ov->metrics().d_max, study->runs[static_cast<size_t>(awca)].metrics.d_max, 1e-4);
   // The comparison plot has the controller's lane finished.
-  EXPECT_TRUE(s.w->comparisonPlot()->scene().lanes.at(static_cast<size_t>(s.w->controllerLane())).finished);
-  EXPECT_EQ(s.w->comparisonPlot()->scene().lanes.at(static_cast<size_t>(s.w->controllerLane())).label.toStdString(),
+  EXPECT_TRUE(
+      s.w->comparisonPlot()->scene().lanes.at(static_cast<size_t>(s.w->controllerLane())).finished);
+  EXPECT_EQ(s.w->comparisonPlot()
+                ->scene()
+                .lanes.at(static_cast<size_t>(s.w->controllerLane()))
+                .label.toStdString(),
             "controller");
-  // ... and its bars: d_max (metric 0) as large as the simulation's awca, relative to the reference.
+  // ... and its bars: d_max (metric 0) as large as the simulation's awca, relative to the
+  // reference.
   const double ctlBar = s.w->comparisonPlot()->barValue(s.w->controllerLane(), 0);
   const double simBar = s.w->comparisonPlot()->barValue(awca, 0);
   EXPECT_TRUE(std::isfinite(ctlBar));
@@ -263,7 +279,8 @@ TEST(StudioLink, ARunStoppedBeforeItsEndIsDrawnButNotMeasured) {
   EXPECT_TRUE(std::isnan(s.w->comparisonPlot()->barValue(lane, 0))) << "a partial run has no bars";
   EXPECT_TRUE(s.panel->logText().contains("stopped (commanded)"));
   // The local study is still on screen, with its runs.
-  EXPECT_TRUE(std::isfinite(s.w->comparisonPlot()->barValue(runIndex(*s.w->currentStudy(), "awca"), 0)));
+  EXPECT_TRUE(
+      std::isfinite(s.w->comparisonPlot()->barValue(runIndex(*s.w->currentStudy(), "awca"), 0)));
 }
 
 TEST(StudioLink, AKilledControllerIsShownAndTheStudioReconnectsWhenItComesBack) {
@@ -273,8 +290,10 @@ TEST(StudioLink, AKilledControllerIsShownAndTheStudioReconnectsWhenItComesBack) 
   ASSERT_TRUE(s.panel->connectNow());
   ASSERT_TRUE(s.connected());
   c->kill();
-  ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Lost; }, 2000)) << s.link->statusText().toStdString();
-  EXPECT_TRUE(s.panel->linkLabel()->text().contains("lost")) << s.panel->linkLabel()->text().toStdString();
+  ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Lost; }, 2000))
+      << s.link->statusText().toStdString();
+  EXPECT_TRUE(s.panel->linkLabel()->text().contains("lost"))
+      << s.panel->linkLabel()->text().toStdString();
   EXPECT_TRUE(s.link->reconnecting());
   // Still nobody there: it keeps trying, and says so.
   ASSERT_TRUE(waitFor([&] { return s.link->statusText().contains("attempt"); }, 3000));
@@ -301,7 +320,8 @@ TEST(StudioLink, TheStudioProcessKilledLeavesTheControllerInItsSafeState) {
   writeParamsFile(dir.filePath("slow.json").toStdString(), slow);
   studio.start(QStringLiteral(FIVEBAR_STUDIO),
                {"--screenshot", dir.filePath("shot.png"), "--size", "1280x800", "--connect",
-                QStringLiteral("127.0.0.1:%1").arg(c.port()), "--controller-run", dir.filePath("slow.json")});
+                QStringLiteral("127.0.0.1:%1").arg(c.port()), "--controller-run",
+                dir.filePath("slow.json")});
   ASSERT_TRUE(studio.waitForStarted(5000));
   ControllerLink observer;
   LinkSettings st;
@@ -309,12 +329,14 @@ TEST(StudioLink, TheStudioProcessKilledLeavesTheControllerInItsSafeState) {
   st.decimation = 0;
   st.clientName = "observer";
   ASSERT_TRUE(observer.connectTo(st));
-  ASSERT_TRUE(waitFor([&] { return observer.controllerState() == link::ControllerState::kRunning; }, 30000))
+  ASSERT_TRUE(
+      waitFor([&] { return observer.controllerState() == link::ControllerState::kRunning; }, 30000))
       << "the studio did not start the run: " << studio.readAllStandardError().toStdString();
   ::kill(static_cast<pid_t>(studio.processId()), SIGKILL);
   QElapsedTimer clock;
   clock.start();
-  ASSERT_TRUE(waitFor([&] { return observer.controllerState() == link::ControllerState::kSafeHold; }, 3000));
+  ASSERT_TRUE(waitFor(
+      [&] { return observer.controllerState() == link::ControllerState::kSafeHold; }, 3000));
   const qint64 ms = clock.elapsed();
   std::cout << "studio killed while running: safe_hold seen by an observer after " << ms << " ms ("
             << link::stateReasonName(*observer.controllerReason()) << ")\n";
@@ -356,17 +378,20 @@ TEST(StudioLink, AWrongSecretIsRefusedAndTheRightOneConnects) {
   // No secret: the controller asks for one; the studio says so and does not retry.
   ASSERT_TRUE(s.panel->connectNow());
   ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Disconnected; }, 5000));
-  EXPECT_TRUE(s.link->lastError().contains("requires a shared secret")) << s.link->lastError().toStdString();
+  EXPECT_TRUE(s.link->lastError().contains("requires a shared secret"))
+      << s.link->lastError().toStdString();
   // A wrong one: refused (after the controller's 1 s delay), no retry loop.
   s.panel->secretEdit()->setText("wrong-secret-wrong-secret");
   ASSERT_TRUE(s.panel->connectNow());
   ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Disconnected; }, 5000));
-  EXPECT_TRUE(s.link->lastError().contains("refused the secret")) << s.link->lastError().toStdString();
+  EXPECT_TRUE(s.link->lastError().contains("refused the secret"))
+      << s.link->lastError().toStdString();
   EXPECT_FALSE(s.link->reconnecting());
   // Too short: refused before anything is sent, naming the bound.
   s.panel->secretEdit()->setText("short");
   EXPECT_FALSE(s.panel->connectNow());
-  EXPECT_TRUE(s.link->lastError().contains("at least 16 bytes")) << s.link->lastError().toStdString();
+  EXPECT_TRUE(s.link->lastError().contains("at least 16 bytes"))
+      << s.link->lastError().toStdString();
   // The right one, read from the controller's file byte for byte.
   s.panel->secretEdit()->clear();
   s.panel->setSecret(secret, secretPath);
@@ -439,7 +464,8 @@ TEST(StudioLink, AServerSendingGarbageIsDroppedWithTheReasonAndTriedAgain) {
   });
   Studio s(fake.port());
   ASSERT_TRUE(s.panel->connectNow());
-  ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Lost; }, 5000)) << s.link->statusText().toStdString();
+  ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Lost; }, 5000))
+      << s.link->statusText().toStdString();
   EXPECT_TRUE(s.link->lastError().contains("protocol error")) << s.link->lastError().toStdString();
   // It keeps trying (the server may be a controller restarting), never connected.
   ASSERT_TRUE(waitFor([&] { return fake.connections >= 2; }, 5000));
@@ -463,8 +489,10 @@ TEST(StudioLink, AWelcomeOfAnotherProtocolVersionIsRefused) {
   });
   Studio s(fake.port());
   ASSERT_TRUE(s.panel->connectNow());
-  ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Disconnected; }, 5000)) << s.link->statusText().toStdString();
-  EXPECT_TRUE(s.link->lastError().contains("protocol version 2")) << s.link->lastError().toStdString();
+  ASSERT_TRUE(waitFor([&] { return s.link->status() == Status::Disconnected; }, 5000))
+      << s.link->statusText().toStdString();
+  EXPECT_TRUE(s.link->lastError().contains("protocol version 2"))
+      << s.link->lastError().toStdString();
   EXPECT_EQ(fake.connections, 1) << "a version refusal is final: no reconnection";
 }
 

@@ -1,11 +1,11 @@
 // Save and load round-trip exactly; every export writes a file that reads back.
+#include <gtest/gtest.h>
 #include <QDoubleSpinBox>
 #include <QFile>
 #include <QImage>
-#include <QThread>
 #include <QSvgRenderer>
 #include <QTemporaryDir>
-#include <gtest/gtest.h>
+#include <QThread>
 
 #include "core/io/export.hpp"
 #include "core/io/param_files.hpp"
@@ -109,7 +109,8 @@ TEST(Files, TracesExportAsCsvWithTheEngineHeader) {
   std::string header;
   for (const char* n : traceColumnNames()) header += std::string(header.empty() ? "" : ",") + n;
   for (int i = 0; i < files.size(); ++i) {
-    EXPECT_TRUE(files[i].endsWith("-" + QString::fromStdString(w->selectedModes()[static_cast<size_t>(i)]) + ".csv"));
+    EXPECT_TRUE(files[i].endsWith(
+        "-" + QString::fromStdString(w->selectedModes()[static_cast<size_t>(i)]) + ".csv"));
     const std::string text = readAll(files[i]);
     const auto nl = text.find('\n');
     ASSERT_NE(nl, std::string::npos);
@@ -136,7 +137,8 @@ TEST(Files, ParameterExportsReadBack) {
     ASSERT_TRUE(w->exportParameters(path, fmt, &err)) << fmt << ": " << err.toStdString();
     const std::string text = readAll(path);
     EXPECT_FALSE(text.empty());
-    EXPECT_NE(text.find(paramsHash(w->document()->params())), std::string::npos) << fmt << " carries the hash";
+    EXPECT_NE(text.find(paramsHash(w->document()->params())), std::string::npos)
+        << fmt << " carries the hash";
     if (std::string(fmt) == "json" || std::string(fmt) == "yaml") {
       EXPECT_EQ(paramsHash(importParams(text, fmt)), paramsHash(w->document()->params())) << fmt;
     }

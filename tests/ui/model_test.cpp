@@ -1,13 +1,13 @@
 // The UI's model layer: the field table, the workspace boundary, the document.
-#include <QUndoStack>
 #include <gtest/gtest.h>
+#include <QUndoStack>
 
 #include "core/common/error.hpp"
-#include "core/params/param_json.hpp"
 #include "core/model/fivebar.hpp"
+#include "core/model/workspace_boundary.hpp"
+#include "core/params/param_json.hpp"
 #include "ui/model/param_fields.h"
 #include "ui/model/studio_document.h"
-#include "core/model/workspace_boundary.hpp"
 #include "ui/studio_app.h"
 
 namespace fivebar::ui::test {
@@ -44,7 +44,8 @@ TEST(ParamFields, EveryFieldReadsWhatItWrites) {
   EXPECT_TRUE(findField("anti_windup.T1")->tooltip.contains("eq. (14)"));
   EXPECT_TRUE(findField("saturation.mode")->tooltip.contains("eq. (24)"));
   // Time constants use logarithmic sliders.
-  for (const char* k : {"controller.T_el", "controller.Ts", "anti_windup.T1", "anti_windup.T2", "anti_windup.T_t"})
+  for (const char* k :
+       {"controller.T_el", "controller.Ts", "anti_windup.T1", "anti_windup.T2", "anti_windup.T_t"})
     EXPECT_TRUE(findField(k)->logScale) << k;
 }
 

@@ -1,13 +1,13 @@
 // The parameters panel drives the document, the document drives the runs, the runs reach the
 // plots; undo restores; an invalid combination is marked and not applied.
+#include <gtest/gtest.h>
+#include <qcustomplot.h>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QLabel>
 #include <QSlider>
 #include <QUndoStack>
-#include <gtest/gtest.h>
-#include <qcustomplot.h>
 
 #include "tests/ui/ui_test_support.h"
 #include "ui/plots/plot_panel.h"
@@ -25,7 +25,8 @@ QCPGraph* graphNamed(PlotPanel* p, const QString& name) {
 
 double maxValue(const QCPGraph* g) {
   double m = -1e300;
-  for (auto it = g->data()->constBegin(); it != g->data()->constEnd(); ++it) m = std::max(m, it->value);
+  for (auto it = g->data()->constBegin(); it != g->data()->constEnd(); ++it)
+    m = std::max(m, it->value);
   return m;
 }
 
@@ -56,7 +57,8 @@ TEST(ParamPanel, SliderChangesParamsResimulatesAndReachesThePlots) {
   EXPECT_GT(after->data()->size(), 100);
   EXPECT_NE(maxValue(after), dBefore) << "the plot must hold the new run's data";
   // Every plot got the new data.
-  for (PlotPanel* p : w->plots()) EXPECT_GT(p->plot()->plottableCount(), 0) << p->id().toStdString();
+  for (PlotPanel* p : w->plots())
+    EXPECT_GT(p->plot()->plottableCount(), 0) << p->id().toStdString();
 }
 
 TEST(ParamPanel, UndoRestoresAndOneDragIsOneStep) {
@@ -107,7 +109,8 @@ TEST(ParamPanel, InvalidCombinationIsMarkedAndNotApplied) {
 
   EXPECT_TRUE(panel->hasError("anti_windup.T2"));
   EXPECT_TRUE(t2->property("invalid").toBool()) << "the red frame";
-  EXPECT_TRUE(panel->errorText("anti_windup.T2").contains("T_1")) << panel->errorText("anti_windup.T2").toStdString();
+  EXPECT_TRUE(panel->errorText("anti_windup.T2").contains("T_1"))
+      << panel->errorText("anti_windup.T2").toStdString();
   auto* label = t2->findChild<QLabel*>("error_anti_windup.T2");
   ASSERT_NE(label, nullptr);
   EXPECT_FALSE(label->isHidden()) << "the reason next to it";
@@ -165,7 +168,8 @@ TEST(ParamPanel, ChoicesAndFlagsEditTheDocument) {
   EXPECT_EQ(w->document()->params().scenario.builtin, ScenarioKind::Severe);
   w->document()->undoStack()->undo();
   EXPECT_EQ(w->document()->params().scenario.builtin, ScenarioKind::Paper);
-  EXPECT_FALSE(panel->hasError("scenario.builtin")) << "the document's values replace a refused edit";
+  EXPECT_FALSE(panel->hasError("scenario.builtin"))
+      << "the document's values replace a refused edit";
 }
 
 }  // namespace

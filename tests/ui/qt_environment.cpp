@@ -1,8 +1,8 @@
 // One QApplication for the whole test binary (offscreen), created by a GoogleTest environment;
 // gtest_main provides main().
+#include <gtest/gtest.h>
 #include <QApplication>
 #include <QStandardPaths>
-#include <gtest/gtest.h>
 
 #include "ui/studio_app.h"
 
@@ -28,6 +28,7 @@ class QtEnvironment : public ::testing::Environment {
   QApplication* app_ = nullptr;
 };
 
-const ::testing::Environment* const kQtEnvironment = ::testing::AddGlobalTestEnvironment(new QtEnvironment);
+const ::testing::Environment* const kQtEnvironment =
+    ::testing::AddGlobalTestEnvironment(new QtEnvironment);
 
 }  // namespace

@@ -1,12 +1,12 @@
 // Instant and real-time runs: newest request wins, diverging runs are shown as diverged while
 // the GUI stays responsive, the real-time runner follows the clock and draws per frame.
-#include <iostream>
-#include <QComboBox>
-#include <QSignalSpy>
-#include <QUndoStack>
-#include <QTimer>
 #include <gtest/gtest.h>
 #include <qcustomplot.h>
+#include <QComboBox>
+#include <QSignalSpy>
+#include <QTimer>
+#include <QUndoStack>
+#include <iostream>
 
 #include "core/params/param_json.hpp"
 #include "tests/ui/ui_test_support.h"
@@ -110,7 +110,8 @@ TEST(Runs, DivergingRunIsShownAsDivergedAndTheGuiStaysResponsive) {
   EXPECT_TRUE(marked) << "the workspace legend names the divergence";
   bool bar = false;
   QCustomPlot* cp = w->comparisonPlot()->plot();
-  for (int i = 0; i < cp->plottableCount(); ++i) bar = bar || cp->plottable(i)->name().contains("diverged");
+  for (int i = 0; i < cp->plottableCount(); ++i)
+    bar = bar || cp->plottable(i)->name().contains("diverged");
   EXPECT_TRUE(bar);
   // The diverged run has no bars; the comparison falls back to a finished mode.
   EXPECT_NE(w->comparisonPlot()->referenceLane(), sat);
@@ -181,7 +182,8 @@ TEST(Runs, AnalysisReachesTheNyquistPlotAndTheStatusBar) {
   ASSERT_GE(awca, 0);
   const double a = ny->reachedAmplitude(awca);
   EXPECT_GT(a, 1.0);
-  EXPECT_NEAR(a * ny->analysis()->u_max, w->currentStudy()->runs[static_cast<size_t>(awca)].metrics.u_max_abs,
+  EXPECT_NEAR(a * ny->analysis()->u_max,
+              w->currentStudy()->runs[static_cast<size_t>(awca)].metrics.u_max_abs,
               1e-9 * a * ny->analysis()->u_max);
   EXPECT_TRUE(w->statusVerdict().startsWith("HB AWCA")) << w->statusVerdict().toStdString();
   EXPECT_TRUE(w->statusVerdict().contains("no limit cycle")) << w->statusVerdict().toStdString();
@@ -196,7 +198,8 @@ TEST(Runs, ModesHaveTheSameColourInEveryPlot) {
       if (p->id() == "comparison" || p->id() == "nyquist") continue;
       QCustomPlot* cp = p->plot();
       for (int i = 0; i < cp->plottableCount(); ++i)
-        if (cp->plottable(i)->name() == mode || cp->plottable(i)->name().startsWith(QString(mode) + " (diverged"))
+        if (cp->plottable(i)->name() == mode ||
+            cp->plottable(i)->name().startsWith(QString(mode) + " (diverged"))
           colours.insert(cp->plottable(i)->pen().color().rgb());
     }
     EXPECT_EQ(colours.size(), 1u) << mode;

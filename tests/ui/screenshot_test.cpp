@@ -1,7 +1,7 @@
 // --screenshot renders the window after the first simulation.
+#include <gtest/gtest.h>
 #include <QImage>
 #include <QTemporaryDir>
-#include <gtest/gtest.h>
 
 #include "tests/ui/ui_test_support.h"
 #include "ui/studio_app.h"

@@ -24,7 +24,8 @@ inline bool waitFor(const std::function<bool()>& done, int timeoutMs = 20000) {
 /// True when `w` shows a study of its document's current parameters.
 inline bool showsCurrent(const MainWindow& w) {
   const auto s = w.currentStudy();
-  return s && s->generation == w.worker()->latest() && sameParams(s->params, w.document()->params());
+  return s && s->generation == w.worker()->latest() &&
+         sameParams(s->params, w.document()->params());
 }
 
 /// A window for tests: no settings, autosave in a temporary directory, no questions asked.

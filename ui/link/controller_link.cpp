@@ -11,11 +11,11 @@
 #include <limits>
 
 #include "core/common/error.hpp"
-#include "core/params/param_diff.hpp"
-#include "core/params/param_json.hpp"
+#include "core/common/sha256.hpp"
 #include "core/link/canonical_json.hpp"
 #include "core/link/challenge_response.hpp"
-#include "core/common/sha256.hpp"
+#include "core/params/param_diff.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar::ui {
 
@@ -24,18 +24,22 @@ namespace {
 using namespace fivebar::link;
 
 std::uint64_t monotonicNs() {
-  return static_cast<std::uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-          .count());
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::steady_clock::now().time_since_epoch())
+                                        .count());
 }
 
-QString q(const std::string& s) { return QString::fromStdString(s); }
-QString q(std::string_view s) { return QString::fromUtf8(s.data(), static_cast<qsizetype>(s.size())); }
+QString q(const std::string& s) {
+  return QString::fromStdString(s);
+}
+QString q(std::string_view s) {
+  return QString::fromUtf8(s.data(), static_cast<qsizetype>(s.size()));
+}
 
 constexpr int kConnectTimeoutMs = 3000;
 constexpr int kHandshakeTimeoutMs = 5000;
-constexpr int kRequestTimeoutMs = 2000;   // section 5: a missing answer after 2 s is a failure
-constexpr int kUploadTimeoutMs = 5000;    // validation and the switch at a cycle boundary
+constexpr int kRequestTimeoutMs = 2000;  // section 5: a missing answer after 2 s is a failure
+constexpr int kUploadTimeoutMs = 5000;   // validation and the switch at a cycle boundary
 constexpr int kProbePeriodMs = 1000;
 constexpr int kMaxRetryDelayMs = 2000;
 
@@ -60,7 +64,8 @@ bool ControllerLink::startRecording(const QString& path, QString* error) {
   r->path = path;
   r->file.setFileName(path + QStringLiteral(".part"));
   if (!r->file.open(QIODevice::WriteOnly | QIODevice::Truncate | QIODevice::Text))
-    return fail(tr("recording: cannot write %1: %2").arg(r->file.fileName(), r->file.errorString()));
+    return fail(
+        tr("recording: cannot write %1: %2").arg(r->file.fileName(), r->file.errorString()));
   QStringList header{QStringLiteral("row_seq")};
   header << (welcome_ ? columnNames() : QStringList());
   if (!welcome_)
@@ -80,8 +85,10 @@ long ControllerLink::stopRecording(QString* error) {
   r->file.close();
   const QString part = r->file.fileName();
   // rename(2) replaces the target atomically: the final name never holds a half file.
-  if (!ok || std::rename(QFile::encodeName(part).constData(), QFile::encodeName(r->path).constData()) != 0) {
-    const QString why = tr("recording: could not finish %1 (the rows are in %2)").arg(r->path, part);
+  if (!ok || std::rename(QFile::encodeName(part).constData(),
+                         QFile::encodeName(r->path).constData()) != 0) {
+    const QString why =
+        tr("recording: could not finish %1 (the rows are in %2)").arg(r->path, part);
     if (error) *error = why;
     emit logMessage(why, true);
     return -1;
@@ -90,8 +97,12 @@ long ControllerLink::stopRecording(QString* error) {
   return rows;
 }
 
-QString ControllerLink::recordingPath() const { return recorder_ ? recorder_->path : QString(); }
-long ControllerLink::recordedRows() const { return recorder_ ? recorder_->rows : 0; }
+QString ControllerLink::recordingPath() const {
+  return recorder_ ? recorder_->path : QString();
+}
+long ControllerLink::recordedRows() const {
+  return recorder_ ? recorder_->rows : 0;
+}
 
 // ---------------------------------------------------------------- life cycle
 
@@ -109,7 +120,8 @@ ControllerLink::ControllerLink(QObject* parent)
   connect(socket_, &QTcpSocket::errorOccurred, this, [this](QAbstractSocket::SocketError e) {
     // waitForReadyRead(0) in onTick() reports "timed out" when nothing is waiting: no error.
     if (e == QAbstractSocket::SocketTimeoutError) return;
-    if (status_ == Status::Connecting || status_ == Status::Handshake || status_ == Status::Connected)
+    if (status_ == Status::Connecting || status_ == Status::Handshake ||
+        status_ == Status::Connected)
       lose(socket_->errorString());
   });
   connect(tick_, &QTimer::timeout, this, &ControllerLink::onTick);
@@ -133,8 +145,11 @@ ControllerLink::~ControllerLink() {
 }
 
 bool ControllerLink::connectTo(const LinkSettings& settings) {
-  if (!settings.secret.isEmpty() && static_cast<std::size_t>(settings.secret.size()) < kMinSecretSize) {
-    lastError_ = tr("secret: expected at least %1 bytes, got %2").arg(kMinSecretSize).arg(settings.secret.size());
+  if (!settings.secret.isEmpty() &&
+      static_cast<std::size_t>(settings.secret.size()) < kMinSecretSize) {
+    lastError_ = tr("secret: expected at least %1 bytes, got %2")
+                     .arg(kMinSecretSize)
+                     .arg(settings.secret.size());
     emit logMessage(lastError_, true);
     return false;
   }
@@ -234,7 +249,8 @@ void ControllerLink::lose(const QString& why, bool final) {
   Status next = final ? Status::Disconnected : Status::Lost;
   if (wanted_ && settings_.reconnect) {
     // Quick first retry (a restarting controller), then 0.5, 1, 2, 2, ... s.
-    retryDelayMs_ = wasConnected ? 250 : std::min(kMaxRetryDelayMs, 250 << std::clamp(attempt_, 0, 3));
+    retryDelayMs_ =
+        wasConnected ? 250 : std::min(kMaxRetryDelayMs, 250 << std::clamp(attempt_, 0, 3));
     if (wasConnected) attempt_ = 0;
     retryClock_.start();
     retry_->start(retryDelayMs_);
@@ -260,15 +276,22 @@ void ControllerLink::failPending(const QString& why) {
   probeSeq_.reset();
 }
 
-bool ControllerLink::reconnecting() const { return status_ == Status::Lost && retry_->isActive(); }
+bool ControllerLink::reconnecting() const {
+  return status_ == Status::Lost && retry_->isActive();
+}
 
 QString ControllerLink::statusName(Status s) {
   switch (s) {
-    case Status::Disconnected: return tr("disconnected");
-    case Status::Connecting: return tr("connecting");
-    case Status::Handshake: return tr("handshake");
-    case Status::Connected: return tr("connected");
-    case Status::Lost: return tr("lost");
+    case Status::Disconnected:
+      return tr("disconnected");
+    case Status::Connecting:
+      return tr("connecting");
+    case Status::Handshake:
+      return tr("handshake");
+    case Status::Connected:
+      return tr("connected");
+    case Status::Lost:
+      return tr("lost");
   }
   return {};
 }
@@ -281,13 +304,17 @@ QString ControllerLink::statusText() const {
     case Status::Connecting:
       return attempt_ > 1 ? tr("connecting to %1 (attempt %2)").arg(where).arg(attempt_)
                           : tr("connecting to %1").arg(where);
-    case Status::Handshake: return tr("handshake with %1").arg(where);
+    case Status::Handshake:
+      return tr("handshake with %1").arg(where);
     case Status::Connected:
       return tr("connected to %1 at %2").arg(welcome_ ? q(welcome_->serverName) : QString(), where);
     case Status::Lost: {
       if (!retry_->isActive()) return tr("lost: %1").arg(lastError_);
       const double left = std::max<qint64>(0, retryDelayMs_ - retryClock_.elapsed()) / 1000.0;
-      return tr("lost: %1; reconnecting in %2 s (attempt %3)").arg(lastError_).arg(left, 0, 'f', 1).arg(attempt_ + 1);
+      return tr("lost: %1; reconnecting in %2 s (attempt %3)")
+          .arg(lastError_)
+          .arg(left, 0, 'f', 1)
+          .arg(attempt_ + 1);
     }
   }
   return {};
@@ -308,7 +335,8 @@ std::uint32_t ControllerLink::send(const Message& m) {
   return seq;
 }
 
-void ControllerLink::sendError(ErrorCode code, bool fatal, std::uint32_t requestSeq, const std::string& text) {
+void ControllerLink::sendError(ErrorCode code, bool fatal, std::uint32_t requestSeq,
+                               const std::string& text) {
   ErrorMessage e;
   e.code = code;
   e.fatal = fatal;
@@ -359,17 +387,29 @@ void ControllerLink::requestParams() {
 
 bool ControllerLink::sendCommand(MessageType command) {
   if (status_ != Status::Connected) {
-    lastError_ = tr("%1: expected a connected controller, got %2").arg(q(messageTypeName(command)), statusName(status_));
+    lastError_ = tr("%1: expected a connected controller, got %2")
+                     .arg(q(messageTypeName(command)), statusName(status_));
     return false;
   }
   std::uint32_t seq = 0;
   switch (command) {
-    case MessageType::kArm: seq = send(Arm{}); break;
-    case MessageType::kStart: seq = send(Start{}); break;
-    case MessageType::kStop: seq = send(Stop{}); break;
-    case MessageType::kDisarm: seq = send(Disarm{}); break;
-    case MessageType::kResetFault: seq = send(ResetFault{}); break;
-    default: return false;
+    case MessageType::kArm:
+      seq = send(Arm{});
+      break;
+    case MessageType::kStart:
+      seq = send(Start{});
+      break;
+    case MessageType::kStop:
+      seq = send(Stop{});
+      break;
+    case MessageType::kDisarm:
+      seq = send(Disarm{});
+      break;
+    case MessageType::kResetFault:
+      seq = send(ResetFault{});
+      break;
+    default:
+      return false;
   }
   track(seq, command, kRequestTimeoutMs);
   return true;
@@ -408,8 +448,10 @@ void ControllerLink::onReadyRead() {
     if (!m) {
       if (f.type == static_cast<std::uint8_t>(MessageType::kError)) {
         // A malformed ERROR is logged, never answered (no error loops, section 4).
-        emit logMessage(tr("malformed ERROR from the controller: %1").arg(q(m.error().message)), true);
-        if (status_ == Status::Handshake) lose(tr("malformed ERROR from the controller in the handshake"));
+        emit logMessage(tr("malformed ERROR from the controller: %1").arg(q(m.error().message)),
+                        true);
+        if (status_ == Status::Handshake)
+          lose(tr("malformed ERROR from the controller in the handshake"));
         continue;
       }
       onFrameError(FrameError{m.error().code, m.error().message, 0, false}, f.sequence);
@@ -463,17 +505,20 @@ void ControllerLink::handleHandshake(const Message& m) {
     if (w->protocolVersion != kProtocolVersion) {
       sendError(ErrorCode::kUnsupportedVersion, true, kNoRequest,
                 "expected protocol version 1, got " + std::to_string(w->protocolVersion));
-      lose(tr("the controller speaks protocol version %1, the studio 1").arg(w->protocolVersion), true);
+      lose(tr("the controller speaks protocol version %1, the studio 1").arg(w->protocolVersion),
+           true);
       return;
     }
     if (!settings_.secret.isEmpty()) {
       const ByteView secret(reinterpret_cast<const std::uint8_t*>(settings_.secret.constData()),
                             static_cast<std::size_t>(settings_.secret.size()));
-      const bool proven = challenged_ && w->serverProof &&
-                          macEqual(*w->serverProof, serverProof(secret, serverNonce_, clientNonce_,
-                                                                settings_.clientName.toStdString()));
+      const bool proven =
+          challenged_ && w->serverProof &&
+          macEqual(*w->serverProof, serverProof(secret, serverNonce_, clientNonce_,
+                                                settings_.clientName.toStdString()));
       if (!proven) {
-        sendError(ErrorCode::kAuthFailed, true, kNoRequest, "the server's proof is missing or wrong");
+        sendError(ErrorCode::kAuthFailed, true, kNoRequest,
+                  "the server's proof is missing or wrong");
         lose(tr("the controller could not prove it holds the secret (impostor?)"), true);
         return;
       }
@@ -484,10 +529,18 @@ void ControllerLink::handleHandshake(const Message& m) {
   if (const auto* e = std::get_if<ErrorMessage>(&m)) {
     const QString text = q(e->text);
     switch (e->code) {
-      case ErrorCode::kAuthFailed: lose(tr("the controller refused the secret: %1").arg(text), true); return;
-      case ErrorCode::kUnsupportedVersion: lose(tr("protocol version refused: %1").arg(text), true); return;
-      case ErrorCode::kBusy: lose(tr("the controller is busy with another client: %1").arg(text)); return;
-      default: lose(tr("refused: %1 (%2)").arg(text, q(errorCodeName(e->code)))); return;
+      case ErrorCode::kAuthFailed:
+        lose(tr("the controller refused the secret: %1").arg(text), true);
+        return;
+      case ErrorCode::kUnsupportedVersion:
+        lose(tr("protocol version refused: %1").arg(text), true);
+        return;
+      case ErrorCode::kBusy:
+        lose(tr("the controller is busy with another client: %1").arg(text));
+        return;
+      default:
+        lose(tr("refused: %1 (%2)").arg(text, q(errorCodeName(e->code))));
+        return;
     }
   }
   if (const auto* b = std::get_if<Bye>(&m)) {
@@ -495,7 +548,8 @@ void ControllerLink::handleHandshake(const Message& m) {
     return;
   }
   sendError(ErrorCode::kUnexpectedMessage, true, kNoRequest,
-            "expected AUTH_CHALLENGE, WELCOME or ERROR, got " + std::string(messageTypeName(messageTypeOf(m))));
+            "expected AUTH_CHALLENGE, WELCOME or ERROR, got " +
+                std::string(messageTypeName(messageTypeOf(m))));
   lose(tr("unexpected %1 in the handshake").arg(q(messageTypeName(messageTypeOf(m)))));
 }
 
@@ -563,8 +617,8 @@ void ControllerLink::handle(const Message& m, std::uint32_t seq) {
       reason_ = s->reason;
       stateCycle_ = s->cycle;
       emit logMessage(tr("controller: %1 → %2 (%3) at cycle %4")
-                          .arg(q(controllerStateName(s->previous)), q(controllerStateName(s->state)),
-                               q(stateReasonName(s->reason)))
+                          .arg(q(controllerStateName(s->previous)),
+                               q(controllerStateName(s->state)), q(stateReasonName(s->reason)))
                           .arg(s->cycle),
                       false);
     }
@@ -598,10 +652,12 @@ void ControllerLink::handle(const Message& m, std::uint32_t seq) {
     UploadResult res;
     res.ok = false;
     for (const auto& v : r->violations) {
-      res.violations << (v.field.empty() ? q(v.message) : q(v.field) + QStringLiteral(": ") + q(v.message));
+      res.violations << (v.field.empty() ? q(v.message)
+                                         : q(v.field) + QStringLiteral(": ") + q(v.message));
       res.fields << q(v.field);
     }
-    res.message = tr("the controller refused the set (%n violation(s))", nullptr, static_cast<int>(r->violations.size()));
+    res.message = tr("the controller refused the set (%n violation(s))", nullptr,
+                     static_cast<int>(r->violations.size()));
     finishUpload(res);
     return;
   }
@@ -626,14 +682,16 @@ void ControllerLink::handle(const Message& m, std::uint32_t seq) {
     if (it != pending_.end()) {
       const MessageType type = it->second.type;
       pending_.erase(it);
-      if ((uploadSeq_ && *uploadSeq_ == e->requestSeq) || (verifySeq_ && *verifySeq_ == e->requestSeq)) {
+      if ((uploadSeq_ && *uploadSeq_ == e->requestSeq) ||
+          (verifySeq_ && *verifySeq_ == e->requestSeq)) {
         uploadSeq_.reset();
         verifySeq_.reset();
         UploadResult r;
         r.message = tr("upload failed: %1").arg(text);
         finishUpload(r);
-      } else if (type == MessageType::kArm || type == MessageType::kStart || type == MessageType::kStop ||
-                 type == MessageType::kResetFault || type == MessageType::kDisarm) {
+      } else if (type == MessageType::kArm || type == MessageType::kStart ||
+                 type == MessageType::kStop || type == MessageType::kResetFault ||
+                 type == MessageType::kDisarm) {
         emit commandRefused(text);
         emit logMessage(text, true);
       } else {
@@ -646,12 +704,15 @@ void ControllerLink::handle(const Message& m, std::uint32_t seq) {
     return;
   }
   if (const auto* b = std::get_if<Bye>(&m)) {
-    lose(tr("the controller said BYE%1").arg(b->text.empty() ? QString() : QStringLiteral(": ") + q(b->text)));
+    lose(tr("the controller said BYE%1")
+             .arg(b->text.empty() ? QString() : QStringLiteral(": ") + q(b->text)));
     return;
   }
   // A valid message that a server must not send (HELLO, SET_PARAMS, ...): non-fatal, counted.
   onFrameError(FrameError{ErrorCode::kUnexpectedMessage,
-                          "unexpected " + std::string(messageTypeName(messageTypeOf(m))) + " from the server", 0, false},
+                          "unexpected " + std::string(messageTypeName(messageTypeOf(m))) +
+                              " from the server",
+                          0, false},
                seq);
 }
 
@@ -660,29 +721,38 @@ void ControllerLink::onParams(const Params& p) {
   if (verifying) verifySeq_.reset();
   const bool selfConsistent = sha256Hex(p.json) == p.hash;
   if (!selfConsistent)
-    emit logMessage(tr("the controller's PARAMS text does not match its hash %1…").arg(q(p.hash.substr(0, 12))), true);
+    emit logMessage(
+        tr("the controller's PARAMS text does not match its hash %1…").arg(q(p.hash.substr(0, 12))),
+        true);
   ctlJson_ = p.json;
   ctlHash_ = p.hash;
   try {
     ctlParams_ = std::make_unique<ParamSet>(paramsFromText(p.json, "the controller's set"));
   } catch (const std::exception& ex) {
     ctlParams_.reset();
-    emit logMessage(tr("the controller's set is not one this studio reads: %1").arg(QString::fromUtf8(ex.what())), true);
+    emit logMessage(tr("the controller's set is not one this studio reads: %1")
+                        .arg(QString::fromUtf8(ex.what())),
+                    true);
   }
   emit controllerParamsChanged();
   if (!verifying) return;
   UploadResult r = uploadResult_;
   if (!selfConsistent || p.hash != uploadHash_) {
     r.ok = false;
-    r.message = tr("read back a different set: hash %1…, sent %2…").arg(q(p.hash.substr(0, 12)), q(uploadHash_.substr(0, 12)));
+    r.message = tr("read back a different set: hash %1…, sent %2…")
+                    .arg(q(p.hash.substr(0, 12)), q(uploadHash_.substr(0, 12)));
   } else {
     const auto diffs = diffJson(nlohmann::json::parse(uploadJson_), nlohmann::json::parse(p.json));
     if (!diffs.empty()) {
       r.ok = false;
-      r.message = tr("read back with the same hash but %1 different values (first: %2)").arg(diffs.size()).arg(q(diffs.front().path));
+      r.message = tr("read back with the same hash but %1 different values (first: %2)")
+                      .arg(diffs.size())
+                      .arg(q(diffs.front().path));
     } else {
       r.ok = true;
-      r.message = tr("in force from cycle %1, hash %2…, read back identical").arg(r.appliedCycle).arg(q(p.hash.substr(0, 12)));
+      r.message = tr("in force from cycle %1, hash %2…, read back identical")
+                      .arg(r.appliedCycle)
+                      .arg(q(p.hash.substr(0, 12)));
     }
   }
   finishUpload(r);
@@ -691,14 +761,19 @@ void ControllerLink::onParams(const Params& p) {
 void ControllerLink::finishUpload(UploadResult r) {
   uploadSeq_.reset();
   verifySeq_.reset();
-  emit logMessage(r.message + (r.violations.isEmpty() ? QString() : QStringLiteral(": ") + r.violations.join("; ")), !r.ok);
+  emit logMessage(
+      r.message +
+          (r.violations.isEmpty() ? QString() : QStringLiteral(": ") + r.violations.join("; ")),
+      !r.ok);
   emit uploadFinished(r);
 }
 
 void ControllerLink::onTelemetry(const Telemetry& t) {
   if (const auto g = gap_.observe(t)) {
     if (g->backwards)
-      emit logMessage(tr("telemetry went backwards: row %1 came, %2 was due").arg(g->received).arg(g->expected), true);
+      emit logMessage(
+          tr("telemetry went backwards: row %1 came, %2 was due").arg(g->received).arg(g->expected),
+          true);
   }
   batch_.clear();
   batch_.reserve(t.rowCount);
@@ -713,7 +788,8 @@ void ControllerLink::onTelemetry(const Telemetry& t) {
       if (columnMap_[c] >= 0) s.row[static_cast<size_t>(columnMap_[c])] = row[c];
     if (cycleColumn_ >= 0 && static_cast<size_t>(cycleColumn_) < row.size() && Ts > 0) {
       const double tc = row[static_cast<size_t>(cycleColumn_)];
-      if (std::isfinite(tc) && tc >= 0 && tc < 1e12) s.cycle = static_cast<std::uint64_t>(std::llround(tc / Ts));
+      if (std::isfinite(tc) && tc >= 0 && tc < 1e12)
+        s.cycle = static_cast<std::uint64_t>(std::llround(tc / Ts));
     }
     batch_.push_back(s);
     if (recorder_) {
@@ -725,7 +801,8 @@ void ControllerLink::onTelemetry(const Telemetry& t) {
       }
       line += '\n';
       if (recorder_->file.write(line) != line.size()) {
-        const QString why = tr("recording: writing %1 failed: %2").arg(recorder_->file.fileName(), recorder_->file.errorString());
+        const QString why = tr("recording: writing %1 failed: %2")
+                                .arg(recorder_->file.fileName(), recorder_->file.errorString());
         recorder_.reset();  // the rows so far stay in the .part file
         emit logMessage(why, true);
       } else {
@@ -739,7 +816,10 @@ void ControllerLink::onTelemetry(const Telemetry& t) {
 
 void ControllerLink::onTick() {
   if (status_ == Status::Connecting && phaseClock_.elapsed() > kConnectTimeoutMs) {
-    lose(tr("no answer from %1:%2 within %3 s").arg(settings_.host).arg(settings_.port).arg(kConnectTimeoutMs / 1000));
+    lose(tr("no answer from %1:%2 within %3 s")
+             .arg(settings_.host)
+             .arg(settings_.port)
+             .arg(kConnectTimeoutMs / 1000));
     return;
   }
   if (status_ == Status::Handshake && phaseClock_.elapsed() > kHandshakeTimeoutMs) {
@@ -761,7 +841,9 @@ void ControllerLink::onTick() {
   }
   for (const auto& [seq, pd] : pending_) {
     if (pd.sent.elapsed() > pd.timeoutMs) {
-      lose(tr("no answer to %1 within %2 s").arg(q(messageTypeName(pd.type))).arg(pd.timeoutMs / 1000.0));
+      lose(tr("no answer to %1 within %2 s")
+               .arg(q(messageTypeName(pd.type)))
+               .arg(pd.timeoutMs / 1000.0));
       return;
     }
   }
@@ -781,10 +863,12 @@ double ControllerLink::rttMedianMs() const {
 }
 
 double ControllerLink::rttMinMs() const {
-  return rtts_.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::min_element(rtts_.begin(), rtts_.end());
+  return rtts_.empty() ? std::numeric_limits<double>::quiet_NaN()
+                       : *std::min_element(rtts_.begin(), rtts_.end());
 }
 double ControllerLink::rttMaxMs() const {
-  return rtts_.empty() ? std::numeric_limits<double>::quiet_NaN() : *std::max_element(rtts_.begin(), rtts_.end());
+  return rtts_.empty() ? std::numeric_limits<double>::quiet_NaN()
+                       : *std::max_element(rtts_.begin(), rtts_.end());
 }
 
 bool ControllerLink::controllerRuns(const ParamSet& p) const {

@@ -24,12 +24,12 @@
 #include <string>
 #include <vector>
 
-#include "core/params/param_set.hpp"
 #include "core/link/controller_state.hpp"
 #include "core/link/error_budget.hpp"
 #include "core/link/frame_decoder.hpp"
 #include "core/link/message.hpp"
 #include "core/link/telemetry_gap.hpp"
+#include "core/params/param_set.hpp"
 #include "core/sim/trace.hpp"
 
 class QTcpSocket;
@@ -192,7 +192,8 @@ class ControllerLink : public QObject {
   std::uint32_t send(const link::Message& m);
   /// A request in flight: answered within timeoutMs, or the link counts as failed.
   void track(std::uint32_t seq, link::MessageType type, int timeoutMs);
-  void sendError(link::ErrorCode code, bool fatal, std::uint32_t requestSeq, const std::string& text);
+  void sendError(link::ErrorCode code, bool fatal, std::uint32_t requestSeq,
+                 const std::string& text);
   void onTelemetry(const link::Telemetry& t);
   void onParams(const link::Params& p);
   void finishUpload(UploadResult r);
@@ -200,16 +201,16 @@ class ControllerLink : public QObject {
 
   LinkSettings settings_;
   QTcpSocket* socket_ = nullptr;
-  QTimer* tick_ = nullptr;        // 20 ms: watchdog, request timeouts, RTT probes
-  QTimer* heartbeat_ = nullptr;   // P'
-  QTimer* retry_ = nullptr;       // reconnection
+  QTimer* tick_ = nullptr;       // 20 ms: watchdog, request timeouts, RTT probes
+  QTimer* heartbeat_ = nullptr;  // P'
+  QTimer* retry_ = nullptr;      // reconnection
   Status status_ = Status::Disconnected;
-  bool wanted_ = false;           // the user wants a connection
+  bool wanted_ = false;  // the user wants a connection
   int attempt_ = 0;
   int sessions_ = 0;
   QString lastError_;
-  QElapsedTimer phaseClock_;      // since connect / handshake start
-  QElapsedTimer rxClock_;         // since the last good frame
+  QElapsedTimer phaseClock_;  // since connect / handshake start
+  QElapsedTimer rxClock_;     // since the last good frame
   QElapsedTimer retryClock_;
   int retryDelayMs_ = 0;
 
@@ -250,10 +251,10 @@ class ControllerLink : public QObject {
   int decimation_ = 0;
   std::optional<std::uint32_t> subscribeSeq_;
   link::TelemetryGapDetector gap_;
-  std::uint64_t lostBefore_ = 0;   // rows lost in earlier subscriptions of this connectTo()
+  std::uint64_t lostBefore_ = 0;  // rows lost in earlier subscriptions of this connectTo()
   std::uint64_t receivedBefore_ = 0;
-  std::vector<int> columnMap_;     // WELCOME column -> Col, -1 if unknown
-  int cycleColumn_ = -1;           // the WELCOME column "t"
+  std::vector<int> columnMap_;  // WELCOME column -> Col, -1 if unknown
+  int cycleColumn_ = -1;        // the WELCOME column "t"
   std::vector<TelemetrySample> batch_;
   std::optional<TelemetrySample> last_;
 

@@ -35,11 +35,16 @@ namespace {
 using link::ControllerState;
 using link::MessageType;
 
-QString q(const std::string& s) { return QString::fromStdString(s); }
-QString q(std::string_view s) { return QString::fromUtf8(s.data(), static_cast<qsizetype>(s.size())); }
+QString q(const std::string& s) {
+  return QString::fromStdString(s);
+}
+QString q(std::string_view s) {
+  return QString::fromUtf8(s.data(), static_cast<qsizetype>(s.size()));
+}
 
 /// The dialog of the upload: what changes on the controller, field by field.
-bool confirmWithDialog(QWidget* parent, const std::vector<JsonDifference>& diffs, const QString& summary) {
+bool confirmWithDialog(QWidget* parent, const std::vector<JsonDifference>& diffs,
+                       const QString& summary) {
   QDialog dlg(parent);
   dlg.setWindowTitle(QObject::tr("Upload the parameter set to the controller"));
   auto* lay = new QVBoxLayout(&dlg);
@@ -48,7 +53,8 @@ bool confirmWithDialog(QWidget* parent, const std::vector<JsonDifference>& diffs
   lay->addWidget(head);
   if (!diffs.empty()) {
     auto* table = new QTableWidget(static_cast<int>(diffs.size()), 3, &dlg);
-    table->setHorizontalHeaderLabels({QObject::tr("field"), QObject::tr("the controller runs"), QObject::tr("after the upload")});
+    table->setHorizontalHeaderLabels({QObject::tr("field"), QObject::tr("the controller runs"),
+                                      QObject::tr("after the upload")});
     for (int i = 0; i < static_cast<int>(diffs.size()); ++i) {
       const auto& d = diffs[static_cast<size_t>(i)];
       table->setItem(i, 0, new QTableWidgetItem(q(d.path)));
@@ -73,20 +79,28 @@ bool confirmWithDialog(QWidget* parent, const std::vector<JsonDifference>& diffs
 
 QString stateColour(ControllerState s) {
   switch (s) {
-    case ControllerState::kIdle: return QStringLiteral("#595959");
-    case ControllerState::kArmed: return QStringLiteral("#b36b00");
-    case ControllerState::kRunning: return QStringLiteral("#1f77b4");
-    case ControllerState::kSafeHold: return QStringLiteral("#9467bd");
-    case ControllerState::kFault: return QStringLiteral("#d62728");
+    case ControllerState::kIdle:
+      return QStringLiteral("#595959");
+    case ControllerState::kArmed:
+      return QStringLiteral("#b36b00");
+    case ControllerState::kRunning:
+      return QStringLiteral("#1f77b4");
+    case ControllerState::kSafeHold:
+      return QStringLiteral("#9467bd");
+    case ControllerState::kFault:
+      return QStringLiteral("#d62728");
   }
   return QStringLiteral("#000000");
 }
 
 }  // namespace
 
-LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocument* doc, QWidget* parent)
+LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocument* doc,
+                     QWidget* parent)
     : QWidget(parent), link_(link), overlay_(overlay), doc_(doc) {
-  confirm_ = [this](const std::vector<JsonDifference>& d, const QString& s) { return confirmWithDialog(this, d, s); };
+  confirm_ = [this](const std::vector<JsonDifference>& d, const QString& s) {
+    return confirmWithDialog(this, d, s);
+  };
   auto* top = new QVBoxLayout(this);
   top->setContentsMargins(6, 6, 6, 6);
 
@@ -102,8 +116,9 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
   secret_ = new QLineEdit(conn);
   secret_->setEchoMode(QLineEdit::Password);
   secret_->setPlaceholderText(tr("none (loopback)"));
-  secret_->setToolTip(tr("Shared secret of a controller started with --secret-file (at least 16 bytes). "
-                         "It never travels on the link: the controller checks it by challenge and response."));
+  secret_->setToolTip(
+      tr("Shared secret of a controller started with --secret-file (at least 16 bytes). "
+         "It never travels on the link: the controller checks it by challenge and response."));
   auto* secretFile = new QPushButton(tr("File…"), conn);
   secretFile->setToolTip(tr("Read the secret from a file (the controller's --secret-file)"));
   reconnect_ = new QCheckBox(tr("Reconnect after a loss"), conn);
@@ -148,8 +163,9 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
   auto* ctl = new QGroupBox(tr("Controller"), this);
   auto* gl = new QGridLayout(ctl);
   upload_ = new QPushButton(tr("Upload set…"), ctl);
-  upload_->setToolTip(tr("Send the studio's parameter set to the controller, after a diff against what it runs; "
-                         "the controller validates it, switches at a cycle boundary and the studio reads it back"));
+  upload_->setToolTip(
+      tr("Send the studio's parameter set to the controller, after a diff against what it runs; "
+         "the controller validates it, switches at a cycle boundary and the studio reads it back"));
   arm_ = new QPushButton(tr("Arm"), ctl);
   start_ = new QPushButton(tr("Start"), ctl);
   stop_ = new QPushButton(tr("Stop"), ctl);
@@ -173,7 +189,8 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
   rate_->setToolTip(tr("Telemetry: every D-th controller cycle (1 = full rate)"));
   record_ = new QPushButton(tr("Record CSV…"), ctl);
   record_->setCheckable(true);
-  record_->setToolTip(tr("Write every telemetry row to a CSV file (row_seq, then the trace columns)"));
+  record_->setToolTip(
+      tr("Write every telemetry row to a CSV file (row_seq, then the trace columns)"));
   overlay_cb_ = new QCheckBox(tr("Overlay the controller's run on the plots"), ctl);
   overlay_cb_->setChecked(true);
   gl->addWidget(new QLabel(tr("Telemetry rate"), ctl), 3, 0);
@@ -191,7 +208,8 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
   // ---- wiring
   connect(connect_, &QPushButton::clicked, this, [this] {
     const auto s = link_->status();
-    if (s == ControllerLink::Status::Disconnected || (s == ControllerLink::Status::Lost && !link_->reconnecting()))
+    if (s == ControllerLink::Status::Disconnected ||
+        (s == ControllerLink::Status::Lost && !link_->reconnecting()))
       connectNow();
     else
       link_->disconnectFrom();
@@ -206,9 +224,12 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
   connect(arm_, &QPushButton::clicked, this, [this] { link_->sendCommand(MessageType::kArm); });
   connect(start_, &QPushButton::clicked, this, [this] { link_->sendCommand(MessageType::kStart); });
   connect(stop_, &QPushButton::clicked, this, [this] { link_->sendCommand(MessageType::kStop); });
-  connect(disarm_, &QPushButton::clicked, this, [this] { link_->sendCommand(MessageType::kDisarm); });
-  connect(reset_, &QPushButton::clicked, this, [this] { link_->sendCommand(MessageType::kResetFault); });
-  connect(rate_, &QComboBox::activated, this, [this](int i) { link_->setDecimation(rate_->itemData(i).toInt()); });
+  connect(disarm_, &QPushButton::clicked, this,
+          [this] { link_->sendCommand(MessageType::kDisarm); });
+  connect(reset_, &QPushButton::clicked, this,
+          [this] { link_->sendCommand(MessageType::kResetFault); });
+  connect(rate_, &QComboBox::activated, this,
+          [this](int i) { link_->setDecimation(rate_->itemData(i).toInt()); });
   connect(record_, &QPushButton::clicked, this, &LinkPanel::onRecordClicked);
   connect(overlay_cb_, &QCheckBox::toggled, this, &LinkPanel::overlayToggled);
 
@@ -223,14 +244,20 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
   connect(doc_, &StudioDocument::paramsChanged, this, &LinkPanel::refresh);
   connect(overlay_, &TelemetryOverlay::runFinished, this, [this] {
     const Metrics& m = overlay_->metrics();
-    QString text = tr("controller run %1: %2 rows").arg(overlay_->runs()).arg(overlay_->trace() ? overlay_->trace()->size() : 0);
-    if (m.diverged) text += tr(", %1 at t = %2 s").arg(QString::fromStdString(m.reason)).arg(m.t_diverged, 0, 'f', 3);
-    else text += tr(", d_max %1 mm, Δ_A %2 mm², lateral %3 mm, cycle time %4 s")
-                     .arg(m.d_max * 1e3, 0, 'f', 3)
-                     .arg(m.area * 1e6, 0, 'f', 2)
-                     .arg(m.d_lat_max * 1e3, 0, 'f', 3)
-                     .arg(m.cycle_time, 0, 'f', 3);
-    if (!overlay_->incomplete().isEmpty()) text += QStringLiteral(" (") + overlay_->incomplete() + QStringLiteral(")");
+    QString text = tr("controller run %1: %2 rows")
+                       .arg(overlay_->runs())
+                       .arg(overlay_->trace() ? overlay_->trace()->size() : 0);
+    if (m.diverged)
+      text +=
+          tr(", %1 at t = %2 s").arg(QString::fromStdString(m.reason)).arg(m.t_diverged, 0, 'f', 3);
+    else
+      text += tr(", d_max %1 mm, Δ_A %2 mm², lateral %3 mm, cycle time %4 s")
+                  .arg(m.d_max * 1e3, 0, 'f', 3)
+                  .arg(m.area * 1e6, 0, 'f', 2)
+                  .arg(m.d_lat_max * 1e3, 0, 'f', 3)
+                  .arg(m.cycle_time, 0, 'f', 3);
+    if (!overlay_->incomplete().isEmpty())
+      text += QStringLiteral(" (") + overlay_->incomplete() + QStringLiteral(")");
     appendLog(text, m.diverged);
     if (!overlay_->note().isEmpty()) appendLog(overlay_->note(), true);
   });
@@ -261,18 +288,30 @@ void LinkPanel::saveFields() {
 
 QPushButton* LinkPanel::commandButton(MessageType command) const {
   switch (command) {
-    case MessageType::kArm: return arm_;
-    case MessageType::kStart: return start_;
-    case MessageType::kStop: return stop_;
-    case MessageType::kDisarm: return disarm_;
-    case MessageType::kResetFault: return reset_;
-    default: return nullptr;
+    case MessageType::kArm:
+      return arm_;
+    case MessageType::kStart:
+      return start_;
+    case MessageType::kStop:
+      return stop_;
+    case MessageType::kDisarm:
+      return disarm_;
+    case MessageType::kResetFault:
+      return reset_;
+    default:
+      return nullptr;
   }
 }
 
-bool LinkPanel::overlayEnabled() const { return overlay_cb_->isChecked(); }
-void LinkPanel::setOverlayEnabled(bool on) { overlay_cb_->setChecked(on); }
-QString LinkPanel::logText() const { return log_->toPlainText(); }
+bool LinkPanel::overlayEnabled() const {
+  return overlay_cb_->isChecked();
+}
+void LinkPanel::setOverlayEnabled(bool on) {
+  overlay_cb_->setChecked(on);
+}
+QString LinkPanel::logText() const {
+  return log_->toPlainText();
+}
 
 bool LinkPanel::connectNow() {
   LinkSettings s;
@@ -302,7 +341,8 @@ void LinkPanel::loadSecretFile() {
 void LinkPanel::setSecret(const QByteArray& secret, const QString& from) {
   fileSecret_ = secret;
   secret_->clear();
-  secret_->setPlaceholderText(tr("from %1 (%2 bytes)").arg(QFileInfo(from).fileName()).arg(secret.size()));
+  secret_->setPlaceholderText(
+      tr("from %1 (%2 bytes)").arg(QFileInfo(from).fileName()).arg(secret.size()));
   appendLog(tr("secret read from %1 (%2 bytes)").arg(from).arg(secret.size()), false);
 }
 
@@ -327,9 +367,11 @@ bool LinkPanel::uploadNow() {
   else if (diffs.empty())
     summary = tr("The controller already runs this set (same values); upload it again?");
   else
-    summary = tr("%n field(s) differ from what the controller runs:", nullptr, static_cast<int>(diffs.size()));
+    summary = tr("%n field(s) differ from what the controller runs:", nullptr,
+                 static_cast<int>(diffs.size()));
   if (const auto st = link_->controllerState(); st && *st == ControllerState::kRunning)
-    summary += QStringLiteral("\n") + tr("The controller is running: it refuses a new set until it is stopped.");
+    summary += QStringLiteral("\n") +
+               tr("The controller is running: it refuses a new set until it is stopped.");
   if (!confirm_(diffs, summary)) {
     appendLog(tr("upload cancelled"), false);
     return false;
@@ -357,16 +399,20 @@ void LinkPanel::onRecordClicked() {
     return;
   }
   const QString path = QFileDialog::getSaveFileName(
-      this, tr("Record telemetry"), QStringLiteral("telemetry-%1.csv").arg(QTime::currentTime().toString("HHmmss")),
+      this, tr("Record telemetry"),
+      QStringLiteral("telemetry-%1.csv").arg(QTime::currentTime().toString("HHmmss")),
       tr("CSV (*.csv)"));
-  if (path.isEmpty()) refreshStats();  // unchecks the button again
-  else recordTo(path);
+  if (path.isEmpty())
+    refreshStats();  // unchecks the button again
+  else
+    recordTo(path);
 }
 
 void LinkPanel::appendLog(const QString& text, bool error) {
   const QString stamp = QTime::currentTime().toString(QStringLiteral("HH:mm:ss.zzz"));
   log_->appendHtml(QStringLiteral("<span style='color:%1'>%2 %3</span>")
-                       .arg(error ? QStringLiteral("#d62728") : QStringLiteral("#303030"), stamp, text.toHtmlEscaped()));
+                       .arg(error ? QStringLiteral("#d62728") : QStringLiteral("#303030"), stamp,
+                            text.toHtmlEscaped()));
 }
 
 void LinkPanel::refresh() {
@@ -378,21 +424,30 @@ void LinkPanel::refresh() {
   host_->setEnabled(!up && !trying);
   port_->setEnabled(!up && !trying);
   secret_->setEnabled(!up && !trying);
-  QString colour = up ? QStringLiteral("#2ca02c") : (s == S::Lost ? QStringLiteral("#d62728") : QStringLiteral("#595959"));
-  linkLabel_->setText(QStringLiteral("<span style='color:%1'>●</span> %2").arg(colour, link_->statusText().toHtmlEscaped()));
+  QString colour = up ? QStringLiteral("#2ca02c")
+                      : (s == S::Lost ? QStringLiteral("#d62728") : QStringLiteral("#595959"));
+  linkLabel_->setText(QStringLiteral("<span style='color:%1'>●</span> %2")
+                          .arg(colour, link_->statusText().toHtmlEscaped()));
   if (const auto& w = link_->welcome())
-    robotLabel_->setText(tr("%1 · %2 · Ts %3 ms").arg(q(w->robot.id), q(w->robot.plant)).arg(w->sampleTime * 1e3, 0, 'g', 4));
+    robotLabel_->setText(tr("%1 · %2 · Ts %3 ms")
+                             .arg(q(w->robot.id), q(w->robot.plant))
+                             .arg(w->sampleTime * 1e3, 0, 'g', 4));
   const auto st = link_->controllerState();
   if (st && up) {
     QString reason;
-    if (const auto r = link_->controllerReason()) reason = tr(" (%1 at cycle %2)").arg(q(link::stateReasonName(*r))).arg(link_->stateCycle());
-    stateLabel_->setText(QStringLiteral("<b style='color:%1'>%2</b>%3")
-                             .arg(stateColour(*st), q(link::controllerStateName(*st)), reason.toHtmlEscaped()));
+    if (const auto r = link_->controllerReason())
+      reason = tr(" (%1 at cycle %2)").arg(q(link::stateReasonName(*r))).arg(link_->stateCycle());
+    stateLabel_->setText(
+        QStringLiteral("<b style='color:%1'>%2</b>%3")
+            .arg(stateColour(*st), q(link::controllerStateName(*st)), reason.toHtmlEscaped()));
   } else {
-    stateLabel_->setText(st ? tr("%1 (last known)").arg(q(link::controllerStateName(*st))) : QStringLiteral("—"));
+    stateLabel_->setText(st ? tr("%1 (last known)").arg(q(link::controllerStateName(*st)))
+                            : QStringLiteral("—"));
   }
   // Commands that the state machine (table 9.1) allows.
-  auto allowed = [&](MessageType c) { return up && st && link::commandTransition(*st, c).has_value(); };
+  auto allowed = [&](MessageType c) {
+    return up && st && link::commandTransition(*st, c).has_value();
+  };
   arm_->setEnabled(allowed(MessageType::kArm));
   start_->setEnabled(allowed(MessageType::kStart));
   stop_->setEnabled(allowed(MessageType::kStop));
@@ -402,9 +457,12 @@ void LinkPanel::refresh() {
   const double Ts = link_->sampleTime() > 0 ? link_->sampleTime() : 0.00025;
   for (int i = 0; i < rate_->count(); ++i) {
     const int d = rate_->itemData(i).toInt();
-    if (d == 1) rate_->setItemText(i, tr("every cycle (%1 Hz)").arg(1.0 / Ts, 0, 'f', 0));
-    else if (d == 2) rate_->setItemText(i, tr("every 2nd cycle (%1 Hz)").arg(1.0 / (Ts * d), 0, 'f', 0));
-    else if (d > 0) rate_->setItemText(i, tr("every %1th cycle (%2 Hz)").arg(d).arg(1.0 / (Ts * d), 0, 'f', 0));
+    if (d == 1)
+      rate_->setItemText(i, tr("every cycle (%1 Hz)").arg(1.0 / Ts, 0, 'f', 0));
+    else if (d == 2)
+      rate_->setItemText(i, tr("every 2nd cycle (%1 Hz)").arg(1.0 / (Ts * d), 0, 'f', 0));
+    else if (d > 0)
+      rate_->setItemText(i, tr("every %1th cycle (%2 Hz)").arg(d).arg(1.0 / (Ts * d), 0, 'f', 0));
   }
   // The set: does the controller run the studio's?
   if (link_->controllerParamsHash().empty()) {
@@ -412,13 +470,15 @@ void LinkPanel::refresh() {
   } else {
     const QString h = q(link_->controllerParamsHash().substr(0, 12));
     if (link_->controllerRuns(doc_->params())) {
-      setLabel_->setText(tr("<span style='color:#2ca02c'>✓</span> the studio's set (hash %1…)").arg(h));
+      setLabel_->setText(
+          tr("<span style='color:#2ca02c'>✓</span> the studio's set (hash %1…)").arg(h));
     } else {
       const auto d = differences();
       QString first;
       if (!d.empty()) first = tr(", first %1").arg(q(d.front().path));
-      setLabel_->setText(tr("<span style='color:#d62728'>≠</span> hash %1…: %n field(s) differ from the studio's%2", nullptr,
-                            static_cast<int>(d.size()))
+      setLabel_->setText(tr("<span style='color:#d62728'>≠</span> hash %1…: %n field(s) differ "
+                            "from the studio's%2",
+                            nullptr, static_cast<int>(d.size()))
                              .arg(h, first.toHtmlEscaped()));
     }
   }
@@ -427,8 +487,9 @@ void LinkPanel::refresh() {
 
 void LinkPanel::refreshStats() {
   const bool up = link_->status() == ControllerLink::Status::Connected;
-  if (link_->status() == ControllerLink::Status::Lost) linkLabel_->setText(
-      QStringLiteral("<span style='color:#d62728'>●</span> %1").arg(link_->statusText().toHtmlEscaped()));
+  if (link_->status() == ControllerLink::Status::Lost)
+    linkLabel_->setText(QStringLiteral("<span style='color:#d62728'>●</span> %1")
+                            .arg(link_->statusText().toHtmlEscaped()));
   const double rtt = link_->rttMs();
   rttLabel_->setText(up && std::isfinite(rtt) ? tr("%1 ms (last 20: min %2, median %3, max %4 ms)")
                                                     .arg(rtt, 0, 'f', 2)
@@ -436,19 +497,22 @@ void LinkPanel::refreshStats() {
                                                     .arg(link_->rttMedianMs(), 0, 'f', 2)
                                                     .arg(link_->rttMaxMs(), 0, 'f', 1)
                                               : QStringLiteral("—"));
-  rttLabel_->setToolTip(tr("GET_STATE answered, timed in the studio every second: the minimum is the link's, "
-                           "larger values include the time the studio was busy"));
+  rttLabel_->setToolTip(
+      tr("GET_STATE answered, timed in the studio every second: the minimum is the link's, "
+         "larger values include the time the studio was busy"));
   if (up || link_->rowsReceived() > 0) {
     const int d = link_->decimationInForce();
     QString rate = d > 0 ? tr("every %1th cycle").arg(d) : tr("off");
     if (d == 2) rate = tr("every 2nd cycle");
     if (d == 1) rate = tr("full rate");
-    telemetryLabel_->setText(tr("%1 · %2 rows · %3 lost").arg(rate).arg(link_->rowsReceived()).arg(link_->rowsLost()));
+    telemetryLabel_->setText(
+        tr("%1 · %2 rows · %3 lost").arg(rate).arg(link_->rowsReceived()).arg(link_->rowsLost()));
   } else {
     telemetryLabel_->setText(QStringLiteral("—"));
   }
   record_->setChecked(link_->recording());
-  record_->setText(link_->recording() ? tr("Stop recording (%1 rows)").arg(link_->recordedRows()) : tr("Record CSV…"));
+  record_->setText(link_->recording() ? tr("Stop recording (%1 rows)").arg(link_->recordedRows())
+                                      : tr("Record CSV…"));
 }
 
 }  // namespace fivebar::ui

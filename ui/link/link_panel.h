@@ -31,11 +31,13 @@ class LinkPanel : public QWidget {
   Q_OBJECT
 
  public:
-  LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocument* doc, QWidget* parent = nullptr);
+  LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocument* doc,
+            QWidget* parent = nullptr);
 
   /// Asked before an upload with the differences (controller -> studio); true uploads. The
   /// default shows a dialog with the table of differences. Tests replace it.
-  using Confirmer = std::function<bool(const std::vector<JsonDifference>& diffs, const QString& summary)>;
+  using Confirmer =
+      std::function<bool(const std::vector<JsonDifference>& diffs, const QString& summary)>;
   void setConfirmer(Confirmer c) { confirm_ = std::move(c); }
 
   /// The differences between what the controller runs and the studio's set (empty when the

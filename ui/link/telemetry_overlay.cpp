@@ -8,7 +8,8 @@ namespace fivebar::ui {
 
 using link::ControllerState;
 
-TelemetryOverlay::TelemetryOverlay(ControllerLink* link, QObject* parent) : QObject(parent), link_(link) {
+TelemetryOverlay::TelemetryOverlay(ControllerLink* link, QObject* parent)
+    : QObject(parent), link_(link) {
   finishTimer_ = new QTimer(this);
   finishTimer_->setSingleShot(true);
   connect(finishTimer_, &QTimer::timeout, this, &TelemetryOverlay::finish);
@@ -84,7 +85,8 @@ void TelemetryOverlay::resolveStart(const TelemetrySample& first) {
       approach_ = 0;
     }
   }
-  if (!before_) note_ = tr("no telemetry before START: the approach, if any, is estimated from the first row");
+  if (!before_)
+    note_ = tr("no telemetry before START: the approach, if any, is estimated from the first row");
 }
 
 void TelemetryOverlay::append(const TelemetrySample& s) {
@@ -129,8 +131,9 @@ void TelemetryOverlay::onRows() {
   const double keep = link_->sampleTime() > 0 ? 0.5 / link_->sampleTime() : 2000;
   for (const auto& s : rows) {
     recent_.push_back(s);
-    while (!recent_.empty() && (static_cast<double>(s.cycle - std::min(s.cycle, recent_.front().cycle)) > keep ||
-                                recent_.size() > kRecentMax))
+    while (!recent_.empty() &&
+           (static_cast<double>(s.cycle - std::min(s.cycle, recent_.front().cycle)) > keep ||
+            recent_.size() > kRecentMax))
       recent_.pop_front();
   }
   if (!active_) return;
@@ -146,13 +149,15 @@ void TelemetryOverlay::finish() {
   active_ = false;
   metrics_ = Metrics{};
   if (trajectory_ && trace_->rows.size() >= 2) {
-    metrics_ = computeMetrics(*trace_, *trajectory_, params_ ? params_->simulation.settle_tolerance : 1e-4);
+    metrics_ = computeMetrics(*trace_, *trajectory_,
+                              params_ ? params_->simulation.settle_tolerance : 1e-4);
   } else {
     metrics_.reason = "no run to measure";
   }
   if (params_ && params_->saturation.mode != SaturationMode::Static) metrics_.t_sat = std::nan("");
   if (endReason_ && *endReason_ != link::StateReason::kRunComplete && !faulted_)
-    incomplete_ = tr("stopped (%1)").arg(QString::fromUtf8(link::stateReasonName(*endReason_).data()));
+    incomplete_ =
+        tr("stopped (%1)").arg(QString::fromUtf8(link::stateReasonName(*endReason_).data()));
   else if (!endReason_ && !faulted_)
     incomplete_ = tr("cut off (link lost)");
   if (faulted_) {

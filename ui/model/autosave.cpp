@@ -24,9 +24,15 @@ Autosave::Autosave(QString dir) : dir_(std::move(dir)) {
   QDir().mkpath(dir_);
 }
 
-QString Autosave::autosavePath() const { return QDir(dir_).filePath("autosave.json"); }
-QString Autosave::markerPath() const { return QDir(dir_).filePath("session.lock"); }
-QString Autosave::cleanExitPath() const { return QDir(dir_).filePath("clean-exit"); }
+QString Autosave::autosavePath() const {
+  return QDir(dir_).filePath("autosave.json");
+}
+QString Autosave::markerPath() const {
+  return QDir(dir_).filePath("session.lock");
+}
+QString Autosave::cleanExitPath() const {
+  return QDir(dir_).filePath("clean-exit");
+}
 
 bool Autosave::hasRecoverable() const {
   const QFileInfo save(autosavePath());

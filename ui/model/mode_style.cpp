@@ -10,20 +10,27 @@ const ModeStyle& modeStyle(const std::string& mode) {
   // Tableau-like hues, distinguishable for the common colour-vision deficiencies when combined
   // with the line styles.
   static const std::map<std::string, ModeStyle> styles{
-      {"linear", {QColor(0x59, 0x59, 0x59), Qt::SolidLine, "linear",
-                  "(a) linear cascade without saturation: the reference behaviour"}},
-      {"saturated", {QColor(0xd6, 0x27, 0x28), Qt::SolidLine, "saturated",
-                     "(b) linear cascade with saturation, no compensation (windup)"}},
-      {"awcs", {QColor(0xff, 0x7f, 0x0e), Qt::DashDotLine, "AWCS",
-                "single-axis anti-windup, eq. (13), (14), on each axis"}},
-      {"awca", {QColor(0x1f, 0x77, 0xb4), Qt::DashLine, "AWCA",
-                "(c) multi-axis anti-windup, eq. (18), (19), (25), gain-scheduled on axis k"}},
-      {"clamping", {QColor(0x2c, 0xa0, 0x2c), Qt::SolidLine, "clamping",
-                    "conditional integration of the PI velocity controller"}},
-      {"backcalc", {QColor(0x94, 0x67, 0xbd), Qt::SolidLine, "back-calc.",
-                    "back-calculation with tracking time constant T_t"}},
-      {"vector", {QColor(0x8c, 0x56, 0x4b), Qt::SolidLine, "vector",
-                  "direction-preserving scaling of u with back-calculation"}},
+      {"linear",
+       {QColor(0x59, 0x59, 0x59), Qt::SolidLine, "linear",
+        "(a) linear cascade without saturation: the reference behaviour"}},
+      {"saturated",
+       {QColor(0xd6, 0x27, 0x28), Qt::SolidLine, "saturated",
+        "(b) linear cascade with saturation, no compensation (windup)"}},
+      {"awcs",
+       {QColor(0xff, 0x7f, 0x0e), Qt::DashDotLine, "AWCS",
+        "single-axis anti-windup, eq. (13), (14), on each axis"}},
+      {"awca",
+       {QColor(0x1f, 0x77, 0xb4), Qt::DashLine, "AWCA",
+        "(c) multi-axis anti-windup, eq. (18), (19), (25), gain-scheduled on axis k"}},
+      {"clamping",
+       {QColor(0x2c, 0xa0, 0x2c), Qt::SolidLine, "clamping",
+        "conditional integration of the PI velocity controller"}},
+      {"backcalc",
+       {QColor(0x94, 0x67, 0xbd), Qt::SolidLine, "back-calc.",
+        "back-calculation with tracking time constant T_t"}},
+      {"vector",
+       {QColor(0x8c, 0x56, 0x4b), Qt::SolidLine, "vector",
+        "direction-preserving scaling of u with back-calculation"}},
   };
   static const ModeStyle unknown{QColor(0x7f, 0x7f, 0x7f), Qt::SolidLine, "?", ""};
   const auto it = styles.find(mode);
@@ -46,7 +53,11 @@ QIcon modeIcon(const std::string& mode) {
   return icon;
 }
 
-QColor referenceColor() { return QColor(0x20, 0x20, 0x20); }
-QColor limitColor() { return QColor(0x80, 0x80, 0x80); }
+QColor referenceColor() {
+  return QColor(0x20, 0x20, 0x20);
+}
+QColor limitColor() {
+  return QColor(0x80, 0x80, 0x80);
+}
 
 }  // namespace fivebar::ui

@@ -20,16 +20,28 @@ struct ModeStyle {
 
 /// The style of a mode (allModes() names); unknown names get a neutral grey.
 const ModeStyle& modeStyle(const std::string& mode);
-inline QColor modeColor(const std::string& mode) { return modeStyle(mode).color; }
-inline QString modeLabel(const std::string& mode) { return modeStyle(mode).label; }
+inline QColor modeColor(const std::string& mode) {
+  return modeStyle(mode).color;
+}
+inline QString modeLabel(const std::string& mode) {
+  return modeStyle(mode).label;
+}
 /// A small filled swatch in the mode's colour (toolbar buttons, menus).
 QIcon modeIcon(const std::string& mode);
 // The studio keys its lanes by name (a lane may be the controller's, not a mode); the core's
 // results carry the enum.
-inline const ModeStyle& modeStyle(AwMode mode) { return modeStyle(name(mode)); }
-inline QColor modeColor(AwMode mode) { return modeStyle(mode).color; }
-inline QString modeLabel(AwMode mode) { return modeStyle(mode).label; }
-inline QIcon modeIcon(AwMode mode) { return modeIcon(name(mode)); }
+inline const ModeStyle& modeStyle(AwMode mode) {
+  return modeStyle(name(mode));
+}
+inline QColor modeColor(AwMode mode) {
+  return modeStyle(mode).color;
+}
+inline QString modeLabel(AwMode mode) {
+  return modeStyle(mode).label;
+}
+inline QIcon modeIcon(AwMode mode) {
+  return modeIcon(name(mode));
+}
 
 /// The colour of the reference trajectory and of limits.
 QColor referenceColor();

@@ -10,7 +10,9 @@
 namespace fivebar::ui {
 namespace {
 
-QString q(const std::string& s) { return QString::fromStdString(s); }
+QString q(const std::string& s) {
+  return QString::fromStdString(s);
+}
 
 const FieldSpec& spec(const char* path) {
   const FieldSpec* f = findFieldSpec(path);
@@ -34,8 +36,9 @@ QString schemaTooltip(const FieldSpec& f, const QString& extra) {
 /// studio adds the label markup, the display unit and scale, the slider span and its scale.
 /// `path` may name a pair's element ("saturation.u_max[0]"); `both` sets both elements of a pair
 /// at once (robot.tau_max: one slider for both motors).
-ParamField number(const char* path, QString group, QString label, QString unit, double scale, double sliderMin,
-                  double sliderMax, bool log, int decimals, QString extra = {}, bool both = false) {
+ParamField number(const char* path, QString group, QString label, QString unit, double scale,
+                  double sliderMin, double sliderMax, bool log, int decimals, QString extra = {},
+                  bool both = false) {
   const std::string key = path;
   const FieldSpec& f = spec(path);
   ParamField r;
@@ -51,19 +54,23 @@ ParamField number(const char* path, QString group, QString label, QString unit, 
   // shows inside it; an unbounded side: 1e6 display units).
   const double step = std::pow(10.0, -decimals), big = 1e6;
   r.spinMin = std::isfinite(f.lo) ? f.lo * scale + (f.loOpen ? step : 0.0) : -big;
-  r.spinMax = std::isfinite(f.hi) ? f.hi * scale - (f.hiOpen ? step : 0.0) : std::max(big, sliderMax);
+  r.spinMax =
+      std::isfinite(f.hi) ? f.hi * scale - (f.hiOpen ? step : 0.0) : std::max(big, sliderMax);
   r.logScale = log;
   r.decimals = decimals;
   r.tooltip = schemaTooltip(f, extra);
   r.get = [key](const ParamSet& p) { return getNumber(p, key); };
-  if (both) r.set = [key](ParamSet& p, double x) { setValue(p, key, nlohmann::json::array({x, x})); };
-  else r.set = [key](ParamSet& p, double x) { setNumber(p, key, x); };
+  if (both)
+    r.set = [key](ParamSet& p, double x) { setValue(p, key, nlohmann::json::array({x, x})); };
+  else
+    r.set = [key](ParamSet& p, double x) { setNumber(p, key, x); };
   if (both) r.get = [key](const ParamSet& p) { return getNumber(p, key + "[0]"); };
   return r;
 }
 
 /// An enum field: the values are the schema's names; the studio adds their labels.
-ParamField choice(const char* path, QString group, QString label, QStringList labels, QString extra = {}) {
+ParamField choice(const char* path, QString group, QString label, QStringList labels,
+                  QString extra = {}) {
   const std::string key = path;
   const FieldSpec& f = spec(path);
   ParamField r;
@@ -102,9 +109,10 @@ std::vector<ParamField> build() {
   v.push_back(number("controller.Ts", C, "T<sub>s</sub>", "ms", 1e3, 0.02, 2, true, 3));
 
   // ---- Anti-windup (eq. 13-25) ----
-  v.push_back(choice("anti_windup.mode", A, "Focus mode", {},
-                     "The mode whose mechanism is drawn and whose saturation and harmonic-balance verdict the "
-                     "status bar shows"));
+  v.push_back(choice(
+      "anti_windup.mode", A, "Focus mode", {},
+      "The mode whose mechanism is drawn and whose saturation and harmonic-balance verdict the "
+      "status bar shows"));
   v.push_back(number("anti_windup.T1", A, "T<sub>1</sub>", "ms", 1e3, 0.5, 100, true, 3));
   v.push_back(number("anti_windup.T2", A, "T<sub>2</sub>", "ms", 1e3, 0.1, 50, true, 3));
   v.push_back(choice("anti_windup.gamma_rest", A, "γ at rest", {"zero (paper)", "last direction"}));
@@ -121,21 +129,26 @@ std::vector<ParamField> build() {
                      "one value for both motors", true));
   {
     // The torque bound as a switch: on = saturation.mode torque (eq. 24), off = static.
-    ParamField f = flag("saturation.mode", S, "Torque bound, eq. (24)",
-                        "on: u_max from tau_max at the current state by eq. (24), u_max = M_x^-1 (G tau_max - "
-                        "C_x xdot - eta_x); u_max then only sets the shape");
+    ParamField f =
+        flag("saturation.mode", S, "Torque bound, eq. (24)",
+             "on: u_max from tau_max at the current state by eq. (24), u_max = M_x^-1 (G tau_max - "
+             "C_x xdot - eta_x); u_max then only sets the shape");
     f.tooltip = schemaTooltip(spec("saturation.mode"), f.tooltip.section('\n', 1));
     f.getFlag = [](const ParamSet& p) { return p.saturation.mode == SaturationMode::Torque; };
-    f.setFlag = [](ParamSet& p, bool on) { p.saturation.mode = on ? SaturationMode::Torque : SaturationMode::Static; };
+    f.setFlag = [](ParamSet& p, bool on) {
+      p.saturation.mode = on ? SaturationMode::Torque : SaturationMode::Static;
+    };
     v.push_back(f);
   }
 
   // ---- Scenario ----
   {
-    ParamField f = choice("scenario.builtin", Sc, "Trajectory",
-                          {"paper's experiment", "mild (no saturation)", "severe overload", "custom segments"},
-                          "The reference trajectory {x_ref, xdot_ref, xddot_ref} (section IV-B): the paper's two-part "
-                          "experiment (Fig. 8, 9), a mild or a severe overload of part 2, or a scenario file");
+    ParamField f =
+        choice("scenario.builtin", Sc, "Trajectory",
+               {"paper's experiment", "mild (no saturation)", "severe overload", "custom segments"},
+               "The reference trajectory {x_ref, xdot_ref, xddot_ref} (section IV-B): the paper's "
+               "two-part "
+               "experiment (Fig. 8, 9), a mild or a severe overload of part 2, or a scenario file");
     f.setChoice = [](ParamSet& p, const QString& s) {
       setValue(p, "scenario.builtin", s.toStdString());
       p.scenario.file.clear();
@@ -145,16 +158,23 @@ std::vector<ParamField> build() {
   v.push_back(number("scenario.speed_factor", Sc, "Speed factor", "×", 1, 0.1, 10, true, 3));
 
   // ---- Plant ----
-  v.push_back(choice("plant.type", P, "Plant", {"ideal (eq. 10)", "model (eq. 5a)", "Bullet multibody"}));
+  v.push_back(
+      choice("plant.type", P, "Plant", {"ideal (eq. 10)", "model (eq. 5a)", "Bullet multibody"}));
   v.push_back(number("plant.T_el", P, "T<sub>el</sub> (real)", "ms", 1e3, 0.1, 20, true, 3));
   v.push_back(number("plant.mismatch.payload", P, "Payload", "kg", 1, 0, 2, false, 3));
-  v.push_back(number("plant.mismatch.crank_mass_scale", P, "Crank masses", "×", 1, 0.25, 3, false, 3));
+  v.push_back(
+      number("plant.mismatch.crank_mass_scale", P, "Crank masses", "×", 1, 0.25, 3, false, 3));
   v.push_back(number("plant.mismatch.rod_mass_scale", P, "Rod masses", "×", 1, 0.25, 3, false, 3));
-  v.push_back(number("plant.mismatch.rotor_inertia_scale", P, "Rotor inertia", "×", 1, 0.25, 3, false, 3));
-  v.push_back(number("plant.mismatch.viscous_active", P, "Motor viscous", "N m s/rad", 1, 0, 0.2, false, 4));
-  v.push_back(number("plant.mismatch.coulomb_active", P, "Motor Coulomb", "N m", 1, 0, 2, false, 3));
-  v.push_back(number("plant.mismatch.viscous_passive", P, "Elbow viscous", "N m s/rad", 1, 0, 0.2, false, 4));
-  v.push_back(number("plant.mismatch.coulomb_passive", P, "Elbow Coulomb", "N m", 1, 0, 2, false, 3));
+  v.push_back(
+      number("plant.mismatch.rotor_inertia_scale", P, "Rotor inertia", "×", 1, 0.25, 3, false, 3));
+  v.push_back(number("plant.mismatch.viscous_active", P, "Motor viscous", "N m s/rad", 1, 0, 0.2,
+                     false, 4));
+  v.push_back(
+      number("plant.mismatch.coulomb_active", P, "Motor Coulomb", "N m", 1, 0, 2, false, 3));
+  v.push_back(number("plant.mismatch.viscous_passive", P, "Elbow viscous", "N m s/rad", 1, 0, 0.2,
+                     false, 4));
+  v.push_back(
+      number("plant.mismatch.coulomb_passive", P, "Elbow Coulomb", "N m", 1, 0, 2, false, 3));
   return v;
 }
 
@@ -179,14 +199,15 @@ QString fieldForError(const QString& errorField) {
   base.remove(index);
   if (findField(base)) return base;
   // The Bullet plant names its own settings (core/sim/bullet_plant.hpp): the mismatch fields.
-  static const QMap<QString, QString> bullet{{"bullet.payload", "plant.mismatch.payload"},
-                                             {"bullet.crank_mass_error", "plant.mismatch.crank_mass_scale"},
-                                             {"bullet.rod_mass_error", "plant.mismatch.rod_mass_scale"},
-                                             {"bullet.rotor_inertia_error", "plant.mismatch.rotor_inertia_scale"},
-                                             {"bullet.motor_viscous", "plant.mismatch.viscous_active"},
-                                             {"bullet.motor_coulomb", "plant.mismatch.coulomb_active"},
-                                             {"bullet.passive_viscous", "plant.mismatch.viscous_passive"},
-                                             {"bullet.passive_coulomb", "plant.mismatch.coulomb_passive"}};
+  static const QMap<QString, QString> bullet{
+      {"bullet.payload", "plant.mismatch.payload"},
+      {"bullet.crank_mass_error", "plant.mismatch.crank_mass_scale"},
+      {"bullet.rod_mass_error", "plant.mismatch.rod_mass_scale"},
+      {"bullet.rotor_inertia_error", "plant.mismatch.rotor_inertia_scale"},
+      {"bullet.motor_viscous", "plant.mismatch.viscous_active"},
+      {"bullet.motor_coulomb", "plant.mismatch.coulomb_active"},
+      {"bullet.passive_viscous", "plant.mismatch.viscous_passive"},
+      {"bullet.passive_coulomb", "plant.mismatch.coulomb_passive"}};
   if (bullet.contains(errorField)) return bullet.value(errorField);
   if (errorField.startsWith("scenario.")) return "scenario.builtin";
   if (errorField.startsWith("bullet.") || errorField.startsWith("plant.")) return "plant.type";
@@ -205,11 +226,14 @@ QString plainLabel(const ParamField& f) {
   return plain;
 }
 
-QStringList paramGroups() { return {"Controller", "Anti-windup", "Saturation", "Scenario", "Plant"}; }
+QStringList paramGroups() {
+  return {"Controller", "Anti-windup", "Saturation", "Scenario", "Plant"};
+}
 
 QString friendlyError(const QString& message) {
   QString out = message;
-  static const QRegularExpression path(R"(\b(controller|anti_windup|saturation|robot|scenario|plant)(\.[A-Za-z0-9_]+)+(\[\d+\])?)");
+  static const QRegularExpression path(
+      R"(\b(controller|anti_windup|saturation|robot|scenario|plant)(\.[A-Za-z0-9_]+)+(\[\d+\])?)");
   // Replace every dotted path that names a field with its plain label.
   QRegularExpressionMatchIterator it = path.globalMatch(message);
   QList<QPair<QString, QString>> repl;

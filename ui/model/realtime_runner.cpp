@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "core/io/param_files.hpp"
 #include "core/common/error.hpp"
+#include "core/io/param_files.hpp"
 
 namespace fivebar::ui {
 
@@ -37,7 +37,9 @@ void RealtimeRunner::configure(const ParamSet& p, const std::vector<std::string>
   emit frame();
 }
 
-void RealtimeRunner::reset() { configure(params_, modes_); }
+void RealtimeRunner::reset() {
+  configure(params_, modes_);
+}
 
 void RealtimeRunner::setSpeed(double speed) {
   speed_ = std::max(0.0, speed);

@@ -77,7 +77,7 @@ class RealtimeRunner : public QObject {
   QTimer timer_;
   QElapsedTimer wall_;
   double speed_ = 1.0;
-  double target_ = 0;     // simulated time the lanes should have reached
+  double target_ = 0;  // simulated time the lanes should have reached
   double rtf_ = 0, fps_ = 0;
   // RTF / fps window
   QElapsedTimer window_;

@@ -4,8 +4,8 @@
 #include <QThread>
 #include <mutex>
 
-#include "core/io/param_files.hpp"
 #include "core/common/error.hpp"
+#include "core/io/param_files.hpp"
 #include "core/sim/simulator.hpp"
 
 namespace fivebar::ui {
@@ -30,13 +30,20 @@ SimulationWorker::~SimulationWorker() {
   pool_.waitForDone();
 }
 
-bool SimulationWorker::outdated(const Job& job) const { return job.gen != gen_.load(); }
+bool SimulationWorker::outdated(const Job& job) const {
+  return job.gen != gen_.load();
+}
 
-void SimulationWorker::cancel() { ++gen_; }
+void SimulationWorker::cancel() {
+  ++gen_;
+}
 
-void SimulationWorker::waitForIdle() { pool_.waitForDone(); }
+void SimulationWorker::waitForIdle() {
+  pool_.waitForDone();
+}
 
-unsigned long long SimulationWorker::submit(const ParamSet& p, const std::vector<std::string>& modes,
+unsigned long long SimulationWorker::submit(const ParamSet& p,
+                                            const std::vector<std::string>& modes,
                                             const Options& options) {
   auto job = std::make_shared<Job>();
   job->gen = ++gen_;
@@ -74,13 +81,14 @@ void SimulationWorker::runGeometry(const std::shared_ptr<Job>& job) {
   if (!outdated(*job)) {
     r.boundary = workspaceBoundary(r.params.robot);
     if (r.error.empty()) try {
-      r.trajectory = std::make_shared<const Trajectory>(Trajectory::fromScenario(r.params.scenario));
-    } catch (const ParamError& e) {
-      r.error = e.what();
-      r.errorField = e.field();
-    } catch (const std::exception& e) {
-      r.error = e.what();
-    }
+        r.trajectory =
+            std::make_shared<const Trajectory>(Trajectory::fromScenario(r.params.scenario));
+      } catch (const ParamError& e) {
+        r.error = e.what();
+        r.errorField = e.field();
+      } catch (const std::exception& e) {
+        r.error = e.what();
+      }
   }
   taskDone(job);
 }
@@ -92,7 +100,8 @@ void SimulationWorker::runAnalysis(const std::shared_ptr<Job>& job) {
     clock.start();
     try {
       analysis::AnalysisOptions o;
-      for (const std::string& m : job->options.analysisModes) o.modes.push_back(parseEnum<AwMode>(m, "mode"));
+      for (const std::string& m : job->options.analysisModes)
+        o.modes.push_back(parseEnum<AwMode>(m, "mode"));
       o.sampled = job->options.sampledLoci;
       // Gamma of eq. (18) from the direction of the last (the overloaded) part of the scenario.
       const Trajectory traj = Trajectory::fromScenario(r.params.scenario);
@@ -118,7 +127,8 @@ void SimulationWorker::runMode(const std::shared_ptr<Job>& job, size_t i) {
     return;
   }
   try {
-    if (!job->result->error.empty()) throw ParamError(job->result->errorField, "a readable scenario", job->result->error);
+    if (!job->result->error.empty())
+      throw ParamError(job->result->errorField, "a readable scenario", job->result->error);
     Simulation sim(job->result->params, parseEnum<AwMode>(run.mode, "mode"));
     sim.run([this, &job] { return outdated(*job); });
     if (!sim.done()) {

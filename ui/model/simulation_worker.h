@@ -25,8 +25,8 @@ class SimulationWorker : public QObject {
   ~SimulationWorker() override;
 
   struct Options {
-    bool analyze = true;         ///< also the frequency-domain analysis of the modes
-    bool sampledLoci = false;    ///< ... with the sampled loci (z = e^{jwTs})
+    bool analyze = true;                     ///< also the frequency-domain analysis of the modes
+    bool sampledLoci = false;                ///< ... with the sampled loci (z = e^{jwTs})
     std::vector<std::string> analysisModes;  ///< empty: the simulated modes
   };
   /// Starts a study of `modes` (in this order; may be empty: analysis only) for `p` and

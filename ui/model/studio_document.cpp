@@ -43,13 +43,17 @@ class ChangeParams : public QUndoCommand {
 
 }  // namespace
 
-bool sameParams(const ParamSet& a, const ParamSet& b) { return toJson(a) == toJson(b); }
-
-StudioDocument::StudioDocument(QObject* parent) : QObject(parent) {
-  connect(&stack_, &QUndoStack::cleanChanged, this, [this](bool clean) { emit modifiedChanged(!clean); });
+bool sameParams(const ParamSet& a, const ParamSet& b) {
+  return toJson(a) == toJson(b);
 }
 
-bool StudioDocument::change(const ParamSet& next, const QString& text, const QString& field, int session) {
+StudioDocument::StudioDocument(QObject* parent) : QObject(parent) {
+  connect(&stack_, &QUndoStack::cleanChanged, this,
+          [this](bool clean) { emit modifiedChanged(!clean); });
+}
+
+bool StudioDocument::change(const ParamSet& next, const QString& text, const QString& field,
+                            int session) {
   if (sameParams(next, params_)) return false;
   stack_.push(new ChangeParams(this, params_, next, text, field, session));
   return true;

@@ -23,7 +23,8 @@ class StudioDocument : public QObject {
   /// Replaces the parameter set by `next` as one undo step named `text`. `field` is the key of
   /// the edited field (empty for several); `session` != 0 merges with the previous command of
   /// the same field and session (a slider drag). Returns false when nothing changed.
-  bool change(const ParamSet& next, const QString& text, const QString& field = {}, int session = 0);
+  bool change(const ParamSet& next, const QString& text, const QString& field = {},
+              int session = 0);
   /// Starts over with `p` (a file was opened, or a restore): clears the history.
   void reset(const ParamSet& p, const QString& path = {});
 

@@ -10,10 +10,10 @@
 
 #include "core/analysis/analysis.hpp"
 #include "core/control/trajectory.hpp"
+#include "core/model/workspace_boundary.hpp"
 #include "core/params/param_set.hpp"
 #include "core/sim/metrics.hpp"
 #include "core/sim/trace.hpp"
-#include "core/model/workspace_boundary.hpp"
 
 namespace fivebar::ui {
 
@@ -30,16 +30,16 @@ struct ModeRun {
 struct StudyResult {
   unsigned long long generation = 0;
   ParamSet params;
-  std::vector<ModeRun> runs;  ///< in the requested order
-  std::shared_ptr<const Trajectory> trajectory;          ///< null when it could not be built
-  std::shared_ptr<const WorkspaceBoundary> boundary;     ///< never null after a run
+  std::vector<ModeRun> runs;                          ///< in the requested order
+  std::shared_ptr<const Trajectory> trajectory;       ///< null when it could not be built
+  std::shared_ptr<const WorkspaceBoundary> boundary;  ///< never null after a run
   /// The frequency-domain analysis (Nyquist loci, -1/N, harmonic balance) of the same set;
   /// null when it failed (analysisError).
   std::shared_ptr<const analysis::AnalysisResult> analysis;
   std::string analysisError;
-  std::string error;       ///< the whole study failed (invalid scenario, ...)
+  std::string error;  ///< the whole study failed (invalid scenario, ...)
   std::string errorField;
-  double elapsedMs = 0;    ///< wall time of the study
+  double elapsedMs = 0;  ///< wall time of the study
   double analysisMs = 0;
   bool cancelled = false;
 };

@@ -15,7 +15,8 @@ ActuationPlot::ActuationPlot(QWidget* parent)
   signals_->addItem(tr("v (out of the saturation)"), static_cast<int>(Signals::AllV));
   signals_->addItem(tr("u (into the saturation)"), static_cast<int>(Signals::AllU));
   signals_->addItem(tr("u and v of all modes"), static_cast<int>(Signals::AllUV));
-  signals_->setToolTip(tr("Which signals to draw: u = input of the saturation, v = sat(u), its output"));
+  signals_->setToolTip(
+      tr("Which signals to draw: u = input of the saturation, v = sat(u), its output"));
   header()->insertWidget(0, signals_);
   connect(signals_, &QComboBox::currentIndexChanged, this, [this] {
     PlotScene s = scene_;
@@ -27,7 +28,9 @@ ActuationPlot::ActuationPlot(QWidget* parent)
   });
 }
 
-void ActuationPlot::setSignals(Signals s) { signals_->setCurrentIndex(signals_->findData(static_cast<int>(s))); }
+void ActuationPlot::setSignals(Signals s) {
+  signals_->setCurrentIndex(signals_->findData(static_cast<int>(s)));
+}
 
 void ActuationPlot::rebuildChannels(const ParamSet& p) {
   clearChannels();
@@ -36,7 +39,8 @@ void ActuationPlot::rebuildChannels(const ParamSet& p) {
   const bool uAll = mode == Signals::AllU || mode == Signals::AllUV;
   const bool uFocus = mode == Signals::FocusU;
   for (int axis = 0; axis < 2; ++axis) {
-    const int cu = axis == 0 ? kUx : kUy, cv = axis == 0 ? kVxSat : kVySat, cm = axis == 0 ? kUmaxX : kUmaxY;
+    const int cu = axis == 0 ? kUx : kUy, cv = axis == 0 ? kVxSat : kVySat,
+              cm = axis == 0 ? kUmaxX : kUmaxY;
     if (vAll) {
       Channel v;
       v.rect = axis;
@@ -58,7 +62,8 @@ void ActuationPlot::rebuildChannels(const ParamSet& p) {
       addChannel(u);
     }
     // The bounds of the focus lane (they vary with the state in torque mode, eq. 24).
-    const bool showLimits = p.saturation.mode == SaturationMode::Torque || p.saturation.u_max[static_cast<size_t>(axis)] < 1e3;
+    const bool showLimits = p.saturation.mode == SaturationMode::Torque ||
+                            p.saturation.u_max[static_cast<size_t>(axis)] < 1e3;
     if (showLimits) {
       for (int sign : {+1, -1}) {
         Channel m;
@@ -76,8 +81,10 @@ void ActuationPlot::rebuildChannels(const ParamSet& p) {
       }
     }
     const double um = p.saturation.u_max[static_cast<size_t>(axis)];
-    if (p.saturation.mode != SaturationMode::Torque && um < 1e3) setValueFloor(axis, -1.1 * um, 1.1 * um);
-    else setValueFloor(axis, 0, 0);
+    if (p.saturation.mode != SaturationMode::Torque && um < 1e3)
+      setValueFloor(axis, -1.1 * um, 1.1 * um);
+    else
+      setValueFloor(axis, 0, 0);
   }
 }
 

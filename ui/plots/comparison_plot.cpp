@@ -1,9 +1,9 @@
 #include "ui/plots/comparison_plot.h"
 
+#include <qcustomplot.h>
 #include <QComboBox>
 #include <QHBoxLayout>
 #include <algorithm>
-#include <qcustomplot.h>
 
 #include "ui/model/mode_style.h"
 
@@ -63,7 +63,9 @@ ComparisonPlot::ComparisonPlot(QWidget* parent)
   });
 }
 
-QString ComparisonPlot::normalizeTo() const { return norm_->currentData().toString(); }
+QString ComparisonPlot::normalizeTo() const {
+  return norm_->currentData().toString();
+}
 
 void ComparisonPlot::setNormalizeTo(const QString& mode) {
   const int i = norm_->findData(mode);
@@ -76,14 +78,16 @@ void ComparisonPlot::setNormalizeTo(const QString& mode) {
 double ComparisonPlot::barValue(int lane, int metric) const {
   if (lane < 0 || lane >= static_cast<int>(values_.size())) return nan();
   const auto& v = values_[static_cast<size_t>(lane)];
-  return metric >= 0 && metric < static_cast<int>(v.size()) ? v[static_cast<size_t>(metric)] : nan();
+  return metric >= 0 && metric < static_cast<int>(v.size()) ? v[static_cast<size_t>(metric)]
+                                                            : nan();
 }
 
 void ComparisonPlot::setScene(const PlotScene& scene) {
   QString previous = norm_->count() ? normalizeTo() : QStringLiteral("saturated");
   norm_->blockSignals(true);
   norm_->clear();
-  for (const auto& l : scene.lanes) norm_->addItem(modeIcon(l.mode), l.label, QString::fromStdString(l.mode));
+  for (const auto& l : scene.lanes)
+    norm_->addItem(modeIcon(l.mode), l.label, QString::fromStdString(l.mode));
   int i = norm_->findData(previous);
   if (i < 0) i = norm_->findData(QStringLiteral("saturated"));
   norm_->setCurrentIndex(std::max(0, i));
@@ -121,16 +125,19 @@ void ComparisonPlot::rebuild() {
   refLane_ = -1;
   QString note;
   for (size_t l = 0; l < nl; ++l)
-    if (QString::fromStdString(scene_.lanes[l].mode) == normalizeTo() && usable(static_cast<int>(l)))
+    if (QString::fromStdString(scene_.lanes[l].mode) == normalizeTo() &&
+        usable(static_cast<int>(l)))
       refLane_ = static_cast<int>(l);
   if (refLane_ < 0) {
     for (size_t l = 0; l < nl && refLane_ < 0; ++l)
-      if (scene_.lanes[l].mode == "awcs" && usable(static_cast<int>(l))) refLane_ = static_cast<int>(l);
+      if (scene_.lanes[l].mode == "awcs" && usable(static_cast<int>(l)))
+        refLane_ = static_cast<int>(l);
     for (size_t l = 0; l < nl && refLane_ < 0; ++l)
       if (usable(static_cast<int>(l))) refLane_ = static_cast<int>(l);
     for (size_t l = 0; l < nl; ++l) {
       const PlotLane& pl = scene_.lanes[l];
-      if (QString::fromStdString(pl.mode) == normalizeTo() && pl.finished && pl.metrics.diverged && refLane_ >= 0)
+      if (QString::fromStdString(pl.mode) == normalizeTo() && pl.finished && pl.metrics.diverged &&
+          refLane_ >= 0)
         note = tr("%1 diverged at t = %2 s: normalized to %3")
                    .arg(pl.label)
                    .arg(pl.metrics.t_diverged, 0, 'f', 3)
@@ -151,15 +158,20 @@ void ComparisonPlot::rebuild() {
     bars->setPen(QPen(pl.color.darker(125), 1));
     bars->setBrush(pl.color);
     QString name = pl.label;
-    if (!pl.error.empty()) name += pl.trace ? QStringLiteral(" (%1)").arg(QString::fromStdString(pl.error)) : tr(" (not run)");
-    else if (pl.metrics.diverged && pl.finished) name += tr(" (diverged)");
-    else if (!pl.finished) name += tr(" (running)");
+    if (!pl.error.empty())
+      name += pl.trace ? QStringLiteral(" (%1)").arg(QString::fromStdString(pl.error))
+                       : tr(" (not run)");
+    else if (pl.metrics.diverged && pl.finished)
+      name += tr(" (diverged)");
+    else if (!pl.finished)
+      name += tr(" (running)");
     bars->setName(name);
     if (!usable(static_cast<int>(l)) || refLane_ < 0) continue;
     const double offset = (static_cast<double>(l) - (drawn - 1) / 2.0) * width_;
     QVector<double> keys, vals;
     for (size_t m = 0; m < nm; ++m) {
-      const double base = metricValue(scene_.lanes[static_cast<size_t>(refLane_)].metrics, names[m]);
+      const double base =
+          metricValue(scene_.lanes[static_cast<size_t>(refLane_)].metrics, names[m]);
       const double v = metricValue(pl.metrics, names[m]);
       const double r = (std::isfinite(v) && std::isfinite(base) && base > 0) ? v / base : nan();
       values_[l][m] = r;
@@ -176,7 +188,8 @@ void ComparisonPlot::rebuild() {
       t->setPadding(QMargins(3, 0, 0, 0));
       t->position->setCoords(static_cast<double>(m) + offset, std::min(r, kCap));
       // Small ratios are the interesting ones (AWCA's distortion area): two significant digits.
-      t->setText(r >= 10 ? QString::number(r, 'f', 0) : (r >= 0.1 ? QString::number(r, 'f', 2) : QString::number(r, 'g', 2)));
+      t->setText(r >= 10 ? QString::number(r, 'f', 0)
+                         : (r >= 0.1 ? QString::number(r, 'f', 2) : QString::number(r, 'g', 2)));
       t->setClipToAxisRect(true);
     }
     bars->setData(keys, vals);
@@ -190,16 +203,20 @@ void ComparisonPlot::rebuild() {
   for (const auto& l : scene_.lanes) running = running || (!l.finished && l.trace);
   QString caption;
   if (refLane_ < 0)
-    caption = running ? tr("The bars appear when the runs have ended.") : tr("No finished run to normalize to.");
+    caption = running ? tr("The bars appear when the runs have ended.")
+                      : tr("No finished run to normalize to.");
   else if (!note.isEmpty())
     caption = note + tr(" (dashed: 1)");
   else
-    caption = tr("Each metric divided by its value for %1 (dashed: 1)").arg(scene_.lanes[static_cast<size_t>(refLane_)].label);
+    caption = tr("Each metric divided by its value for %1 (dashed: 1)")
+                  .arg(scene_.lanes[static_cast<size_t>(refLane_)].label);
   caption_->setText(caption);
-  caption_->setTextColor(note.isEmpty() && refLane_ >= 0 ? QColor(0x30, 0x30, 0x30) : QColor(0xb0, 0x00, 0x00));
-  p->yAxis->setLabel(refLane_ >= 0
-                         ? tr("relative to %1 [–]").arg(scene_.lanes[static_cast<size_t>(refLane_)].label)
-                         : tr("relative [–]"));
+  caption_->setTextColor(note.isEmpty() && refLane_ >= 0 ? QColor(0x30, 0x30, 0x30)
+                                                         : QColor(0xb0, 0x00, 0x00));
+  p->yAxis->setLabel(
+      refLane_ >= 0
+          ? tr("relative to %1 [–]").arg(scene_.lanes[static_cast<size_t>(refLane_)].label)
+          : tr("relative [–]"));
 }
 
 void ComparisonPlot::updateTicks() {
@@ -210,15 +227,18 @@ void ComparisonPlot::updateTicks() {
   for (size_t m = 0; m < names.size(); ++m) {
     QString label = prettyMetricLabel(names[m]);
     if (refLane_ >= 0 && valuesInTicks_) {
-      const auto [v, unit] = display(names[m], metricValue(scene_.lanes[static_cast<size_t>(refLane_)].metrics, names[m]));
-      label += std::isfinite(v) ? QStringLiteral("\n%1 %2").arg(v, 0, 'g', 3).arg(unit) : QStringLiteral("\n—");
+      const auto [v, unit] = display(
+          names[m], metricValue(scene_.lanes[static_cast<size_t>(refLane_)].metrics, names[m]));
+      label += std::isfinite(v) ? QStringLiteral("\n%1 %2").arg(v, 0, 'g', 3).arg(unit)
+                                : QStringLiteral("\n—");
     }
     ticker->addTick(static_cast<double>(m), label);
   }
   p->xAxis->setTicker(ticker);
   p->xAxis->setTickLabelFont(QFont(font().family(), 8));
   // Narrow: the names slanted, so that they do not run into each other.
-  p->xAxis->setTickLabelRotation(width() / static_cast<double>(names.size() + 1) >= kSlantWidth ? 0 : -30);
+  p->xAxis->setTickLabelRotation(
+      width() / static_cast<double>(names.size() + 1) >= kSlantWidth ? 0 : -30);
 }
 
 void ComparisonPlot::resizeEvent(QResizeEvent* event) {
@@ -250,7 +270,8 @@ QString ComparisonPlot::cursorText(double x, double y) const {
   const int n = static_cast<int>(scene_.lanes.size());
   const int l = std::clamp(static_cast<int>(std::floor((x - m) / width_ + n / 2.0)), 0, n - 1);
   const PlotLane& pl = scene_.lanes[static_cast<size_t>(l)];
-  const auto [v, unit] = display(names[static_cast<size_t>(m)], metricValue(pl.metrics, names[static_cast<size_t>(m)]));
+  const auto [v, unit] = display(names[static_cast<size_t>(m)],
+                                 metricValue(pl.metrics, names[static_cast<size_t>(m)]));
   const double r = barValue(l, m);
   return tr("%1, %2\n= %3 %4 (%5×)")
       .arg(pl.label, prettyMetricLabel(names[static_cast<size_t>(m)]))

@@ -3,7 +3,8 @@
 namespace fivebar::ui {
 
 DistortionPlot::DistortionPlot(QWidget* parent)
-    : TimeSeriesPlot("distortion", tr("Distortion d(t), eq. (23) (Fig. 12)"), {tr("d [mm]")}, parent) {
+    : TimeSeriesPlot("distortion", tr("Distortion d(t), eq. (23) (Fig. 12)"), {tr("d [mm]")},
+                     parent) {
   Channel d;
   d.value = [](const Trace::Row& r) { return r[kD] * 1e3; };
   addChannel(d);

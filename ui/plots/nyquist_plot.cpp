@@ -1,10 +1,10 @@
 #include "ui/plots/nyquist_plot.h"
 
+#include <qcustomplot.h>
 #include <QCheckBox>
 #include <QHBoxLayout>
 #include <QMap>
 #include <algorithm>
-#include <qcustomplot.h>
 
 #include "ui/model/mode_style.h"
 
@@ -13,9 +13,13 @@ namespace {
 
 constexpr double kClip = 1e3;  // locus points farther out are not drawn
 
-QString modeName(AwMode m) { return modeLabel(m); }
+QString modeName(AwMode m) {
+  return modeLabel(m);
+}
 
-double minusInvN(double uhatRel) { return -1.0 / analysis::describingFunction(std::max(1.0, uhatRel)); }
+double minusInvN(double uhatRel) {
+  return -1.0 / analysis::describingFunction(std::max(1.0, uhatRel));
+}
 
 }  // namespace
 
@@ -34,13 +38,15 @@ NyquistPlot::NyquistPlot(QWidget* parent)
   setLegendOnTop();
   velocity_ = new QCheckBox(tr("velocity view"), this);
   velocity_->setChecked(true);
-  velocity_->setToolTip(tr("-L_v(jω) around the saturation with the velocity loop only (the paper's Fig. 6)"));
+  velocity_->setToolTip(
+      tr("-L_v(jω) around the saturation with the velocity loop only (the paper's Fig. 6)"));
   full_ = new QCheckBox(tr("full view"), this);
   full_->setChecked(true);
   full_->setToolTip(tr("-L_v(jω) with the position loop K_pos closed as well (dotted)"));
   sampled_ = new QCheckBox(tr("sampled"), this);
-  sampled_->setToolTip(tr("The sampled loci, z = e^{jωTs}: the controller's discrete filters and the plant by "
-                          "zero-order hold"));
+  sampled_->setToolTip(
+      tr("The sampled loci, z = e^{jωTs}: the controller's discrete filters and the plant by "
+         "zero-order hold"));
   header()->insertWidget(0, velocity_);
   header()->insertWidget(1, full_);
   header()->insertWidget(2, sampled_);
@@ -56,7 +62,9 @@ NyquistPlot::NyquistPlot(QWidget* parent)
   });
 }
 
-bool NyquistPlot::sampledLoci() const { return sampled_->isChecked(); }
+bool NyquistPlot::sampledLoci() const {
+  return sampled_->isChecked();
+}
 
 bool NyquistPlot::changedByFrame() const {
   // Only the markers of the reached amplitude move, and only while it grows.
@@ -71,15 +79,17 @@ void NyquistPlot::setScene(const PlotScene& scene) {
   rebuild();
 }
 
-void NyquistPlot::setAnalysis(std::shared_ptr<const analysis::AnalysisResult> a, const QString& error,
-                              bool rebuildNow) {
+void NyquistPlot::setAnalysis(std::shared_ptr<const analysis::AnalysisResult> a,
+                              const QString& error, bool rebuildNow) {
   analysis_ = std::move(a);
   error_ = error;
   if (rebuildNow) rebuild();
 }
 
 double NyquistPlot::reachedAmplitude(int lane) const {
-  if (!analysis_ || lane < 0 || lane >= static_cast<int>(reached_.size()) || !(analysis_->u_max > 0)) return nan();
+  if (!analysis_ || lane < 0 || lane >= static_cast<int>(reached_.size()) ||
+      !(analysis_->u_max > 0))
+    return nan();
   return reached_[static_cast<size_t>(lane)] / analysis_->u_max;
 }
 
@@ -96,11 +106,14 @@ void NyquistPlot::appendRows(int lane, size_t from, size_t to) {
   }
   if (to > from) reached_[static_cast<size_t>(lane)] = m;
   // Redraw the markers when the amplitude moved visibly (0.5 %).
-  const double shown = lane < static_cast<int>(drawn_.size()) ? drawn_[static_cast<size_t>(lane)] : nan();
+  const double shown =
+      lane < static_cast<int>(drawn_.size()) ? drawn_[static_cast<size_t>(lane)] : nan();
   if (!std::isfinite(shown) || std::abs(m - shown) > 5e-3 * std::max(1e-9, shown)) updateMarkers();
 }
 
-void NyquistPlot::laneFinished(int) { updateMarkers(); }
+void NyquistPlot::laneFinished(int) {
+  updateMarkers();
+}
 
 void NyquistPlot::rebuild() {
   rebuilt_ = true;
@@ -176,19 +189,23 @@ void NyquistPlot::rebuild() {
       y << z.imag();
     }
     c->setData(t, x, y, true);
-    if (std::find(legendDone.begin(), legendDone.end(), l.mode) != legendDone.end() || !vel) c->removeFromLegend();
-    else legendDone.push_back(l.mode);
+    if (std::find(legendDone.begin(), legendDone.end(), l.mode) != legendDone.end() || !vel)
+      c->removeFromLegend();
+    else
+      legendDone.push_back(l.mode);
     loci_.push_back(c);
   }
 
   // Intersections of eq. (16).
   auto* stable = new QCPCurve(p->xAxis, p->yAxis);
   stable->setLineStyle(QCPCurve::lsNone);
-  stable->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::black, 1.5), Qt::black, 9));
+  stable->setScatterStyle(
+      QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::black, 1.5), Qt::black, 9));
   stable->removeFromLegend();
   auto* unstable = new QCPCurve(p->xAxis, p->yAxis);
   unstable->setLineStyle(QCPCurve::lsNone);
-  unstable->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::black, 1.5), Qt::white, 9));
+  unstable->setScatterStyle(
+      QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::black, 1.5), Qt::white, 9));
   unstable->removeFromLegend();
   QVector<double> st, sx, sy, ut, ux, uy;
   // The verdicts, grouped by view and outcome: "full: limit cycle ... — linear, saturated".
@@ -201,8 +218,10 @@ void NyquistPlot::rebuild() {
     for (const auto& v : a.verdicts) {
       if (v.sampled != sampled || v.view != view) continue;
       QString outcome;
-      if (!v.applicable) outcome = tr("not applicable");
-      else if (!v.limit_cycle) outcome = tr("no limit cycle");
+      if (!v.applicable)
+        outcome = tr("not applicable");
+      else if (!v.limit_cycle)
+        outcome = tr("no limit cycle");
       else {
         QStringList cycles;
         for (const auto& is : v.intersections)
@@ -248,7 +267,8 @@ void NyquistPlot::updateMarkers() {
     auto* c = new QCPCurve(p->xAxis, p->yAxis);
     c->setProperty("reached", true);
     c->setLineStyle(QCPCurve::lsNone);
-    c->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssDiamond, QPen(scene_.lanes[l].color.darker(140), 1.2),
+    c->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssDiamond,
+                                       QPen(scene_.lanes[l].color.darker(140), 1.2),
                                        scene_.lanes[l].color, 11));
     const double x = std::max(-kClip, minusInvN(std::min(a, 1e4)));
     c->setData({static_cast<double>(l)}, {x}, {0.0}, true);
@@ -300,7 +320,8 @@ QString NyquistPlot::cursorText(double x, double y) const {
       if (d < best) {
         best = d;
         near = tr("%1, %2 view: ω = %3 rad/s")
-                   .arg(modeLabel(c->property("mode").toString().toStdString()), c->property("view").toString())
+                   .arg(modeLabel(c->property("mode").toString().toStdString()),
+                        c->property("view").toString())
                    .arg(it->t, 0, 'f', 1);
       }
     }

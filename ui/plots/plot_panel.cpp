@@ -1,5 +1,6 @@
 #include "ui/plots/plot_panel.h"
 
+#include <qcustomplot.h>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFontDatabase>
@@ -10,7 +11,6 @@
 #include <QToolButton>
 #include <QVBoxLayout>
 #include <algorithm>
-#include <qcustomplot.h>
 
 namespace fivebar::ui {
 namespace {
@@ -58,9 +58,9 @@ PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
   auto* menu = new QMenu(exp);
   for (const QString& fmt : {QStringLiteral("png"), QStringLiteral("pdf"), QStringLiteral("svg")}) {
     menu->addAction(fmt.toUpper() + QStringLiteral("…"), this, [this, fmt] {
-      const QString path = QFileDialog::getSaveFileName(
-          this, tr("Export %1").arg(title_), id_ + "." + fmt,
-          tr("%1 files (*.%2)").arg(fmt.toUpper(), fmt));
+      const QString path =
+          QFileDialog::getSaveFileName(this, tr("Export %1").arg(title_), id_ + "." + fmt,
+                                       tr("%1 files (*.%2)").arg(fmt.toUpper(), fmt));
       if (path.isEmpty()) return;
       QString err;
       if (!exportImage(path, &err)) QMessageBox::warning(this, tr("Export failed"), err);
@@ -101,8 +101,10 @@ PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
   connect(plot_, &QCustomPlot::afterReplot, this, [this] { ++replots_; });
   connect(plot_, &QCustomPlot::afterLayout, this, [this] {
     if (!equalRect_) return;
-    if (autoFit_) fitAll();
-    else keepEqual(equalRect_);
+    if (autoFit_)
+      fitAll();
+    else
+      keepEqual(equalRect_);
   });
   // A click on a legend entry hides or shows its curve.
   connect(plot_, &QCustomPlot::legendClick, this,
@@ -162,7 +164,8 @@ void PlotPanel::setScene(const PlotScene& scene) {
   legendDirty_ = true;
   for (int i = plot_->itemCount() - 1; i >= 0; --i) {
     QCPAbstractItem* item = plot_->item(i);
-    if (std::find(keptItems_.begin(), keptItems_.end(), item) == keptItems_.end()) plot_->removeItem(item);
+    if (std::find(keptItems_.begin(), keptItems_.end(), item) == keptItems_.end())
+      plot_->removeItem(item);
   }
   cursorLines_.clear();
   cursorTexts_.clear();
@@ -201,7 +204,8 @@ void PlotPanel::setLegendOnTop() {
 
 void PlotPanel::updateLegendWrap() {
   // Measuring the entries lays out their text: only after a resize or new entries.
-  if (!legendOnTop_ || (plot_->width() == legendWidth_ && plot_->legend->itemCount() == legendItems_ && !legendDirty_))
+  if (!legendOnTop_ || (plot_->width() == legendWidth_ &&
+                        plot_->legend->itemCount() == legendItems_ && !legendDirty_))
     return;
   legendWidth_ = plot_->width();
   legendItems_ = plot_->legend->itemCount();
@@ -209,14 +213,16 @@ void PlotPanel::updateLegendWrap() {
   QCPLegend* lg = plot_->legend;
   std::vector<int> widths;
   for (int i = 0; i < lg->itemCount(); ++i)
-    if (QCPAbstractLegendItem* item = lg->item(i)) widths.push_back(item->minimumOuterSizeHint().width());
+    if (QCPAbstractLegendItem* item = lg->item(i))
+      widths.push_back(item->minimumOuterSizeHint().width());
   if (widths.empty()) return;
   // The most columns whose widest entries still fit side by side.
   const int avail = plot_->width() - lg->margins().left() - lg->margins().right() - 8;
   int wrap = 1;
   for (int k = static_cast<int>(widths.size()); k > 1; --k) {
     std::vector<int> col(static_cast<size_t>(k), 0);
-    for (size_t i = 0; i < widths.size(); ++i) col[i % static_cast<size_t>(k)] = std::max(col[i % static_cast<size_t>(k)], widths[i]);
+    for (size_t i = 0; i < widths.size(); ++i)
+      col[i % static_cast<size_t>(k)] = std::max(col[i % static_cast<size_t>(k)], widths[i]);
     int total = (k - 1) * lg->columnSpacing();
     for (int c : col) total += c;
     if (total <= avail) {
@@ -346,7 +352,8 @@ bool PlotPanel::eventFilter(QObject* watched, QEvent* event) {
   if (watched == plot_) {
     if (event->type() == QEvent::Leave) onLeave();
     if (event->type() == QEvent::Resize) updateLegendWrap();
-    if (event->type() == QEvent::Wheel || event->type() == QEvent::MouseButtonPress) autoFit_ = false;
+    if (event->type() == QEvent::Wheel || event->type() == QEvent::MouseButtonPress)
+      autoFit_ = false;
   }
   return QWidget::eventFilter(watched, event);
 }
@@ -449,7 +456,8 @@ void PlotPanel::showTimeCursor(double t) {
     QStringList lines{QStringLiteral("t = %1 s").arg(t, 0, 'f', 4)};
     for (int g = 0; g < graphs.size(); ++g) {
       QCPGraph* graph = graphs[g];
-      if (graph->keyAxis() != xa || !graph->visible() || graph->property("nocursor").toBool()) continue;
+      if (graph->keyAxis() != xa || !graph->visible() || graph->property("nocursor").toBool())
+        continue;
       if (graph->data()->isEmpty()) continue;
       auto it = graph->data()->findBegin(t, false);
       if (it == graph->data()->constEnd()) --it;
@@ -489,7 +497,8 @@ bool PlotPanel::exportImage(const QString& path, QString* error, QSize size) {
   if (suffix == "png") {
     ok = plot_->savePng(path, w, h, 2.0);
   } else if (suffix == "pdf") {
-    ok = plot_->savePdf(path, w, h, QCP::epNoCosmetic, QStringLiteral("FIVEBAR Anti-Windup Studio"), title_);
+    ok = plot_->savePdf(path, w, h, QCP::epNoCosmetic, QStringLiteral("FIVEBAR Anti-Windup Studio"),
+                        title_);
   } else if (suffix == "svg") {
     QSvgGenerator gen;
     gen.setFileName(path);

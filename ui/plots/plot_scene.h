@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "core/control/trajectory.hpp"
+#include "core/model/workspace_boundary.hpp"
 #include "core/params/param_set.hpp"
 #include "core/sim/metrics.hpp"
 #include "core/sim/trace.hpp"
-#include "core/model/workspace_boundary.hpp"
 
 namespace fivebar::ui {
 

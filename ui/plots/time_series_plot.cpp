@@ -1,8 +1,8 @@
 #include "ui/plots/time_series_plot.h"
 
+#include <qcustomplot.h>
 #include <algorithm>
 #include <limits>
-#include <qcustomplot.h>
 
 #include "ui/model/mode_style.h"
 
@@ -55,7 +55,8 @@ void TimeSeriesPlot::addReference(int rect, std::function<double(const fivebar::
 }
 
 void TimeSeriesPlot::setValueFloor(int rect, double lo, double hi) {
-  if (rect >= 0 && rect < static_cast<int>(floor_.size())) floor_[static_cast<size_t>(rect)] = {lo, hi};
+  if (rect >= 0 && rect < static_cast<int>(floor_.size()))
+    floor_[static_cast<size_t>(rect)] = {lo, hi};
 }
 
 int TimeSeriesPlot::focus() const {
@@ -116,7 +117,8 @@ void TimeSeriesPlot::setScene(const PlotScene& scene) {
   }
   // Time axis over the whole scenario.
   const double T = scene.trajectory ? scene.trajectory->duration() : 1.0;
-  for (QCPAxisRect* r : rects_) r->axis(QCPAxis::atBottom)->setRange(0, scene.live ? std::min(T, kWindow) : T);
+  for (QCPAxisRect* r : rects_)
+    r->axis(QCPAxis::atBottom)->setRange(0, scene.live ? std::min(T, kWindow) : T);
 }
 
 void TimeSeriesPlot::appendRows(int lane, size_t from, size_t to) {
@@ -162,7 +164,8 @@ TimeSeriesPlot::Extent TimeSeriesPlot::extent(size_t rect) const {
   Extent e = refSeen_[rect];
   const std::vector<bool> fit = lanesToFit();
   for (size_t l = 0; l < seen_[rect].size() && l < fit.size(); ++l)
-    if (fit[l]) e = {std::min(e.first, seen_[rect][l].first), std::max(e.second, seen_[rect][l].second)};
+    if (fit[l])
+      e = {std::min(e.first, seen_[rect][l].first), std::max(e.second, seen_[rect][l].second)};
   e = {std::min(e.first, floor_[rect].first), std::max(e.second, floor_[rect].second)};
   if (!(e.first < e.second)) e = {-1, 1};
   return e;

@@ -19,14 +19,14 @@ class TimeSeriesPlot : public PlotPanel {
   struct Channel {
     int rect = 0;
     RowFn value;
-    QString suffix;          ///< appended to the lane label in the legend ("" = the label)
+    QString suffix;  ///< appended to the lane label in the legend ("" = the label)
     Qt::PenStyle style = Qt::SolidLine;
     bool laneStyle = true;   ///< use the lane's pen style instead of `style`
     double width = 1.0;      ///< > 1 px takes Qt's slow stroker: keep dense curves at 1
     bool focusOnly = false;  ///< only the focus lane (or the first lane without one)
     bool legend = true;
-    QColor color;            ///< valid: this colour instead of the lane's
-    bool extent = true;      ///< counts for the value range (limits do not)
+    QColor color;        ///< valid: this colour instead of the lane's
+    bool extent = true;  ///< counts for the value range (limits do not)
   };
 
   TimeSeriesPlot(QString id, QString title, QStringList valueLabels, QWidget* parent = nullptr);
@@ -65,9 +65,9 @@ class TimeSeriesPlot : public PlotPanel {
   std::vector<QCPAxisRect*> rects_;
   std::vector<std::vector<QCPGraph*>> graphs_;  // [channel][lane], null where not drawn
   using Extent = std::pair<double, double>;
-  Extent extent(size_t rect) const;  // of the references and the lanes to fit
-  std::vector<Extent> refSeen_;                 // per rect: the references
-  std::vector<std::vector<Extent>> seen_;       // per rect, per lane
+  Extent extent(size_t rect) const;        // of the references and the lanes to fit
+  std::vector<Extent> refSeen_;            // per rect: the references
+  std::vector<std::vector<Extent>> seen_;  // per rect, per lane
   std::vector<Extent> floor_;
 };
 

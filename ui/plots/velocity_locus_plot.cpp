@@ -1,9 +1,9 @@
 #include "ui/plots/velocity_locus_plot.h"
 
+#include <qcustomplot.h>
 #include <QComboBox>
 #include <QHBoxLayout>
 #include <algorithm>
-#include <qcustomplot.h>
 
 #include "ui/model/mode_style.h"
 
@@ -12,7 +12,9 @@ namespace {
 
 constexpr double kDecimate = 1e-4;  // m/s
 
-Vec2 velocityError(const Trace::Row& r) { return Vec2(r[kVxRef] - r[kVx], r[kVyRef] - r[kVy]); }
+Vec2 velocityError(const Trace::Row& r) {
+  return Vec2(r[kVxRef] - r[kVx], r[kVyRef] - r[kVy]);
+}
 
 }  // namespace
 
@@ -33,7 +35,9 @@ VelocityLocusPlot::VelocityLocusPlot(QWidget* parent)
   });
 }
 
-int VelocityLocusPlot::part() const { return part_->count() ? part_->currentData().toInt() : -1; }
+int VelocityLocusPlot::part() const {
+  return part_->count() ? part_->currentData().toInt() : -1;
+}
 
 bool VelocityLocusPlot::inPart(const Trace::Row& r) const {
   const int p = part();
@@ -74,7 +78,8 @@ void VelocityLocusPlot::rebuild(bool withData) {
   direction_ = new QCPCurve(p->xAxis, p->yAxis);
   direction_->setPen(QPen(referenceColor(), 1.0, Qt::DashLine));
   direction_->setName(tr("reference direction"));
-  direction_->setData({0, 1}, {-100 * dir_.x(), 100 * dir_.x()}, {-100 * dir_.y(), 100 * dir_.y()}, true);
+  direction_->setData({0, 1}, {-100 * dir_.x(), 100 * dir_.x()}, {-100 * dir_.y(), 100 * dir_.y()},
+                      true);
   for (size_t l = 0; l < scene_.lanes.size(); ++l) {
     if (!scene_.lanes[l].trace) continue;
     auto* c = new QCPCurve(p->xAxis, p->yAxis);
@@ -86,11 +91,13 @@ void VelocityLocusPlot::rebuild(bool withData) {
   markers_ = new QCPCurve(p->xAxis, p->yAxis);
   markers_->removeFromLegend();
   markers_->setLineStyle(QCPCurve::lsNone);
-  markers_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(QColor(0x20, 0x20, 0x20), 1.2), Qt::white, 6));
+  markers_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle,
+                                            QPen(QColor(0x20, 0x20, 0x20), 1.2), Qt::white, 6));
 }
 
 void VelocityLocusPlot::appendRows(int lane, size_t from, size_t to) {
-  if (lane < 0 || lane >= static_cast<int>(loci_.size()) || !loci_[static_cast<size_t>(lane)]) return;
+  if (lane < 0 || lane >= static_cast<int>(loci_.size()) || !loci_[static_cast<size_t>(lane)])
+    return;
   const Trace* tr = scene_.lanes[static_cast<size_t>(lane)].trace;
   to = std::min(to, tr->rows.size());
   QVector<double> t, x, y;

@@ -1,9 +1,9 @@
 #include "ui/plots/workspace_plot.h"
 
+#include <qcustomplot.h>
 #include <QComboBox>
 #include <QHBoxLayout>
 #include <algorithm>
-#include <qcustomplot.h>
 
 #include "core/model/fivebar.hpp"
 #include "ui/model/mode_style.h"
@@ -52,7 +52,9 @@ WorkspacePlot::WorkspacePlot(QWidget* parent)
   });
 }
 
-void WorkspacePlot::setView(View v) { view_->setCurrentIndex(view_->findData(static_cast<int>(v))); }
+void WorkspacePlot::setView(View v) {
+  view_->setCurrentIndex(view_->findData(static_cast<int>(v)));
+}
 
 int WorkspacePlot::mechanismLane() const {
   if (scene_.focusLane >= 0) return scene_.focusLane;
@@ -79,8 +81,10 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
       QImage cells(w.nx, w.ny, QImage::Format_RGB32);
       const QRgb inside = qRgb(0xea, 0xf2, 0xfb), outside = qRgb(0xff, 0xff, 0xff);
       for (int j = 0; j < w.ny; ++j)
-        for (int i = 0; i < w.nx; ++i) cells.setPixel(i, w.ny - 1 - j, w.inside(i, j) ? inside : outside);
-      region_ = QPixmap::fromImage(cells.scaled(4 * w.nx, 4 * w.ny, Qt::IgnoreAspectRatio, Qt::SmoothTransformation));
+        for (int i = 0; i < w.nx; ++i)
+          cells.setPixel(i, w.ny - 1 - j, w.inside(i, j) ? inside : outside);
+      region_ = QPixmap::fromImage(
+          cells.scaled(4 * w.nx, 4 * w.ny, Qt::IgnoreAspectRatio, Qt::SmoothTransformation));
       regionOf_ = &w;
     }
     // One item for all scenes: it keeps its scaled picture while the view's scale stays
@@ -130,18 +134,21 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
   }
   // The mechanism beneath the paths (its rods would hide them).
   const int ml = mechanismLane();
-  links_ = makeCurve(p, QPen(QColor(0x40, 0x40, 0x40, 150), 3.0, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin),
-                     ml >= 0 ? tr("mechanism (%1)").arg(scene.lanes[static_cast<size_t>(ml)].label)
-                             : tr("mechanism"),
-                     true);
+  links_ = makeCurve(
+      p, QPen(QColor(0x40, 0x40, 0x40, 150), 3.0, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin),
+      ml >= 0 ? tr("mechanism (%1)").arg(scene.lanes[static_cast<size_t>(ml)].label)
+              : tr("mechanism"),
+      true);
   links_->setLayer(kLiveLayer);
   joints_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
   joints_->setLayer(kLiveLayer);
   joints_->setLineStyle(QCPCurve::lsNone);
-  joints_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(QColor(0x40, 0x40, 0x40), 1.5), Qt::white, 7));
+  joints_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle,
+                                           QPen(QColor(0x40, 0x40, 0x40), 1.5), Qt::white, 7));
   motors_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
   motors_->setLineStyle(QCPCurve::lsNone);
-  motors_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssSquare, QPen(QColor(0x20, 0x20, 0x20), 1.5),
+  motors_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssSquare,
+                                           QPen(QColor(0x20, 0x20, 0x20), 1.5),
                                            QColor(0xff, 0xc0, 0x00), 13));
   // One path per lane.
   for (size_t l = 0; l < scene.lanes.size(); ++l) {
@@ -155,15 +162,18 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
   effector_->setLayer(kLiveLayer);
   effector_->setLineStyle(QCPCurve::lsNone);
   const QColor ec = ml >= 0 ? scene.lanes[static_cast<size_t>(ml)].color : referenceColor();
-  effector_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::white, 1.5), ec, 11));
+  effector_->setScatterStyle(
+      QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(Qt::white, 1.5), ec, 11));
   markers_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
   markers_->setLayer(kLiveLayer);
   markers_->setLineStyle(QCPCurve::lsNone);
-  markers_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle, QPen(QColor(0x20, 0x20, 0x20), 1.2), Qt::white, 6));
+  markers_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCircle,
+                                            QPen(QColor(0x20, 0x20, 0x20), 1.2), Qt::white, 6));
   diverged_ = makeCurve(p, QPen(Qt::NoPen), tr("diverged"), false);
   diverged_->setLayer(kLiveLayer);
   diverged_->setLineStyle(QCPCurve::lsNone);
-  diverged_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCross, QPen(QColor(0xd6, 0x27, 0x28), 2.5), Qt::NoBrush, 14));
+  diverged_->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssCross,
+                                             QPen(QColor(0xd6, 0x27, 0x28), 2.5), Qt::NoBrush, 14));
 
   // The motors stand still.
   const RobotParams& rp = scene.params.robot;
@@ -172,7 +182,8 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
 }
 
 void WorkspacePlot::appendRows(int lane, size_t from, size_t to) {
-  if (lane < 0 || lane >= static_cast<int>(paths_.size()) || !paths_[static_cast<size_t>(lane)]) return;
+  if (lane < 0 || lane >= static_cast<int>(paths_.size()) || !paths_[static_cast<size_t>(lane)])
+    return;
   const Trace* tr = scene_.lanes[static_cast<size_t>(lane)].trace;
   to = std::min(to, tr->rows.size());
   QVector<double> t, x, y;
@@ -218,7 +229,9 @@ void WorkspacePlot::laneFinished(int lane) {
     t << static_cast<double>(l);
     x << r[kX];
     y << r[kY];
-    if (paths_[l]) paths_[l]->setName(tr("%1 (diverged at t = %2 s)").arg(pl.label).arg(pl.metrics.t_diverged, 0, 'f', 3));
+    if (paths_[l])
+      paths_[l]->setName(
+          tr("%1 (diverged at t = %2 s)").arg(pl.label).arg(pl.metrics.t_diverged, 0, 'f', 3));
   }
   (void)lane;
   if (diverged_) diverged_->setData(t, x, y, true);
@@ -299,9 +312,12 @@ void WorkspacePlot::redrawFrame() {
   QCustomPlot* p = plot();
   const QRectF range(QPointF(p->xAxis->range().lower, p->yAxis->range().lower),
                      QPointF(p->xAxis->range().upper, p->yAxis->range().upper));
-  const bool sameView = isVisible() && range == drawnRange_ && p->size() == drawnSize_ && p->legend->itemCount() > 0;
-  if (sameView && (!autoFitting() || fitBox() == lastFit_)) p->layer(kLiveLayer)->replot();
-  else redraw();
+  const bool sameView =
+      isVisible() && range == drawnRange_ && p->size() == drawnSize_ && p->legend->itemCount() > 0;
+  if (sameView && (!autoFitting() || fitBox() == lastFit_))
+    p->layer(kLiveLayer)->replot();
+  else
+    redraw();
 }
 
 void WorkspacePlot::fitAll() {
@@ -327,7 +343,8 @@ WorkspacePlot::Box WorkspacePlot::fitBox() const {
   for (size_t l = 0; l < scene_.lanes.size(); ++l) {
     const Trace* tr = scene_.lanes[l].trace;
     if (!tr || !fit[l]) continue;
-    for (size_t i = 0; i < tr->rows.size(); i += 16) include(Vec2(tr->rows[i][kX], tr->rows[i][kY]));
+    for (size_t i = 0; i < tr->rows.size(); i += 16)
+      include(Vec2(tr->rows[i][kX], tr->rows[i][kY]));
   }
   const RobotParams& rp = scene_.params.robot;
   if (mode == View::Mechanism || mode == View::Workspace) {

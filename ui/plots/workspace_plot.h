@@ -44,16 +44,16 @@ class WorkspacePlot : public PlotPanel {
   // frame, where a colour map would be rescaled every replot).
   QPixmap region_;
   const WorkspaceBoundary* regionOf_ = nullptr;
-  QCPItemPixmap* shade_ = nullptr;            // kept across scenes (keepItem)
+  QCPItemPixmap* shade_ = nullptr;  // kept across scenes (keepItem)
   const WorkspaceBoundary* shadeOf_ = nullptr;
-  std::vector<QCPCurve*> paths_;       // per lane
-  std::vector<Vec2> lastKept_;         // per lane: decimation
-  QCPCurve* links_ = nullptr;          // A0 - B0 - E - B1 - A1
-  QCPCurve* joints_ = nullptr;         // B0, B1
-  QCPCurve* motors_ = nullptr;         // A0, A1
-  QCPCurve* effector_ = nullptr;       // E
-  QCPCurve* markers_ = nullptr;        // every lane's position at the cursor time
-  QCPCurve* diverged_ = nullptr;       // where lanes diverged
+  std::vector<QCPCurve*> paths_;  // per lane
+  std::vector<Vec2> lastKept_;    // per lane: decimation
+  QCPCurve* links_ = nullptr;     // A0 - B0 - E - B1 - A1
+  QCPCurve* joints_ = nullptr;    // B0, B1
+  QCPCurve* motors_ = nullptr;    // A0, A1
+  QCPCurve* effector_ = nullptr;  // E
+  QCPCurve* markers_ = nullptr;   // every lane's position at the cursor time
+  QCPCurve* diverged_ = nullptr;  // where lanes diverged
   struct Box {
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
     bool operator==(const Box&) const = default;

@@ -40,7 +40,8 @@ NumberEditor::NumberEditor(const ParamField& field, int labelWidth, QWidget* par
   slider_->setPageStep(kSliderSteps / 20);
   slider_->setSingleStep(kSliderSteps / 200);
   slider_->setMinimumWidth(80);
-  slider_->setToolTip(field_.tooltip + (field_.logScale ? tr("\n(logarithmic slider)") : QString()));
+  slider_->setToolTip(field_.tooltip +
+                      (field_.logScale ? tr("\n(logarithmic slider)") : QString()));
 
   spin_ = new QDoubleSpinBox(this);
   spin_->setObjectName("spin_" + field_.key);
@@ -51,7 +52,9 @@ NumberEditor::NumberEditor(const ParamField& field, int labelWidth, QWidget* par
   spin_->setStepType(QAbstractSpinBox::AdaptiveDecimalStepType);
   spin_->setMinimumWidth(84);
   spin_->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
-  spin_->setToolTip(field_.tooltip + tr("\nrange %1 … %2 %3").arg(field_.spinMin).arg(field_.spinMax).arg(field_.unit));
+  spin_->setToolTip(
+      field_.tooltip +
+      tr("\nrange %1 … %2 %3").arg(field_.spinMin).arg(field_.spinMax).arg(field_.unit));
 
   auto* unit = new QLabel(field_.unit, this);
   unit->setMinimumWidth(fontMetrics().horizontalAdvance(QStringLiteral("N m s/rad")) / 2 + 8);
@@ -106,8 +109,10 @@ int NumberEditor::toSlider(double display) const {
 double NumberEditor::fromSlider(int pos) const {
   const double f = static_cast<double>(pos) / kSliderSteps;
   double v;
-  if (field_.logScale) v = field_.sliderMin * std::pow(field_.sliderMax / field_.sliderMin, f);
-  else v = field_.sliderMin + f * (field_.sliderMax - field_.sliderMin);
+  if (field_.logScale)
+    v = field_.sliderMin * std::pow(field_.sliderMax / field_.sliderMin, f);
+  else
+    v = field_.sliderMin + f * (field_.sliderMax - field_.sliderMin);
   // Round to what the spin box shows, so that slider and document agree.
   const double q = std::pow(10.0, field_.decimals);
   return std::round(v * q) / q;
@@ -120,7 +125,9 @@ void NumberEditor::setValue(double si) {
   slider_->setValue(toSlider(display));
 }
 
-double NumberEditor::value() const { return spin_->value() / field_.scale; }
+double NumberEditor::value() const {
+  return spin_->value() / field_.scale;
+}
 
 void NumberEditor::setError(const QString& reason) {
   if (reason == error_) return;

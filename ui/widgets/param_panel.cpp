@@ -13,9 +13,9 @@
 #include <QVBoxLayout>
 #include <algorithm>
 
-#include "core/io/param_files.hpp"
 #include "core/common/error.hpp"
 #include "core/control/trajectory.hpp"
+#include "core/io/param_files.hpp"
 #include "core/model/fivebar.hpp"
 #include "ui/model/mode_style.h"
 #include "ui/model/studio_document.h"
@@ -30,7 +30,8 @@ bool isFriction(const QString& key) {
 
 QString panelStyleSheet() {
   return QStringLiteral(
-      "QFrame[invalid=\"true\"] { border: 2px solid #d62728; border-radius: 4px; background-color: #fff3f2; }"
+      "QFrame[invalid=\"true\"] { border: 2px solid #d62728; border-radius: 4px; background-color: "
+      "#fff3f2; }"
       "QGroupBox { font-weight: bold; margin-top: 8px; }"
       "QGroupBox::title { subcontrol-origin: margin; left: 6px; padding: 0 3px; }");
 }
@@ -59,7 +60,8 @@ QWidget* ParamPanel::buildGroup(const QString& group) {
   // One label column width for the whole panel.
   int labelWidth = 0;
   for (const ParamField& f : paramFields())
-    if (f.kind == FieldKind::Number) labelWidth = std::max(labelWidth, fontMetrics().horizontalAdvance(plainLabel(f)));
+    if (f.kind == FieldKind::Number)
+      labelWidth = std::max(labelWidth, fontMetrics().horizontalAdvance(plainLabel(f)));
   labelWidth = std::min(labelWidth + 6, 110);
 
   for (const ParamField& f : paramFields()) {
@@ -78,7 +80,11 @@ QWidget* ParamPanel::buildGroup(const QString& group) {
               fld->set(p, si);
               if (linkedUmax() && fld->key == "saturation.u_max[0]") p.saturation.u_max[1] = si;
             },
-            tr("Set %1 = %2 %3").arg(plainLabel(*fld)).arg(si * fld->scale, 0, 'g', 4).arg(fld->unit), session);
+            tr("Set %1 = %2 %3")
+                .arg(plainLabel(*fld))
+                .arg(si * fld->scale, 0, 'g', 4)
+                .arg(fld->unit),
+            session);
       });
       if (f.key == "saturation.u_max[1]") {
         linkUmax_ = new QCheckBox(tr("same bound on both axes"), gb);
@@ -91,8 +97,9 @@ QWidget* ParamPanel::buildGroup(const QString& group) {
         connect(linkUmax_, &QCheckBox::toggled, this, [this](bool on) {
           if (on && doc_->params().saturation.u_max[0] != doc_->params().saturation.u_max[1]) {
             const double x = doc_->params().saturation.u_max[0];
-            tryChange("saturation.u_max[1]", [x](ParamSet& p) { p.saturation.u_max[1] = x; },
-                      tr("Link the saturation bounds"));
+            tryChange(
+                "saturation.u_max[1]", [x](ParamSet& p) { p.saturation.u_max[1] = x; },
+                tr("Link the saturation bounds"));
           }
           if (auto* yEditor = numbers_.value("saturation.u_max[1]")) yEditor->setEnabled(!on);
           emit linkedUmaxChanged(on);
@@ -125,7 +132,9 @@ QWidget* ParamPanel::buildGroup(const QString& group) {
       for (int i = 0; i < f.choices.size(); ++i) {
         if (f.key == "anti_windup.mode") {
           const std::string m = f.choices[i].toStdString();
-          const QString shown = modeLabel(m) == f.choices[i] ? modeLabel(m) : modeLabel(m) + " (" + f.choices[i] + ")";
+          const QString shown = modeLabel(m) == f.choices[i]
+                                    ? modeLabel(m)
+                                    : modeLabel(m) + " (" + f.choices[i] + ")";
           combo->addItem(modeIcon(m), shown, f.choices[i]);
           combo->setItemData(i, modeStyle(m).description, Qt::ToolTipRole);
         } else {
@@ -139,8 +148,9 @@ QWidget* ParamPanel::buildGroup(const QString& group) {
       connect(combo, &QComboBox::activated, this, [this, key, combo] {
         const ParamField* fld = findField(key);
         const QString value = combo->currentData().toString();
-        tryChange(key, [fld, value](ParamSet& p) { fld->setChoice(p, value); },
-                  tr("Set %1 = %2").arg(plainLabel(*fld), value));
+        tryChange(
+            key, [fld, value](ParamSet& p) { fld->setChoice(p, value); },
+            tr("Set %1 = %2").arg(plainLabel(*fld), value));
       });
     } else {
       auto* check = new QCheckBox(f.label, row);
@@ -150,8 +160,9 @@ QWidget* ParamPanel::buildGroup(const QString& group) {
       grid->addWidget(check, 0, 0, 1, 2);
       connect(check, &QCheckBox::clicked, this, [this, key](bool on) {
         const ParamField* fld = findField(key);
-        tryChange(key, [fld, on](ParamSet& p) { fld->setFlag(p, on); },
-                  tr("%1 %2").arg(on ? tr("Enable") : tr("Disable"), plainLabel(*fld)));
+        tryChange(
+            key, [fld, on](ParamSet& p) { fld->setFlag(p, on); },
+            tr("%1 %2").arg(on ? tr("Enable") : tr("Disable"), plainLabel(*fld)));
       });
     }
     grid->addWidget(err, 1, 0, 1, 2);
@@ -169,14 +180,17 @@ QWidget* ParamPanel::buildGroup(const QString& group) {
       scenarioFile_->setMinimumWidth(60);
       auto* open = new QToolButton(gb);
       open->setText(tr("Open…"));
-      open->setToolTip(tr("Read a scenario file ({\"format\": \"fivebar-scenario\", ...}); it overrides the "
-                          "built-in trajectory"));
+      open->setToolTip(
+          tr("Read a scenario file ({\"format\": \"fivebar-scenario\", ...}); it overrides the "
+             "built-in trajectory"));
       connect(open, &QToolButton::clicked, this, &ParamPanel::chooseScenarioFile);
       clearFile_ = new QToolButton(gb);
       clearFile_->setText(tr("✕"));
       clearFile_->setToolTip(tr("Back to the built-in trajectory"));
       connect(clearFile_, &QToolButton::clicked, this, [this] {
-        tryChange("scenario.builtin", [](ParamSet& p) { p.scenario.file.clear(); }, tr("Use the built-in trajectory"));
+        tryChange(
+            "scenario.builtin", [](ParamSet& p) { p.scenario.file.clear(); },
+            tr("Use the built-in trajectory"));
       });
       fileRow->addWidget(label);
       fileRow->addWidget(scenarioFile_, 1);
@@ -193,24 +207,28 @@ void ParamPanel::chooseScenarioFile() {
                                                     tr("Scenario files (*.json);;All files (*)"));
   if (path.isEmpty()) return;
   const std::string file = path.toStdString();
-  tryChange("scenario.builtin", [file](ParamSet& p) { p.scenario.file = file; },
-            tr("Scenario file %1").arg(QFileInfo(path).fileName()));
+  tryChange(
+      "scenario.builtin", [file](ParamSet& p) { p.scenario.file = file; },
+      tr("Scenario file %1").arg(QFileInfo(path).fileName()));
 }
 
-bool ParamPanel::linkedUmax() const { return linkUmax_ && linkUmax_->isChecked(); }
+bool ParamPanel::linkedUmax() const {
+  return linkUmax_ && linkUmax_->isChecked();
+}
 
 void ParamPanel::setLinkedUmax(bool on) {
   if (linkUmax_) linkUmax_->setChecked(on);
 }
 
 QString ParamPanel::describe(const ParamField& f, const ParamSet& p) const {
-  if (f.kind == FieldKind::Number) return QString::number(f.get(p) * f.scale, 'g', 4) + " " + f.unit;
+  if (f.kind == FieldKind::Number)
+    return QString::number(f.get(p) * f.scale, 'g', 4) + " " + f.unit;
   if (f.kind == FieldKind::Choice) return f.getChoice(p);
   return f.getFlag(p) ? tr("on") : tr("off");
 }
 
-bool ParamPanel::tryChange(const QString& key, const std::function<void(ParamSet&)>& mutate, const QString& text,
-                           int session) {
+bool ParamPanel::tryChange(const QString& key, const std::function<void(ParamSet&)>& mutate,
+                           const QString& text, int session) {
   if (syncing_) return false;
   ParamSet next = doc_->params();
   mutate(next);
@@ -325,7 +343,8 @@ void ParamPanel::syncFromDocument() {
   if (auto* y = numbers_.value("saturation.u_max[1]")) y->setEnabled(!linkedUmax());
   const bool file = !p.scenario.file.empty();
   if (scenarioFile_) {
-    scenarioFile_->setText(file ? QFileInfo(QString::fromStdString(p.scenario.file)).fileName() : tr("— (built-in)"));
+    scenarioFile_->setText(file ? QFileInfo(QString::fromStdString(p.scenario.file)).fileName()
+                                : tr("— (built-in)"));
     scenarioFile_->setToolTip(QString::fromStdString(p.scenario.file));
     clearFile_->setEnabled(file);
   }

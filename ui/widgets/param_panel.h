@@ -37,8 +37,8 @@ class ParamPanel : public QWidget {
   /// Applies `mutate` to a copy of the document's set, validates it and, if valid, makes it an
   /// undo step. Otherwise marks `key`'s editor (and the field the error names). Returns true
   /// when applied.
-  bool tryChange(const QString& key, const std::function<void(ParamSet&)>& mutate, const QString& text,
-                 int session = 0);
+  bool tryChange(const QString& key, const std::function<void(ParamSet&)>& mutate,
+                 const QString& text, int session = 0);
 
   NumberEditor* numberEditor(const QString& key) const { return numbers_.value(key); }
   QComboBox* choiceEditor(const QString& key) const { return choices_.value(key); }
