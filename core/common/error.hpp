@@ -21,13 +21,16 @@ class ParamError : public Error {
               (detail.empty() ? "" : " (" + detail + ")")),
         field_(std::move(field)),
         bound_(std::move(bound)),
-        value_(std::move(value)) {}
+        value_(std::move(value)),
+        detail_(std::move(detail)) {}
   const std::string& field() const { return field_; }
   const std::string& bound() const { return bound_; }
   const std::string& value() const { return value_; }
+  /// Why the bound holds, or where the value came from ("eq. (14) needs 0 < T2 < T1").
+  const std::string& detail() const { return detail_; }
 
  private:
-  std::string field_, bound_, value_;
+  std::string field_, bound_, value_, detail_;
 };
 
 /// A pose that the kinematics cannot serve: out of reach, or too close to a singularity.

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <map>
+#include <regex>
 #include <stdexcept>
 
 #include "core/common/error.hpp"
@@ -273,9 +275,45 @@ std::string exportParams(const ParamSet& p, const std::string& format) {
   return yamlFromTree(tree, header);
 }
 
+namespace {
+
+std::string withLine(const ParamError& e, int line) {
+  const std::string at = "yaml line " + std::to_string(line);
+  return e.detail().empty() ? at : e.detail() + "; " + at;
+}
+
+}  // namespace
+
 ParamSet importParams(const std::string& text, const std::string& format) {
   if (format == "json") return importTree(parseJsonText(text));
-  if (format == "yaml") return importTree(treeFromYaml(text));
+  if (format == "yaml") {
+    std::map<std::string, int> lines;
+    const json tree = treeFromYaml(text, &lines);
+    try {
+      return importTree(tree);
+    } catch (const ParamError& e) {
+      // A type or bound error found after parsing: name the line the field was written on.
+      // The YAML holds the ROS 2 shape: "robot.masses[2].m" is written as "robot.masses.m[2]",
+      // "scenario.segments[1].to" as "scenario.segments.to_x[1]" and "...to_y[1]".
+      const std::string f = e.field();
+      std::vector<std::string> candidates{f};
+      static const std::regex listField(R"(^(.*)\[(\d+)\]\.([A-Za-z_]+)(\[\d+\])?$)");
+      std::smatch m;
+      if (std::regex_match(f, m, listField)) {
+        for (const char* suffix : {"", "_x", "_y"})
+          candidates.push_back(m[1].str() + "." + m[3].str() + suffix + "[" + m[2].str() + "]");
+      }
+      const std::string noIndex = std::regex_replace(f, std::regex(R"(\[\d+\])"), "");
+      candidates.push_back(noIndex);
+      for (const std::string& c : candidates)
+        if (const auto it = lines.find(c); it != lines.end())
+          throw ParamError(e.field(), e.bound(), e.value(), withLine(e, it->second));
+      for (const auto& [path, line] : lines)  // robot.A[0] -> robot.A.x[0]
+        if (path.rfind(noIndex + ".", 0) == 0 || path.rfind(noIndex + "[", 0) == 0)
+          throw ParamError(e.field(), e.bound(), e.value(), withLine(e, line));
+      throw;
+    }
+  }
   throw ParamError("format", "one of json, yaml", "\"" + format + "\"");
 }
 

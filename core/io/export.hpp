@@ -14,6 +14,7 @@
 //           coefficient check against c2d, and the Nyquist loci of eq. (15), (16).
 // Every export carries kExportFormatVersion, the units and paramsHash of the set it came from.
 
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -73,6 +74,8 @@ std::string yamlFromTree(const nlohmann::json& tree, const std::string& header_c
 /// The inverse: parses a ROS 2 parameter file with yaml-cpp (typing scalars as ROS 2 does, see
 /// export_yaml.cpp) and rebuilds the nested arrays. Throws ParamError naming the field and the
 /// line (or "yaml line N").
-nlohmann::json treeFromYaml(const std::string& text);
+/// `lines` (if given) receives the line of every parameter path read, in the file's flattened
+/// ROS shape ("controller.Ts", "robot.masses.m[2]").
+nlohmann::json treeFromYaml(const std::string& text, std::map<std::string, int>* lines = nullptr);
 
 }  // namespace fivebar

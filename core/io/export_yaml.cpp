@@ -421,6 +421,7 @@ class TreeBuilder final : public YAML::EventHandler {
       throw ParamError(slotPath(), "a value of at most " + std::to_string(kMaxScalar) + " bytes",
                        std::to_string(value.size()) + " bytes, starting " + shown(value),
                        lineOf(m));
+    if (level() >= 3 && !stack_.back().map) lines_.emplace(slotPath(), m.line + 1);
     add(tag == "?" ? plainScalar(value, slotPath(), m) : json(value));
   }
 
@@ -438,6 +439,8 @@ class TreeBuilder final : public YAML::EventHandler {
   void OnMapEnd() override { close(); }
 
   const json& root() const { return root_; }
+  /// The line of every parameter path read ("controller.Ts", "robot.masses.m[2]").
+  const std::map<std::string, int>& lines() const { return lines_; }
   /// The parameter path of the innermost flow collection still open ("" if none): a syntax
   /// error inside "[...]" is an error of that parameter.
   std::string openFlowPath() const {
@@ -498,6 +501,7 @@ class TreeBuilder final : public YAML::EventHandler {
                        "a second " + shown(key),
                        lineOf(m) + ", the first on line " + std::to_string(first->second));
     f.keyLines.emplace(key, m.line + 1);
+    if (level() >= 3) lines_.emplace(path, m.line + 1);
     f.hasKey = true;
     f.key = key;
     f.keyMark = m;
@@ -547,6 +551,7 @@ class TreeBuilder final : public YAML::EventHandler {
   }
 
   std::vector<Frame> stack_;
+  std::map<std::string, int> lines_;
   json root_;
   int documents_ = 0;
 };
@@ -563,7 +568,7 @@ std::string yamlFromTree(const json& tree, const std::string& header_comment) {
   return out.str();
 }
 
-json treeFromYaml(const std::string& text) {
+json treeFromYaml(const std::string& text, std::map<std::string, int>* lines) {
   std::istringstream in(text);
   TreeBuilder b;
   try {
@@ -584,6 +589,7 @@ json treeFromYaml(const std::string& text) {
   const json& node = root.begin().value();
   if (!node.contains("ros__parameters"))
     throw ParamError("yaml line 1", "\"ros__parameters:\" indented below the node", "nothing");
+  if (lines) *lines = b.lines();
   return unrosify(node.at("ros__parameters"));
 }
 

@@ -267,5 +267,44 @@ TEST(YamlImport, AHugeValueIsNotEchoed) {
   EXPECT_LT(k.field().size(), 100u);
 }
 
+// A type or bound error found after parsing names the line the field is written on, also for
+// the ROS 2 shape's flattened arrays (robot.masses[1].m is written as robot.masses.m[1]).
+TEST(YamlImport, ErrorsAfterParsingNameTheLine) {
+  const std::string y = exportParams(ParamSet{}, "yaml");
+  const auto lineOf = [&](const std::string& needle) {
+    const size_t at = y.find(needle);
+    return 1 + std::count(y.begin(), y.begin() + static_cast<long>(at), '\n');
+  };
+  const std::string ts = "      Ts: 0.00025";
+  ASSERT_NE(y.find(ts), std::string::npos);
+  std::string bad = y;
+  bad.replace(bad.find(ts), ts.size(), "      Ts: fast");
+  ParamError e = importError(bad);
+  EXPECT_EQ(e.field(), "controller.Ts");
+  EXPECT_NE(std::string(e.what()).find("yaml line " + std::to_string(lineOf(ts))),
+            std::string::npos)
+      << e.what();
+  // A bound: T2 >= T1.
+  const std::string t2 = "      T2: 0.00175";
+  ASSERT_NE(y.find(t2), std::string::npos);
+  bad = y;
+  bad.replace(bad.find(t2), t2.size(), "      T2: 0.5");
+  e = importError(bad);
+  EXPECT_EQ(e.field(), "anti_windup.T2");
+  EXPECT_NE(std::string(e.what()).find("yaml line " + std::to_string(lineOf(t2))),
+            std::string::npos)
+      << e.what();
+  // A flattened array: the masses' m.
+  const size_t m = y.find("        m: [0.2,");
+  ASSERT_NE(m, std::string::npos);
+  bad = y;
+  bad.replace(m, std::string("        m: [0.2,").size(), "        m: [-1.0,");
+  e = importError(bad);
+  EXPECT_EQ(e.field(), "robot.masses[0].m");
+  EXPECT_NE(std::string(e.what()).find("yaml line " + std::to_string(lineOf("        m: ["))),
+            std::string::npos)
+      << e.what();
+}
+
 }  // namespace
 }  // namespace fivebar

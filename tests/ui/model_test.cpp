@@ -39,8 +39,14 @@ TEST(ParamFields, EveryFieldReadsWhatItWrites) {
     EXPECT_FALSE(f.tooltip.isEmpty()) << f.key.toStdString();
     EXPECT_TRUE(paramGroups().contains(f.group)) << f.key.toStdString();
   }
-  // The tooltips name the equations of the paper.
-  EXPECT_TRUE(findField("controller.D")->tooltip.startsWith("D: damping of the cascade, eq. (12)"));
+  // The tooltips are the schema's: the path, the meaning, the equation of the paper, the bound.
+  const QString d = findField("controller.D")->tooltip;
+  EXPECT_TRUE(d.startsWith("controller.D: damping of the cascade")) << d.toStdString();
+  EXPECT_TRUE(d.contains("(eq. (12))") && d.contains("in [0.05, 10]")) << d.toStdString();
+  EXPECT_TRUE(findField("anti_windup.T2")->tooltip.contains("< anti_windup.T1"));
+  // The domain of a number editor is the schema's bound (in display units: T1 in ms).
+  EXPECT_DOUBLE_EQ(findField("anti_windup.T1")->spinMax, 10e3);
+  EXPECT_DOUBLE_EQ(findField("controller.D")->spinMin, 0.05);
   EXPECT_TRUE(findField("anti_windup.T1")->tooltip.contains("eq. (14)"));
   EXPECT_TRUE(findField("saturation.mode")->tooltip.contains("eq. (24)"));
   // Time constants use logarithmic sliders.
