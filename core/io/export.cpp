@@ -22,8 +22,7 @@ using nlohmann::json;
 namespace export_detail {
 
 std::string show(const json& v) {
-  std::string s = v.dump();
-  return s.size() > 60 ? s.substr(0, 57) + "..." : s;
+  return shortJson(v);
 }
 
 std::string unitOf(const std::string& path) {
@@ -88,40 +87,6 @@ void compareTree(const json& expected, const json& got, const std::string& path)
     return;
   }
   if (expected != got) throw ParamError(path, show(expected), show(got));
-}
-
-std::string lineCol(const std::string& text, size_t byte) {
-  size_t line = 1, col = 1;
-  for (size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return "line " + std::to_string(line) + ", column " + std::to_string(col);
-}
-
-json parseJsonText(const std::string& text) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    std::string msg = e.what();
-    const auto p = msg.find("]: ");
-    throw ParamError("json", "valid JSON",
-                     "a syntax error at " + lineCol(text, e.byte > 0 ? e.byte - 1 : 0),
-                     p == std::string::npos ? msg : msg.substr(p + 3));
-  } catch (const json::out_of_range&) {
-    // A number beyond the range of a double: the parameter reader names its field.
-    try {
-      (void)paramsFromText(text, "json");
-    } catch (const ParamError&) {
-      throw;
-    } catch (const std::exception&) {
-    }
-    throw ParamError("json", "finite numbers", "a number beyond the range of a double");
-  }
 }
 
 /// The studio's tree plus an optional "export" key: checks the key's format and version,
@@ -285,7 +250,7 @@ std::string withLine(const ParamError& e, int line) {
 }  // namespace
 
 ParamSet importParams(const std::string& text, const std::string& format) {
-  if (format == "json") return importTree(parseJsonText(text));
+  if (format == "json") return importTree(parseJsonText(text, "json"));
   if (format == "yaml") {
     std::map<std::string, int> lines;
     const json tree = treeFromYaml(text, &lines);

@@ -199,6 +199,10 @@ ParamSet paramsFromJson(const json& j) {
   return p;
 }
 
+std::string shortJson(const json& v) {
+  return show(v);
+}
+
 ParamSet paramsFromText(const std::string& text, const std::string& source) {
   return paramsFromJson(parseJsonText(text, source));
 }

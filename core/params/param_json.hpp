@@ -23,6 +23,10 @@ ParamSet paramsFromText(const std::string& text, const std::string& source = "pa
 /// `source`, the line and the column (and the field, for a number).
 nlohmann::json parseJsonText(const std::string& text, const std::string& source);
 
+/// A JSON value shortened for a message: at most 60 characters, and never a deep or large value
+/// dumped whole (containers show their first elements; no recursion into nested ones).
+std::string shortJson(const nlohmann::json& v);
+
 /// Canonical text of a parameter set (sorted keys, fixed number format) and its SHA-256 hash
 /// (hex) — what exports and the controller link call "the hash of the parameter set".
 std::string canonicalText(const ParamSet& p);
