@@ -39,6 +39,10 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
   add_subdirectory(app)
 endif()
+# The robustness suite against bad input (tests/robustness, label robustness).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/robustness/CMakeLists.txt)
+  add_subdirectory(robustness)
+endif()
 # libFuzzer targets (clang, -DFIVEBAR_FUZZ=ON): scripts/fuzz builds and runs them.
 if(FIVEBAR_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)

@@ -1,5 +1,6 @@
 // The octave export: the script's literals are the core's coefficients; where Octave (with the
 // control package) is installed, the script runs and its own checks pass.
+#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <regex>
@@ -90,7 +91,10 @@ TEST(ExportOctave, ScriptHoldsTheCoresCoefficients) {
 }
 
 TEST(ExportOctave, ScriptRunsInOctave) {
+  // CI installs Octave and sets FIVEBAR_REQUIRE_OCTAVE=1: there a missing Octave fails the test.
+  const bool required = std::getenv("FIVEBAR_REQUIRE_OCTAVE") != nullptr;
   if (!test::haveCommand("octave")) {
+    if (required) FAIL() << "FIVEBAR_REQUIRE_OCTAVE is set but Octave is not installed";
     std::cout << "[ octave export ] Octave is not installed: checked the script's text only "
                  "(ExportOctave.ScriptHoldsTheCoresCoefficients)\n";
     GTEST_SKIP()
@@ -98,10 +102,14 @@ TEST(ExportOctave, ScriptRunsInOctave) {
   }
   const fs::path root = test::scratchDir();
   if (shell("octave --no-gui -q --no-history --eval \"pkg load control\" > " +
-            quote(root / "pkg.log") + " 2>&1") != 0)
+            quote(root / "pkg.log") + " 2>&1") != 0) {
+    if (required)
+      FAIL() << "FIVEBAR_REQUIRE_OCTAVE is set but Octave has no control package\n"
+             << test::readText(root / "pkg.log");
     GTEST_SKIP()
         << "Octave has no control package (apt-get install octave-control): checked the text only\n"
         << test::readText(root / "pkg.log");
+  }
   for (const std::string disc : {"tustin", "backward_euler"}) {
     const fs::path dir = root / disc;
     fs::create_directories(dir);
