@@ -42,11 +42,11 @@ int doAnalyze(const AnalyzeOpts& o) {
   if (!o.json.empty()) {
     nlohmann::json j = analysis::toJson(r);
     j["params_hash"] = paramsHash(p);
-    writeFileAtomic(o.json, j.dump(2) + "\n");
+    writeFileAtomic(o.json, j.dump(2) + "\n", {o.params});
     std::cout << "\nwrote " << o.json << "\n";
   }
   if (!o.loci.empty()) {
-    writeFileAtomic(o.loci, analysis::lociCsv(r));
+    writeFileAtomic(o.loci, analysis::lociCsv(r), {o.params});
     std::cout << (o.json.empty() ? "\n" : "") << "wrote " << o.loci << "\n";
   }
   return kExitOk;

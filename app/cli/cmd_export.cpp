@@ -3,6 +3,7 @@
 
 #include "app/cli/command.hpp"
 #include "core/common/error.hpp"
+#include "core/io/atomic_file.hpp"
 #include "core/io/export.hpp"
 #include "core/io/param_files.hpp"
 #include "core/params/param_json.hpp"
@@ -20,10 +21,10 @@ struct ImportOpts {
 int doExport(const ExportOpts& o) {
   const ParamSet p = loadParams(o.params);
   const std::string text = exportParams(p, o.format);
-  if (o.out.empty() || o.out == "-") {
+  if (o.out.empty() || isStdoutName(o.out)) {
     std::cout << text;
   } else {
-    writeFileAtomic(o.out, text);
+    writeFileAtomic(o.out, text, inputsOf(o.params, p));
     std::cout << "exported " << o.format << " to " << o.out << " (parameter set hash "
               << paramsHash(p) << ")\n";
   }
@@ -32,10 +33,10 @@ int doExport(const ExportOpts& o) {
 
 int doImport(const ImportOpts& o) {
   const ParamSet p = importParams(readTextFile(o.in), o.format);
-  if (o.out.empty() || o.out == "-") {
+  if (o.out.empty() || isStdoutName(o.out)) {
     std::cout << toJson(p).dump(2) << "\n";
   } else {
-    writeParamsFile(o.out, p);
+    writeParamsFile(o.out, p, {o.in});
     std::cout << "imported " << o.in << " to " << o.out << " (parameter set hash " << paramsHash(p)
               << ")\n";
   }

@@ -7,6 +7,7 @@
 
 #include "app/cli/command.hpp"
 #include "core/common/error.hpp"
+#include "core/io/atomic_file.hpp"
 #include "core/io/param_files.hpp"
 #include "core/io/trace_file.hpp"
 #include "core/params/param_json.hpp"
@@ -72,13 +73,25 @@ int doParams(const ParamsOpts& o) {
 int doRun(const RunOpts& o) {
   ParamSet p = loadParams(o.params);
   applyScenario(p, o.scenario);
+  // The outputs are checked (and their temporaries created) before the run: a refused target
+  // costs no simulation.
+  const std::vector<std::string> inputs = inputsOf(o.params, p);
+  AtomicFile traceFile, metricsFile;
+  if (!o.trace.empty()) traceFile.open(o.trace, inputs);
+  if (!o.metrics.empty()) metricsFile.open(o.metrics, inputs);
   RunResult r = simulate(withScenarioInlined(p), modeOption(o.mode), plantOption(o.plant));
-  if (!o.trace.empty()) writeTraceCsv(o.trace, r.trace);
+  if (traceFile.isOpen()) {
+    traceFile.write(r.trace.csv());
+    traceFile.commit();
+  }
   const nlohmann::json mj = {{"mode", r.mode},
                              {"plant", r.plant},
                              {"params_hash", paramsHash(p)},
                              {"metrics", toJson(r.metrics)}};
-  if (!o.metrics.empty()) writeFileAtomic(o.metrics, mj.dump(2) + "\n");
+  if (metricsFile.isOpen()) {
+    metricsFile.write(mj.dump(2) + "\n");
+    metricsFile.commit();
+  }
   std::cout << "mode " << r.mode << ", plant " << r.plant << ", " << r.trace.size() << " samples\n";
   if (r.metrics.diverged) {
     std::cout << "DIVERGED: " << r.metrics.reason << "\n";
@@ -94,6 +107,8 @@ int doRun(const RunOpts& o) {
 int doCompare(const CompareOpts& o) {
   ParamSet p = loadParams(o.params);
   applyScenario(p, o.scenario);
+  AtomicFile jsonFile;
+  if (!o.json.empty()) jsonFile.open(o.json, inputsOf(o.params, p));
   const std::vector<AwMode> modes = o.modes.empty() ? allModes() : modeList(o.modes);
   const AwMode normalize = parseEnum<AwMode>(o.normalize, "--normalize");
   const auto runs = simulateModes(withScenarioInlined(p), modes, plantOption(o.plant));
@@ -156,7 +171,8 @@ int doCompare(const CompareOpts& o) {
         {"normalized_to", runs[ref].mode},
         {"params_hash", paramsHash(p)},
         {"runs", jr}};
-    writeFileAtomic(o.json, j.dump(2) + "\n");
+    jsonFile.write(j.dump(2) + "\n");
+    jsonFile.commit();
   }
   return kExitOk;
 }

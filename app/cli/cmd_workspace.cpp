@@ -42,7 +42,7 @@ int doWorkspace(const WorkspaceOpts& o) {
     s << "polyline,x,y\n";
     for (size_t i = 0; i < w.polylines.size(); ++i)
       for (const Vec2& v : w.polylines[i]) s << i << "," << v.x() << "," << v.y() << "\n";
-    writeFileAtomic(o.csv, s.str());
+    writeFileAtomic(o.csv, s.str(), {o.params});
     std::cout << "wrote " << o.csv << "\n";
   }
   if (!o.json.empty()) {
@@ -56,7 +56,7 @@ int doWorkspace(const WorkspaceOpts& o) {
       for (const Vec2& v : l) pl.push_back({v.x(), v.y()});
       j["polylines"].push_back(pl);
     }
-    writeFileAtomic(o.json, j.dump() + "\n");
+    writeFileAtomic(o.json, j.dump() + "\n", {o.params});
     std::cout << "wrote " << o.json << "\n";
   }
   return kExitOk;

@@ -33,6 +33,12 @@ struct Registrar {
 /// The parameter set of --params (or the defaults when the path is empty).
 ParamSet loadParams(const std::string& path);
 
+/// The files a command reads: the --params file and the scenario file the set names. An output
+/// that is one of them is refused (AtomicFile's inputsToProtect), never overwritten.
+inline std::vector<std::string> inputsOf(const std::string& paramsPath, const ParamSet& p) {
+  return {paramsPath, p.scenario.file};
+}
+
 /// An option's mode or plant by name; nullopt for an empty string (the set's own). Throws
 /// ParamError naming the option for another name.
 std::optional<AwMode> modeOption(const std::string& s, const std::string& option = "--mode");

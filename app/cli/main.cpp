@@ -4,6 +4,7 @@
 
 #include "app/cli/command.hpp"
 #include "core/common/error.hpp"
+#include "core/io/atomic_file.hpp"
 #include "core/io/param_files.hpp"
 #include "core/params/param_json.hpp"
 
@@ -50,6 +51,7 @@ std::vector<AwMode> modeList(const std::string& list, const std::string& option)
 
 int main(int argc, char** argv) {
   using namespace fivebar;
+  checkStdoutAtExit("fivebar");  // a failed write to stdout (> /dev/full) exits 1 with the reason
   CLI::App app{
       "fivebar: simulate, compare, analyze and export anti-windup control of the FIVEBAR "
       "parallel robot (Wobbe, Nguyen, Schumacher)"};

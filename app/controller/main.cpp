@@ -15,6 +15,7 @@
 #include "app/controller/control_loop.hpp"
 #include "app/controller/server.hpp"
 #include "core/common/error.hpp"
+#include "core/io/atomic_file.hpp"
 #include "core/io/param_files.hpp"
 #include "core/link/challenge_response.hpp"
 #include "core/params/param_json.hpp"
@@ -37,6 +38,7 @@ bool isLoopback(const std::string& addr) {
 int main(int argc, char** argv) {
   using namespace fivebar;
   using namespace fivebar::controller;
+  checkStdoutAtExit("fivebar-controller");  // stdout that cannot be written: exit 1, the reason
   CLI::App app{"fivebar-controller: the real-time FIVEBAR controller behind the link protocol"};
   std::string plant = "model", paramsFile, envelopeFile, listen = "127.0.0.1", secretFile;
   std::string robotId = "fivebar-sim-01";
@@ -97,10 +99,13 @@ int main(int argc, char** argv) {
     signal(SIGPIPE, SIG_IGN);
     std::fprintf(stderr, "fivebar-controller: %s\n", loop.start(priority).c_str());
     std::printf("listening on %s:%u\n", listen.c_str(), static_cast<unsigned>(bound));
-    std::fflush(stdout);
+    flushStdout();  // whoever waits for this line must get it: a failure ends the controller
     server.run(gQuit);
     loop.stop();
     return 0;
+  } catch (const FileError& e) {
+    std::fprintf(stderr, "fivebar-controller: failed: %s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fivebar-controller: %s\n", e.what());
     return 2;

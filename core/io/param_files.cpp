@@ -1,11 +1,7 @@
 #include "core/io/param_files.hpp"
 
-#include <cstdio>
 #include <fstream>
 #include <sstream>
-
-#include <fcntl.h>
-#include <unistd.h>
 
 #include "core/common/error.hpp"
 #include "core/params/param_json.hpp"
@@ -25,33 +21,10 @@ ParamSet readParamsFile(const std::string& path) {
   return paramsFromText(readTextFile(path), path);
 }
 
-void writeFileAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw Error("cannot write " + tmp);
-  size_t off = 0;
-  while (off < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + off, text.size() - off);
-    if (n <= 0) {
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw Error("write failed: " + tmp);
-    }
-    off += static_cast<size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    ::unlink(tmp.c_str());
-    throw Error("cannot flush " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    ::unlink(tmp.c_str());
-    throw Error("cannot rename " + tmp + " to " + path);
-  }
-}
-
-void writeParamsFile(const std::string& path, const ParamSet& p) {
+void writeParamsFile(const std::string& path, const ParamSet& p,
+                     const std::vector<std::string>& inputsToProtect) {
   validate(p);
-  writeFileAtomic(path, toJson(p).dump(2) + "\n");
+  writeFileAtomic(path, toJson(p).dump(2) + "\n", inputsToProtect);
 }
 
 ScenarioParams readScenarioFile(const std::string& path) {

@@ -1,9 +1,10 @@
 #pragma once
 // Files of parameter sets and scenarios: reading (strict, through core/params) and writing
-// (atomic: a temporary file in the same directory, fsync, rename over the target).
+// (atomic, through core/io/atomic_file.hpp).
 
 #include <string>
 
+#include "core/io/atomic_file.hpp"
 #include "core/params/param_set.hpp"
 
 namespace fivebar {
@@ -12,10 +13,9 @@ namespace fivebar {
 /// opened.
 std::string readTextFile(const std::string& path);
 ParamSet readParamsFile(const std::string& path);
-/// Validates, then writes atomically.
-void writeParamsFile(const std::string& path, const ParamSet& p);
-/// Writes any text atomically: path.tmp-<pid>, fsync, rename over path.
-void writeFileAtomic(const std::string& path, const std::string& text);
+/// Validates, then writes atomically (writeFileAtomic; inputsToProtect as there).
+void writeParamsFile(const std::string& path, const ParamSet& p,
+                     const std::vector<std::string>& inputsToProtect = {});
 
 /// A scenario file (format: docs/parameters.md, "Scenario files").
 ScenarioParams readScenarioFile(const std::string& path);
