@@ -230,7 +230,9 @@ void AtomicFile::open(const std::string& path, const std::vector<std::string>& i
 
   removeStaleTemporaries(s->dir);
 #ifdef O_TMPFILE
-  s->fd = ::open(s->dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
+  const char* noTmpfileEnv = std::getenv("FIVEBAR_ATOMIC_NO_TMPFILE");
+  const bool noTmpfile = noTmpfileEnv && *noTmpfileEnv && std::strcmp(noTmpfileEnv, "0") != 0;
+  if (!noTmpfile) s->fd = ::open(s->dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
   if (s->fd >= 0) {
     // linkat() through /proc/self/fd needs /proc; without it, use a named temporary.
     const std::string proc = "/proc/self/fd/" + std::to_string(s->fd);
@@ -240,7 +242,8 @@ void AtomicFile::open(const std::string& path, const std::vector<std::string>& i
       ::close(s->fd);
       s->fd = -1;
     }
-  } else if (errno != EOPNOTSUPP && errno != EISDIR && errno != EINVAL && errno != ENOSYS) {
+  } else if (!noTmpfile && errno != EOPNOTSUPP && errno != EISDIR && errno != EINVAL &&
+             errno != ENOSYS) {
     throw FileError("cannot create a temporary file in the directory of", path, errno);
   }
 #endif

@@ -19,7 +19,8 @@
 //    name (".fbtmp-<pid>-<random>", well under NAME_MAX for any target name) renamed over the
 //    target. Where the file system has no O_TMPFILE, the temporary is created under that short
 //    name from the start; temporaries of that prefix whose process is gone (and that belong to
-//    this user) are removed by the next open() in the same directory. Killed at any point
+//    this user) are removed by the next open() in the same directory (the environment variable
+//    FIVEBAR_ATOMIC_NO_TMPFILE=1 forces this path, for its tests). Killed at any point
 //    (SIGKILL included), the target is either the old file or the new one, and an O_TMPFILE
 //    temporary never appears in the directory at all;
 //  - every write, fsync and close is checked; a failure throws FileError naming the target and
