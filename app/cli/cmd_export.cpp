@@ -32,11 +32,15 @@ int doExport(const ExportOpts& o) {
 }
 
 int doImport(const ImportOpts& o) {
+  // The output is checked first: --out naming the --in file is refused before it is read.
+  const bool toStdout = o.out.empty() || isStdoutName(o.out);
+  AtomicFile out;
+  if (!toStdout) out.open(o.out, {o.in});
   const ParamSet p = importParams(readTextFile(o.in), o.format);
-  if (o.out.empty() || isStdoutName(o.out)) {
+  if (toStdout) {
     std::cout << toJson(p).dump(2) << "\n";
   } else {
-    writeParamsFile(o.out, p, {o.in});
+    writeParamsFile(out, p);
     std::cout << "imported " << o.in << " to " << o.out << " (parameter set hash " << paramsHash(p)
               << ")\n";
   }

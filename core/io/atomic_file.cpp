@@ -422,6 +422,10 @@ const char* gProgram = "fivebar";
 void stdoutCheckAtExit() {
   try {
     flushStdout();
+    // A file system may report a failed write only at close (NFS, quotas). What might still
+    // be printed after this (by static destructors) has nowhere to go, which is no loss.
+    if (::close(STDOUT_FILENO) != 0 && errno != EBADF && errno != EINTR)
+      throw FileError("cannot write", "standard output", errno);
   } catch (const FileError& e) {
     std::fprintf(stderr, "%s: failed: %s\n", gProgram, e.what());
     std::fflush(stderr);

@@ -125,7 +125,8 @@ bool isStdoutName(const std::string& path);
 void flushStdout();
 
 /// Installs (once per process) a check that runs when the program exits normally (return from
-/// main, exit()): it flushes standard output as flushStdout() does and, when that fails, prints
+/// main, exit()): it flushes standard output as flushStdout() does, closes fd 1 (a deferred
+/// error shows at close on some file systems) and, when either fails, prints
 /// "PROGRAM: failed: cannot write standard output: REASON" to stderr and ends the process with
 /// exit code 1. Call it first thing in main. It also routes std::cout through a checked buffer
 /// of its own (so the reason of a failure earlier in the run is kept, not lost in errno).

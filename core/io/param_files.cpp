@@ -24,7 +24,14 @@ ParamSet readParamsFile(const std::string& path) {
 void writeParamsFile(const std::string& path, const ParamSet& p,
                      const std::vector<std::string>& inputsToProtect) {
   validate(p);
-  writeFileAtomic(path, toJson(p).dump(2) + "\n", inputsToProtect);
+  AtomicFile out(path, inputsToProtect);
+  writeParamsFile(out, p);
+}
+
+void writeParamsFile(AtomicFile& out, const ParamSet& p) {
+  validate(p);
+  out.write(toJson(p).dump(2) + "\n");
+  out.commit();
 }
 
 ScenarioParams readScenarioFile(const std::string& path) {

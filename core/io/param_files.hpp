@@ -16,6 +16,9 @@ ParamSet readParamsFile(const std::string& path);
 /// Validates, then writes atomically (writeFileAtomic; inputsToProtect as there).
 void writeParamsFile(const std::string& path, const ParamSet& p,
                      const std::vector<std::string>& inputsToProtect = {});
+/// Validates, then writes the set into an open file and commits it (for a target opened, and
+/// so checked, before the set was made).
+void writeParamsFile(AtomicFile& out, const ParamSet& p);
 
 /// A scenario file (format: docs/parameters.md, "Scenario files").
 ScenarioParams readScenarioFile(const std::string& path);
