@@ -1,6 +1,7 @@
 #include "ui/studio_app.h"
 
 #include <QApplication>
+#include <QBuffer>
 #include <QCommandLineParser>
 #include <QElapsedTimer>
 #include <QFile>
@@ -15,6 +16,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "ui/atomic_save.h"
 #include "ui/link/controller_link.h"
 #include "ui/link/link_panel.h"
 #include "ui/link/telemetry_overlay.h"
@@ -30,6 +32,22 @@ static void initStudioResources() {
 }
 
 namespace fivebar::ui {
+
+namespace {
+
+/// A screenshot as PNG through the core's atomic writer.
+bool savePng(const QPixmap& pm, const QString& path, QString* error) {
+  QByteArray bytes;
+  QBuffer buffer(&bytes);
+  buffer.open(QIODevice::WriteOnly);
+  if (!pm.save(&buffer, "PNG")) {
+    if (error) *error = QStringLiteral("cannot render %1 as PNG").arg(path);
+    return false;
+  }
+  return saveAtomically(path, bytes, error);
+}
+
+}  // namespace
 
 void initStudioApplication() {
   initStudioResources();
@@ -62,11 +80,7 @@ bool renderRealtimeScreenshot(MainWindow& w, const QString& path, double t, int 
   waitUntil([&] { return settle.elapsed() >= 400; }, 1000);
   for (PlotPanel* p : w.plots()) p->redrawNow();
   QApplication::processEvents();
-  if (!w.grab().save(path, "PNG")) {
-    if (error) *error = QStringLiteral("cannot write %1").arg(path);
-    return false;
-  }
-  return true;
+  return savePng(w.grab(), path, error);
 }
 
 QSize parseSize(const QString& text) {
@@ -108,12 +122,7 @@ bool renderScreenshot(MainWindow& w, const QString& path, int timeoutMs, QString
   if (path.isEmpty()) return true;
   for (PlotPanel* p : w.plots()) p->redrawNow();
   QApplication::processEvents();
-  const QPixmap pm = w.grab();
-  if (!pm.save(path, "PNG")) {
-    if (error) *error = QStringLiteral("cannot write %1").arg(path);
-    return false;
-  }
-  return true;
+  return savePng(w.grab(), path, error);
 }
 
 bool runOnController(MainWindow& w, int timeoutMs, QString* error) {

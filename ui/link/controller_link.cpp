@@ -1,6 +1,5 @@
 #include "ui/link/controller_link.h"
 
-#include <QFile>
 #include <QHostAddress>
 #include <QTcpSocket>
 #include <QTimer>
@@ -12,10 +11,12 @@
 
 #include "core/common/error.hpp"
 #include "core/common/sha256.hpp"
+#include "core/io/atomic_file.hpp"
 #include "core/link/canonical_json.hpp"
 #include "core/link/challenge_response.hpp"
 #include "core/params/param_diff.hpp"
 #include "core/params/param_json.hpp"
+#include "ui/atomic_save.h"
 
 namespace fivebar::ui {
 
@@ -47,9 +48,11 @@ constexpr int kMaxRetryDelayMs = 2000;
 
 // ---------------------------------------------------------------- recording
 
+// The rows stream through the core's atomic writer: nothing appears under the final name (nor
+// any other name) until the recording stops; a crash or a failed write leaves the old file.
 struct ControllerLink::Recorder {
   QString path;
-  QFile file;
+  AtomicFile file;
   long rows = 0;
 };
 
@@ -62,15 +65,16 @@ bool ControllerLink::startRecording(const QString& path, QString* error) {
   if (path.isEmpty()) return fail(tr("recording: expected a file name, got nothing"));
   auto r = std::make_unique<Recorder>();
   r->path = path;
-  r->file.setFileName(path + QStringLiteral(".part"));
-  if (!r->file.open(QIODevice::WriteOnly | QIODevice::Truncate | QIODevice::Text))
-    return fail(
-        tr("recording: cannot write %1: %2").arg(r->file.fileName(), r->file.errorString()));
   QStringList header{QStringLiteral("row_seq")};
   header << (welcome_ ? columnNames() : QStringList());
   if (!welcome_)
     for (std::string_view c : link::kTraceColumns) header << q(c);
-  r->file.write(header.join(',').toUtf8() + '\n');
+  try {
+    r->file.open(localPath(path));
+    r->file.write((header.join(',') + '\n').toStdString());
+  } catch (const std::exception& e) {
+    return fail(tr("recording: %1").arg(QString::fromLocal8Bit(e.what())));
+  }
   recorder_ = std::move(r);
   emit logMessage(tr("recording telemetry to %1").arg(path), false);
   return true;
@@ -80,15 +84,12 @@ long ControllerLink::stopRecording(QString* error) {
   if (!recorder_) return -1;
   std::unique_ptr<Recorder> r = std::move(recorder_);
   const long rows = r->rows;
-  r->file.flush();
-  const bool ok = r->file.error() == QFileDevice::NoError;
-  r->file.close();
-  const QString part = r->file.fileName();
-  // rename(2) replaces the target atomically: the final name never holds a half file.
-  if (!ok || std::rename(QFile::encodeName(part).constData(),
-                         QFile::encodeName(r->path).constData()) != 0) {
+  try {
+    r->file.commit();
+  } catch (const std::exception& e) {
     const QString why =
-        tr("recording: could not finish %1 (the rows are in %2)").arg(r->path, part);
+        tr("recording: could not finish %1: %2 (the previous file, if any, is kept)")
+            .arg(r->path, QString::fromLocal8Bit(e.what()));
     if (error) *error = why;
     emit logMessage(why, true);
     return -1;
@@ -800,13 +801,15 @@ void ControllerLink::onTelemetry(const Telemetry& t) {
         line += buf;
       }
       line += '\n';
-      if (recorder_->file.write(line) != line.size()) {
-        const QString why = tr("recording: writing %1 failed: %2")
-                                .arg(recorder_->file.fileName(), recorder_->file.errorString());
-        recorder_.reset();  // the rows so far stay in the .part file
-        emit logMessage(why, true);
-      } else {
+      try {
+        recorder_->file.write(std::string_view(line.constData(), line.size()));
         ++recorder_->rows;
+      } catch (const std::exception& e) {
+        const QString why = tr("recording: writing %1 failed: %2 (the recording is dropped, the "
+                               "previous file, if any, is kept)")
+                                .arg(recorder_->path, QString::fromLocal8Bit(e.what()));
+        recorder_.reset();
+        emit logMessage(why, true);
       }
     }
   }

@@ -152,10 +152,12 @@ class ControllerLink : public QObject {
   QStringList columnNames() const;
 
   /// Records every telemetry row to CSV (header: row_seq then the WELCOME columns, full
-  /// precision). The file is written as path.part and renamed over path when the recording
-  /// stops, so a crash never leaves a half file under the final name.
+  /// precision), through the core's atomic writer (core/io/atomic_file.hpp): the rows go to an
+  /// unnamed temporary in the target's directory that becomes path when the recording stops,
+  /// so a crash never leaves a half file, under the final name or any other. A symlink is
+  /// written through and kept; a read-only or non-regular target is refused here.
   bool startRecording(const QString& path, QString* error = nullptr);
-  /// Stops and renames; returns the rows written (-1 if not recording or the rename failed).
+  /// Stops and commits; returns the rows written (-1 if not recording or the commit failed).
   long stopRecording(QString* error = nullptr);
   bool recording() const { return recorder_ != nullptr; }
   QString recordingPath() const;

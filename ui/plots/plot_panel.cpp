@@ -1,16 +1,22 @@
 #include "ui/plots/plot_panel.h"
 
 #include <qcustomplot.h>
+#include <QBuffer>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFontDatabase>
 #include <QHBoxLayout>
 #include <QMenu>
 #include <QMessageBox>
+#include <QPageLayout>
+#include <QPageSize>
+#include <QPdfWriter>
 #include <QSvgGenerator>
 #include <QToolButton>
 #include <QVBoxLayout>
 #include <algorithm>
+
+#include "ui/atomic_save.h"
 
 namespace fivebar::ui {
 namespace {
@@ -493,15 +499,37 @@ bool PlotPanel::exportImage(const QString& path, QString* error, QSize size) {
   plot_->plotLayout()->insertRow(0);
   plot_->plotLayout()->addElement(0, 0, titleElement);
   hideCursor();
+  // Each format is rendered into memory and written by the core's atomic writer (a symlink
+  // kept, the mode kept, a read-only or non-regular target refused), never by Qt's own files.
   bool ok = false;
+  QByteArray bytes;
+  QBuffer buffer(&bytes);
+  buffer.open(QIODevice::WriteOnly);
   if (suffix == "png") {
-    ok = plot_->savePng(path, w, h, 2.0);
+    ok = plot_->toPixmap(w, h, 2.0).save(&buffer, "PNG");
   } else if (suffix == "pdf") {
-    ok = plot_->savePdf(path, w, h, QCP::epNoCosmetic, QStringLiteral("FIVEBAR Anti-Windup Studio"),
-                        title_);
+    // As QCustomPlot::savePdf, onto a device: one page of w x h points, vector pens.
+    QPdfWriter pdf(&buffer);
+    pdf.setCreator(QStringLiteral("FIVEBAR Anti-Windup Studio"));
+    pdf.setTitle(title_);
+    QPageLayout layout;
+    layout.setMode(QPageLayout::FullPageMode);
+    layout.setOrientation(QPageLayout::Portrait);
+    layout.setMargins(QMarginsF(0, 0, 0, 0));
+    layout.setPageSize(QPageSize(QSize(w, h), QPageSize::Point, QString(), QPageSize::ExactMatch));
+    pdf.setPageLayout(layout);
+    QCPPainter painter;
+    if (painter.begin(&pdf)) {
+      painter.setMode(QCPPainter::pmVectorized);
+      painter.setMode(QCPPainter::pmNoCaching);
+      painter.setMode(QCPPainter::pmNonCosmetic);
+      painter.setWindow(QRect(0, 0, w, h));
+      plot_->toPainter(&painter, w, h);
+      ok = painter.end();
+    }
   } else if (suffix == "svg") {
     QSvgGenerator gen;
-    gen.setFileName(path);
+    gen.setOutputDevice(&buffer);
     gen.setSize(QSize(w, h));
     gen.setViewBox(QRect(0, 0, w, h));
     gen.setTitle(title_);
@@ -517,12 +545,10 @@ bool PlotPanel::exportImage(const QString& path, QString* error, QSize size) {
   plot_->plotLayout()->remove(titleElement);
   plot_->plotLayout()->simplify();
   redraw();
-  if (!ok && error && error->isEmpty()) *error = tr("Could not write %1").arg(path);
-  if (ok && !QFileInfo(path).exists()) {
-    ok = false;
-    if (error) *error = tr("Could not write %1").arg(path);
-  }
-  return ok;
+  buffer.close();
+  if (ok && bytes.isEmpty()) ok = false;
+  if (!ok && error && error->isEmpty()) *error = tr("Could not render %1").arg(path);
+  return ok && saveAtomically(path, bytes, error);
 }
 
 }  // namespace fivebar::ui
