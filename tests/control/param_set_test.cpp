@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -315,12 +316,28 @@ TEST(ParamSet, SaveIsAtomic) {
   EXPECT_THROW(writeParamsFile(file.string(), bad), ParamError);
   EXPECT_EQ(slurp(file), before);
 
-  // 2. The temp file cannot be created (a directory is in its way): the old file is intact.
-  const fs::path blocker = dir.path() / ("set.json.tmp-" + std::to_string(::getpid()));
-  fs::create_directory(blocker);
-  EXPECT_THROW(writeParamsFile(file.string(), ParamSet{}), Error);
-  EXPECT_EQ(slurp(file), before);
-  fs::remove(blocker);
+  // 2. The temp file cannot be created (no file descriptor left, EMFILE; a permission would not
+  //    stop root): the old file is intact.
+  {
+    const int probe = ::open("/dev/null", O_RDONLY);
+    ASSERT_GE(probe, 0);
+    ::close(probe);
+    rlimit oldFiles{};
+    ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &oldFiles), 0);
+    rlimit none = oldFiles;
+    none.rlim_cur = static_cast<rlim_t>(probe);  // the next open fails
+    ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &none), 0);
+    bool failed = false;
+    try {
+      writeParamsFile(file.string(), ParamSet{});
+    } catch (const Error&) {
+      failed = true;
+    }
+    ::setrlimit(RLIMIT_NOFILE, &oldFiles);
+    EXPECT_TRUE(failed);
+    EXPECT_EQ(slurp(file), before);
+    EXPECT_EQ(dir.entries(), std::vector<std::string>{"set.json"});
+  }
 
   // 3. The write fails halfway (file size limit, EFBIG): the old file is intact and the partial
   //    temp file is removed.
