@@ -1,50 +1,74 @@
 #include "core/common/utf8.hpp"
 
+#include <algorithm>
 #include <cstdint>
 
 namespace fivebar {
 
-bool isValidUtf8(std::string_view text) {
+namespace {
+
+/// Length of the well-formed UTF-8 character at text[i], or 0 if none starts there.
+std::size_t validCharLength(std::string_view text, std::size_t i) {
+  const auto b0 = static_cast<std::uint8_t>(text[i]);
+  if (b0 < 0x80) return 1;
+  std::size_t length = 0;
+  std::uint32_t lowest = 0;
+  std::uint32_t cp = 0;
+  if ((b0 & 0xE0) == 0xC0) {
+    length = 2;
+    lowest = 0x80;
+    cp = b0 & 0x1Fu;
+  } else if ((b0 & 0xF0) == 0xE0) {
+    length = 3;
+    lowest = 0x800;
+    cp = b0 & 0x0Fu;
+  } else if ((b0 & 0xF8) == 0xF0) {
+    length = 4;
+    lowest = 0x10000;
+    cp = b0 & 0x07u;
+  } else {
+    return 0;
+  }
+  if (text.size() - i < length) return 0;
+  for (std::size_t k = 1; k < length; ++k) {
+    const auto b = static_cast<std::uint8_t>(text[i + k]);
+    if ((b & 0xC0) != 0x80) return 0;
+    cp = (cp << 6) | (b & 0x3Fu);
+  }
+  if (cp < lowest || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
+  return length;
+}
+
+}  // namespace
+
+std::string toValidUtf8(std::string_view text, std::size_t maxBytes) {
+  static constexpr std::string_view kReplacement = "\xEF\xBF\xBD";  // U+FFFD
+  std::string out;
+  out.reserve(std::min(text.size(), maxBytes));
   std::size_t i = 0;
-  const std::size_t n = text.size();
-  while (i < n) {
-    const auto b0 = static_cast<std::uint8_t>(text[i]);
-    if (b0 < 0x80) {
-      ++i;
+  while (i < text.size()) {
+    const std::size_t n = validCharLength(text, i);
+    if (n > 0) {
+      if (out.size() + n > maxBytes) break;
+      out.append(text.substr(i, n));
+      i += n;
       continue;
     }
-    std::size_t length = 0;
-    std::uint32_t lowest = 0;
-    std::uint32_t cp = 0;
-    if ((b0 & 0xE0) == 0xC0) {
-      length = 2;
-      lowest = 0x80;
-      cp = b0 & 0x1Fu;
-    } else if ((b0 & 0xF0) == 0xE0) {
-      length = 3;
-      lowest = 0x800;
-      cp = b0 & 0x0Fu;
-    } else if ((b0 & 0xF8) == 0xF0) {
-      length = 4;
-      lowest = 0x10000;
-      cp = b0 & 0x07u;
-    } else {
-      return false;
-    }
-    if (n - i < length) {
-      return false;
-    }
-    for (std::size_t k = 1; k < length; ++k) {
-      const auto b = static_cast<std::uint8_t>(text[i + k]);
-      if ((b & 0xC0) != 0x80) {
-        return false;
-      }
-      cp = (cp << 6) | (b & 0x3Fu);
-    }
-    if (cp < lowest || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) {
-      return false;
-    }
-    i += length;
+    if (out.size() + kReplacement.size() > maxBytes) break;
+    out.append(kReplacement);
+    // Skip the maximal invalid subsequence: the lead byte and the continuation bytes after it.
+    ++i;
+    while (i < text.size() && (static_cast<std::uint8_t>(text[i]) & 0xC0) == 0x80) ++i;
+  }
+  return out;
+}
+
+bool isValidUtf8(std::string_view text) {
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const std::size_t n = validCharLength(text, i);
+    if (n == 0) return false;
+    i += n;
   }
   return true;
 }
