@@ -3,6 +3,7 @@
 
 #include <arpa/inet.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cstdio>
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
   std::string plant = "model", paramsFile, envelopeFile, listen = "127.0.0.1", secretFile;
   std::string robotId = "fivebar-sim-01";
   int port = link::kDefaultPort, priority = 80;
+  int maxSessions = static_cast<int>(kDefaultMaxSessions);
   double rate = 4000.0, reportJitter = 0;
   app.add_option("--plant", plant, "simulated plant: model or bullet")
       ->check(CLI::IsMember({"model", "bullet"}));
@@ -55,6 +57,9 @@ int main(int argc, char** argv) {
   app.add_option("--priority", priority, "SCHED_FIFO priority of the loop")
       ->check(CLI::Range(1, 99));
   app.add_option("--robot-id", robotId, "robot id announced in WELCOME");
+  app.add_option("--max-sessions", maxSessions,
+                 "connection limit: the connection above it is refused with ERROR(BUSY)")
+      ->check(CLI::Range(1, static_cast<int>(kMaxMaxSessions)));
   app.add_option("--report-jitter", reportJitter,
                  "print loop period statistics over SECONDS, counted from the first SUBSCRIBE")
       ->check(CLI::Range(0.001, 60.0));
@@ -67,6 +72,7 @@ int main(int argc, char** argv) {
     cfg.plantType = plant;
     cfg.robotId = robotId;
     cfg.reportJitterSeconds = reportJitter;
+    cfg.maxSessions = static_cast<std::uint32_t>(maxSessions);
     if (!envelopeFile.empty()) cfg.envelope = Envelope::fromFile(envelopeFile);
     if (!secretFile.empty()) {
       const std::string s = readTextFile(secretFile);
@@ -100,6 +106,12 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     server.run(gQuit);
     loop.stop();
+    if (!server.stopWorkers()) {
+      // A validation is still running on a worker: leave without waiting for it.
+      std::fflush(stdout);
+      std::fflush(stderr);
+      ::_exit(0);
+    }
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fivebar-controller: %s\n", e.what());

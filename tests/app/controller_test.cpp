@@ -42,12 +42,21 @@ std::string tempFile(const std::string& name, const std::string& text) {
   return path;
 }
 
+/// Connects an observer (every session starts as one).
 link::Welcome connect(LinkClient& c, std::uint16_t port, const std::string& name = "test",
                       std::uint32_t periodMs = 100, std::uint32_t timeoutMs = 500) {
   c.connect(port);
   auto r = c.handshake(name, {}, periodMs, timeoutMs);
   if (!std::holds_alternative<link::Welcome>(r)) throw std::runtime_error("handshake refused");
   return std::get<link::Welcome>(r);
+}
+
+/// Connects and takes control (the session may upload, ARM, START).
+link::Welcome connectController(LinkClient& c, std::uint16_t port, const std::string& name = "test",
+                                std::uint32_t periodMs = 100, std::uint32_t timeoutMs = 500) {
+  link::Welcome w = connect(c, port, name, periodMs, timeoutMs);
+  c.takeControl();
+  return w;
 }
 
 link::State queryState(LinkClient& c) {
@@ -77,8 +86,12 @@ std::string setText(const std::function<void(nlohmann::json&)>& edit) {
 TEST(Controller, UploadThenReadBackGivesTheSameSetAndHash) {
   ControllerProcess proc(FIVEBAR_CONTROLLER, {});
   LinkClient c;
-  const link::Welcome w = connect(c, proc.port());
+  const link::Welcome w = connectController(c, proc.port());
   EXPECT_EQ(w.state, link::ControllerState::kIdle);
+  EXPECT_EQ(w.protocolMinor, 1);
+  EXPECT_EQ(w.sessionId, 1u);
+  EXPECT_EQ(w.role, link::SessionRole::kObserver);
+  EXPECT_EQ(w.maxSessions, 8u);
   EXPECT_EQ(w.sampleTime, 0.00025);
   const std::string sent = setText([](nlohmann::json& j) {
     j["anti_windup"]["mode"] = "awcs";
@@ -109,7 +122,7 @@ TEST(Controller, UploadOutsideTheEnvelopeIsRefusedWithTheField) {
                                                         "modes": ["awca", "awcs"]})");
   ControllerProcess proc(FIVEBAR_CONTROLLER, {"--envelope", env});
   LinkClient c;
-  const link::Welcome w = connect(c, proc.port());
+  const link::Welcome w = connectController(c, proc.port());
   c.send(link::SetParams{setText([](nlohmann::json& j) {
     j["controller"]["D"] = 0.95;
     j["anti_windup"]["mode"] = "clamping";
@@ -136,7 +149,7 @@ TEST(Controller, UploadOutsideTheEnvelopeIsRefusedWithTheField) {
 TEST(Controller, BuiltInEnvelopeRefusesTorqueLimit) {
   ControllerProcess proc(FIVEBAR_CONTROLLER, {});
   LinkClient c;
-  connect(c, proc.port());
+  connectController(c, proc.port());
   c.send(link::SetParams{setText([](nlohmann::json& j) { j["robot"]["tau_max"] = {20.0, 35.0}; })});
   auto rej = c.waitFor<link::ParamsRejected>(3000);
   ASSERT_TRUE(rej);
@@ -147,7 +160,7 @@ TEST(Controller, BuiltInEnvelopeRefusesTorqueLimit) {
 TEST(Controller, TelemetryAtFullRateForTenSecondsIsContinuous) {
   ControllerProcess proc(FIVEBAR_CONTROLLER, {"--report-jitter", "10"});
   LinkClient c;
-  connect(c, proc.port());
+  connectController(c, proc.port());
   command(c, link::Arm{});
   command(c, link::Start{});
   const std::uint32_t seq = c.send(link::Subscribe{1, 0});
@@ -187,7 +200,7 @@ TEST(Controller, TelemetryAtFullRateForTenSecondsIsContinuous) {
 TEST(Controller, SilentClientLeadsToSafeHold) {
   ControllerProcess proc(FIVEBAR_CONTROLLER, {});
   LinkClient a, b;
-  connect(a, proc.port(), "commander", 50, 300);
+  connectController(a, proc.port(), "commander", 50, 300);
   connect(b, proc.port(), "observer");
   EXPECT_EQ(command(a, link::Arm{}).state, link::ControllerState::kArmed);
   EXPECT_EQ(queryState(b).state, link::ControllerState::kArmed);
@@ -200,7 +213,7 @@ TEST(Controller, SilentClientLeadsToSafeHold) {
   EXPECT_TRUE(a.waitClosed(2000));
   ASSERT_TRUE(a.lastError());
   EXPECT_EQ(a.lastError()->code, link::ErrorCode::kWatchdogTimeout);
-  // Only DISARM leaves safe_hold.
+  // Only DISARM leaves safe_hold (from any session: the lost one's control was released).
   b.send(link::Arm{});
   EXPECT_FALSE(b.waitFor<link::State>(300));  // refused: ERROR, no STATE
   EXPECT_EQ(command(b, link::Disarm{}).state, link::ControllerState::kIdle);
@@ -212,7 +225,7 @@ TEST(Controller, KilledClientLeadsToSafeHold) {
   connect(b, proc.port(), "observer");
   {
     LinkClient a;
-    connect(a, proc.port(), "commander");
+    connectController(a, proc.port(), "commander");
     command(a, link::Arm{});
     EXPECT_EQ(command(a, link::Start{}).state, link::ControllerState::kRunning);
   }  // the connection closes without BYE
@@ -312,11 +325,104 @@ TEST(Controller, SharedSecretIsCheckedByChallengeResponse) {
   {
     LinkClient c;
     c.connect(proc.port());
+    const auto t0 = std::chrono::steady_clock::now();
     auto r = c.handshake("wrong", "fedcba9876543210fedcba9876543210");
+    const auto answeredAfter = std::chrono::steady_clock::now() - t0;
     ASSERT_TRUE(std::holds_alternative<link::ErrorMessage>(r));
     EXPECT_EQ(std::get<link::ErrorMessage>(r).code, link::ErrorCode::kAuthFailed);
+    // Spec 6.3 and 15: a failed authentication is answered after at least 1 s.
+    EXPECT_GE(answeredAfter, std::chrono::milliseconds(1000));
+    EXPECT_LT(answeredAfter, std::chrono::milliseconds(2500));
     EXPECT_TRUE(c.waitClosed(2000));
   }
+}
+
+TEST(Controller, ObserversAreRefusedCommandsButMayStopTheRobot) {
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {});
+  LinkClient ctl, obs;
+  connectController(ctl, proc.port(), "studio");
+  connect(obs, proc.port(), "observer");
+  const std::uint32_t start = obs.send(link::Start{});
+  auto e = obs.waitFor<link::ErrorMessage>(2000);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->code, link::ErrorCode::kCommandRefused);
+  EXPECT_EQ(e->requestSeq, start);
+  EXPECT_EQ(e->text, "START refused: this session is an observer (send CONTROL to take control)");
+  auto taken = obs.control(link::ControlAction::kTake);
+  ASSERT_TRUE(std::holds_alternative<link::ErrorMessage>(taken));
+  EXPECT_EQ(std::get<link::ErrorMessage>(taken).text,
+            "CONTROL refused: session 1 (studio) holds control");
+  // The controlling session runs the robot; the observer's emergency STOP stops it.
+  command(ctl, link::Arm{});
+  EXPECT_EQ(command(ctl, link::Start{}).state, link::ControllerState::kRunning);
+  const link::State stopped = command(obs, link::Stop{});
+  EXPECT_EQ(stopped.state, link::ControllerState::kArmed);
+  EXPECT_EQ(stopped.previous, link::ControllerState::kRunning);
+  EXPECT_EQ(command(obs, link::Disarm{}).state, link::ControllerState::kIdle);
+  // Released, control passes to the other session, which is told so.
+  auto released = ctl.control(link::ControlAction::kRelease);
+  ASSERT_TRUE(std::holds_alternative<link::ControlState>(released));
+  EXPECT_FALSE(std::get<link::ControlState>(released).held);
+  auto mine = obs.control(link::ControlAction::kTake);
+  ASSERT_TRUE(std::holds_alternative<link::ControlState>(mine));
+  EXPECT_EQ(std::get<link::ControlState>(mine).role, link::SessionRole::kController);
+  auto told = ctl.waitFor<link::ControlState>(2000);
+  ASSERT_TRUE(told);
+  EXPECT_EQ(told->requestSeq, link::kNoRequest);
+  EXPECT_EQ(told->holderSessionId, 2u);
+}
+
+TEST(Controller, ConnectionLimitIsAnsweredBusy) {
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {"--max-sessions", "2"});
+  LinkClient a, b, c;
+  EXPECT_EQ(connect(a, proc.port(), "a").maxSessions, 2u);
+  connect(b, proc.port(), "b");
+  c.connect(proc.port());
+  auto r = c.handshake("c");
+  ASSERT_TRUE(std::holds_alternative<link::ErrorMessage>(r));
+  EXPECT_EQ(std::get<link::ErrorMessage>(r).code, link::ErrorCode::kBusy);
+  EXPECT_TRUE(std::get<link::ErrorMessage>(r).fatal);
+  EXPECT_EQ(std::get<link::ErrorMessage>(r).text, "connection limit 2 reached");
+  EXPECT_TRUE(c.waitClosed(2000));
+  EXPECT_EQ(queryState(a).state, link::ControllerState::kIdle);
+  // A freed place can be taken again.
+  b.send(link::Bye{});
+  b.close();
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  LinkClient d;
+  EXPECT_NO_THROW(connect(d, proc.port(), "d"));
+}
+
+TEST(Controller, InvalidUtf8IsAnsweredAndTheControllerLives) {
+  const std::string secret = "0123456789abcdef0123456789abcdef";
+  const std::string file = tempFile("secret_utf8", secret);
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {"--secret-file", file});
+  {
+    LinkClient bad;
+    bad.connect(proc.port());
+    bad.sendRaw(link::encodeFrame(link::MessageType::kHello, 0, link::Bytes{0xFF}));
+    EXPECT_TRUE(bad.waitClosed(2000));
+    ASSERT_TRUE(bad.lastError());
+    EXPECT_EQ(bad.lastError()->code, link::ErrorCode::kBadPayload);
+  }
+  EXPECT_TRUE(proc.alive());
+  LinkClient c;
+  c.connect(proc.port());
+  ASSERT_TRUE(std::holds_alternative<link::Welcome>(c.handshake("after", secret)));
+  c.takeControl();
+  c.sendRaw(link::encodeFrame(link::MessageType::kSetParams, c.nextSequence(),
+                              link::asBytes(std::string("{\"format\":\"\xff\"}"))));
+  auto e = c.waitFor<link::ErrorMessage>(2000);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->code, link::ErrorCode::kBadPayload);
+  c.send(
+      link::SetParams{setText([](nlohmann::json& j) { j["scenario"]["file"] = "/etc/passwd"; })});
+  auto rej = c.waitFor<link::ParamsRejected>(3000);
+  ASSERT_TRUE(rej);
+  ASSERT_EQ(rej->violations.size(), 1u);
+  EXPECT_EQ(rej->violations[0].field, "scenario.file");
+  EXPECT_TRUE(proc.alive());
+  EXPECT_EQ(queryState(c).state, link::ControllerState::kIdle);
 }
 
 TEST(Controller, ListeningBeyondLoopbackNeedsASecret) {

@@ -48,14 +48,17 @@ class LinkClient {
   }
 
   /// HELLO (and AUTH_RESPONSE when challenged). Returns WELCOME, or the ERROR that refused us.
+  /// `minor` is HELLO's protocol_minor (1: roles; 0: a 1.0 client, which sends none).
   std::variant<link::Welcome, link::ErrorMessage> handshake(const std::string& name,
                                                             const std::string& secret = {},
                                                             std::uint32_t periodMs = 100,
-                                                            std::uint32_t timeoutMs = 500) {
+                                                            std::uint32_t timeoutMs = 500,
+                                                            std::uint16_t minor = 1) {
     link::Hello h;
     h.clientName = name;
     h.heartbeatPeriodMs = periodMs;
     h.watchdogTimeoutMs = timeoutMs;
+    h.protocolMinor = minor;
     send(h);
     auto first = nextMessage(3000);
     if (!first) throw std::runtime_error("no answer to HELLO");
@@ -80,6 +83,30 @@ class LinkClient {
     if (auto* w = std::get_if<link::Welcome>(&*first)) return established(*w);
     if (auto* e = std::get_if<link::ErrorMessage>(&*first)) return *e;
     throw std::runtime_error("unexpected answer to HELLO");
+  }
+
+  /// CONTROL take (or release): the CONTROL_STATE that answers it, or the ERROR that refused it
+  /// (protocol 1.1; docs/link-protocol.md, "Roles").
+  std::variant<link::ControlState, link::ErrorMessage> control(
+      link::ControlAction action = link::ControlAction::kTake, int timeoutMs = 2000) {
+    const std::uint32_t seq = send(link::Control{action});
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeoutMs);
+    while (std::chrono::steady_clock::now() < until) {
+      auto m = nextMessage(50);
+      if (!m) {
+        if (closed_) break;
+        continue;
+      }
+      if (auto* cs = std::get_if<link::ControlState>(&*m); cs && cs->requestSeq == seq) return *cs;
+      if (auto* e = std::get_if<link::ErrorMessage>(&*m); e && e->requestSeq == seq) return *e;
+    }
+    throw std::runtime_error("no answer to CONTROL");
+  }
+  /// Takes control; throws if refused.
+  void takeControl() {
+    auto r = control(link::ControlAction::kTake);
+    if (auto* e = std::get_if<link::ErrorMessage>(&r))
+      throw std::runtime_error("CONTROL refused: " + e->text);
   }
 
   /// Sends a message; returns its sequence number.
