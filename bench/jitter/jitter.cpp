@@ -32,6 +32,7 @@ RunResult measure(double seconds, const std::vector<std::string>& extra) {
   c.connect(proc.port());
   const auto hs = c.handshake("fivebar-bench-jitter");
   if (!std::holds_alternative<link::Welcome>(hs)) throw std::runtime_error("handshake refused");
+  c.takeControl();  // protocol 1.1: only the controlling session may ARM and START
   RunResult r;
   c.send(link::Arm{});
   c.send(link::Start{});
