@@ -172,6 +172,8 @@ std::optional<SessionTime> ServerSession::nextDeadline() const {
       if (pendingRows_ > 0) consider(pendingSince_ + 20ms);
       break;
     case SessionPhase::kClosing:
+      if (outPos_ < out_.size()) consider(closingAt_ + cfg.closingDeadline);
+      break;
     case SessionPhase::kClosed:
       break;
   }
@@ -218,6 +220,15 @@ void ServerSession::send(const Message& m) {
   }
   ++outSeq_;
   out_.insert(out_.end(), frame.begin(), frame.end());
+  if (out_.size() - outPos_ > core_.config_.maxOutputBacklog) {
+    // The client does not read: nothing more can reach it, the session ends here.
+    core_.log(id_, label() + ": more than " + std::to_string(core_.config_.maxOutputBacklog >> 20) +
+                       " MiB of output unread, the connection is dropped");
+    close(StateReason::kConnectionLost);
+    setPhase(SessionPhase::kClosed);
+    out_.clear();
+    outPos_ = 0;
+  }
 }
 
 void ServerSession::fail(ErrorCode code, std::uint32_t seq, const std::string& text) {
@@ -235,6 +246,7 @@ void ServerSession::close(std::optional<StateReason> lost) {
   if (phase_ == SessionPhase::kClosing || phase_ == SessionPhase::kClosed) return;
   const bool established = phase_ == SessionPhase::kEstablished;
   setPhase(SessionPhase::kClosing);
+  closingAt_ = core_.now_;
   queue_.clear();
   outstanding_.reset();
   pending_.clear();
@@ -590,6 +602,13 @@ void ServerSession::tick(SessionTime now) {
     case SessionPhase::kEstablished:
       break;
     case SessionPhase::kClosing:
+      if (now - closingAt_ >= cfg.closingDeadline) {
+        // The peer does not read its last frames: give up on them.
+        setPhase(SessionPhase::kClosed);
+        out_.clear();
+        outPos_ = 0;
+      }
+      return;
     case SessionPhase::kClosed:
       return;
   }

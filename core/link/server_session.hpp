@@ -74,6 +74,10 @@ struct ServerConfig {
   std::size_t maxQueuedRequests = 32;
   /// Unsent output above which telemetry frames are dropped (visible as a row gap).
   std::size_t maxTelemetryBacklog = std::size_t{16} << 20;
+  /// Unsent output above which the session is dropped (a client that does not read).
+  std::size_t maxOutputBacklog = std::size_t{32} << 20;
+  /// How long a closing session may take to have its last frames written.
+  std::chrono::milliseconds closingDeadline{2000};
 
   /// The configuration of fivebar-controller with the engine's trace columns.
   static ServerConfig withEngineColumns();
@@ -220,6 +224,7 @@ class ServerSession {
   SessionTime lastRx_{};
   std::optional<SessionTime> lastHeartbeat_;
   SessionTime authFailAt_{};
+  SessionTime closingAt_{};
   std::uint32_t authFailSeq_ = kNoRequest;
   std::uint64_t peerSentNs_ = 0;
   ErrorBudget budget_;

@@ -502,6 +502,27 @@ TEST(LinkServerSession, ArbitraryBytesNeverThrowAndGarbageBeforeHelloIsFatal) {
   EXPECT_EQ(core.activeSessions(), 0u);
 }
 
+TEST(LinkServerSession, AClientThatDoesNotReadIsDropped) {
+  ServerConfig c = config();
+  c.maxOutputBacklog = 64 * 1024;
+  ServerCore core(c);
+  core.setActiveParams(std::string(64, 'a'), "{\"big\":\"" + std::string(4000, 'x') + "\"}");
+  Peer a(core, t0);
+  a.handshake(t0);
+  for (int i = 0; i < 100 && a.session().phase() == SessionPhase::kEstablished; ++i) {
+    a.send(GetParams{}, t0 + 1ms);
+  }
+  EXPECT_EQ(a.session().phase(), SessionPhase::kClosed);
+  EXPECT_TRUE(a.session().finished());
+  // A closing session whose peer does not read its last frames is given up after the deadline.
+  Peer b(core, t0);
+  b.sendRaw(Bytes{'x', 'y', 'z', 'w'}, t0);
+  EXPECT_EQ(b.session().phase(), SessionPhase::kClosing);
+  EXPECT_FALSE(b.session().finished());
+  core.tick(t0 + 1ms + c.closingDeadline);  // closing began at the latest time seen, t0 + 1 ms
+  EXPECT_TRUE(b.session().finished());
+}
+
 }  // namespace
 }  // namespace fivebar::link
 
