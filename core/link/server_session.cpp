@@ -232,6 +232,7 @@ void ServerSession::send(const Message& m) {
 }
 
 void ServerSession::fail(ErrorCode code, std::uint32_t seq, const std::string& text) {
+  core_.log(id_, label() + ": " + std::string(errorCodeName(code)) + ", the session ends: " + text);
   send(ErrorMessage{code, true, seq, text});
   StateReason reason = StateReason::kConnectionLost;
   if (code == ErrorCode::kWatchdogTimeout) reason = StateReason::kWatchdogTimeout;
@@ -377,8 +378,6 @@ void ServerSession::onHandshake(std::uint32_t seq, const Message& m, SessionTime
     }
     name_ = h->clientName;
     if (overLimit_) {
-      core_.log(id_, label() + " refused: connection limit " + std::to_string(cfg.maxSessions) +
-                         " reached");
       fail(ErrorCode::kBusy, seq,
            "connection limit " + std::to_string(cfg.maxSessions) + " reached");
       return;
@@ -763,8 +762,9 @@ void ServerCore::stateChanged(const State& st, SessionId session) {
   for (auto& [id, s] : sessions_) {
     ServerSession& target = *s;
     if (target.phase_ != SessionPhase::kEstablished) continue;
+    const SessionId sid = id;  // (clang 14 does not capture structured bindings)
     guarded(target, [&] {
-      const bool answer = id == session && target.outstanding_ &&
+      const bool answer = sid == session && target.outstanding_ &&
                           target.outstanding_->seq == st.requestSeq &&
                           isStateCommand(target.outstanding_->type);
       State copy = st;
@@ -792,8 +792,9 @@ void ServerCore::uploadAccepted(SessionId session, std::uint32_t requestSeq,
   for (auto& [id, s] : sessions_) {
     ServerSession& target = *s;
     if (target.phase_ != SessionPhase::kEstablished) continue;
+    const SessionId sid = id;  // (clang 14 does not capture structured bindings)
     guarded(target, [&] {
-      const bool answer = id == session && target.outstanding_ &&
+      const bool answer = sid == session && target.outstanding_ &&
                           target.outstanding_->seq == requestSeq &&
                           target.outstanding_->type == MessageType::kSetParams;
       if (answer) {

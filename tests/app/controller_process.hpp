@@ -43,13 +43,35 @@ class ControllerProcess {
     port_ = static_cast<std::uint16_t>(std::stoi(line.substr(prefix.size())));
   }
   ~ControllerProcess() {
-    ::kill(pid_, SIGTERM);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+    }
     ::close(out_);
   }
+  /// SIGTERM, then waits up to timeoutMs for the exit; true if it exited (else it is killed).
+  bool terminate(int timeoutMs) {
+    if (pid_ <= 0) return true;
+    ::kill(pid_, SIGTERM);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeoutMs);
+    int status = 0;
+    while (std::chrono::steady_clock::now() < until) {
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return true;
+      }
+      ::usleep(10000);
+    }
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return false;
+  }
   std::uint16_t port() const { return port_; }
-  bool alive() const { return ::kill(pid_, 0) == 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
+  bool alive() const {
+    return pid_ > 0 && ::kill(pid_, 0) == 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0;
+  }
 
   /// One line of stdout within timeoutMs ("" on timeout).
   std::string readLine(int timeoutMs) {

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -423,6 +424,64 @@ TEST(Controller, InvalidUtf8IsAnsweredAndTheControllerLives) {
   EXPECT_EQ(rej->violations[0].field, "scenario.file");
   EXPECT_TRUE(proc.alive());
   EXPECT_EQ(queryState(c).state, link::ControllerState::kIdle);
+}
+
+TEST(Controller, SlowUploadIsJudgedOffTheNetworkThreadWithinItsBudget) {
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {});
+  LinkClient ctl, obs;
+  connectController(ctl, proc.port(), "uploader");
+  connect(obs, proc.port(), "observer");
+  // 15000 short lines back and forth: a scenario whose validation took tens of seconds on the
+  // network thread before (it was quadratic), and blocked every session meanwhile.
+  nlohmann::json set = toJson(ParamSet{});
+  nlohmann::json segments = nlohmann::json::array();
+  for (int i = 0; i < 15000; ++i) {
+    segments.push_back(
+        {{"type", "line"}, {"to", {i % 2 == 0 ? 0.12 : 0.10, 0.25}}, {"duration", 0.01}});
+  }
+  set["scenario"] = {{"builtin", "custom"}, {"start", {0.10, 0.25}}, {"segments", segments}};
+  const std::string sent = set.dump();  // compact: 15000 segments fit one frame
+  ASSERT_LT(sent.size(), link::kMaxPayloadSize);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint32_t seq = ctl.send(link::SetParams{sent});
+  // Meanwhile the observer is served at once, again and again, and the uploader (heartbeating
+  // while it waits) gets its verdict within the budget (2 s) and a margin; a validation over
+  // the budget is refused naming it.
+  std::chrono::steady_clock::duration worst{};
+  std::optional<link::Message> verdict;
+  int queries = 0;
+  while (!verdict && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(4)) {
+    const auto q = std::chrono::steady_clock::now();
+    EXPECT_EQ(queryState(obs).state, link::ControllerState::kIdle);
+    worst = std::max(worst, std::chrono::steady_clock::now() - q);
+    ++queries;
+    for (auto m = ctl.nextMessage(50); m && !verdict; m = ctl.nextMessage(0)) {
+      if (std::holds_alternative<link::ParamsAccepted>(*m) ||
+          std::holds_alternative<link::ParamsRejected>(*m)) {
+        verdict = m;
+      }
+    }
+  }
+  EXPECT_GT(queries, 5);
+  EXPECT_LT(worst, std::chrono::milliseconds(300));
+  ASSERT_TRUE(verdict) << "no verdict within 4 s";
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(3000));
+  if (const auto* rej = std::get_if<link::ParamsRejected>(&*verdict)) {
+    EXPECT_EQ(rej->requestSeq, seq);
+    ASSERT_FALSE(rej->violations.empty());
+    if (rej->violations[0].bound.find("validation within") != std::string::npos) {
+      EXPECT_EQ(rej->violations[0].bound,
+                "validation within 2000 ms (the controller's upload budget)");
+    }
+  }
+  EXPECT_EQ(queryState(ctl).state, link::ControllerState::kIdle);
+  EXPECT_TRUE(proc.alive());
+  // SIGTERM stops the process promptly even with a validation still running on a worker.
+  ctl.send(link::SetParams{sent});
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto k = std::chrono::steady_clock::now();
+  EXPECT_TRUE(proc.terminate(3000));
+  EXPECT_LT(std::chrono::steady_clock::now() - k, std::chrono::milliseconds(3000));
 }
 
 TEST(Controller, ListeningBeyondLoopbackNeedsASecret) {

@@ -15,6 +15,10 @@ set(FIVEBAR_LINK_CODEC_SOURCES
   ${_link}/message_codec.cpp ${_link}/session_messages.cpp ${_link}/params_messages.cpp
   ${_link}/control_messages.cpp ${_link}/role_messages.cpp ${_link}/telemetry_messages.cpp ${_link}/message.cpp
   ${_link}/telemetry_gap.cpp)
+# ServerSession and what it needs beyond the codec (the handshake's HMAC through OpenSSL).
+set(FIVEBAR_LINK_SESSION_SOURCES
+  ${_link}/server_session.cpp ${_link}/error_budget.cpp ${_link}/heartbeat_negotiation.cpp
+  ${_link}/challenge_response.cpp ${_link}/hmac_sha256.cpp ${PROJECT_SOURCE_DIR}/core/common/sha256.cpp)
 # The codec is compiled once, with coverage instrumentation and the sanitizers; the fuzzer links
 # libFuzzer on top, the corpus writer only the sanitizer runtimes.
 add_library(fivebar_link_codec_fuzz OBJECT ${FIVEBAR_LINK_CODEC_SOURCES})
@@ -33,3 +37,15 @@ target_link_libraries(link_decoder_fuzz PRIVATE fivebar_link_codec_fuzz fivebar_
 add_executable(link_fuzz_corpus link_fuzz_corpus.cpp)
 target_link_options(link_fuzz_corpus PRIVATE -fsanitize=address,undefined)
 target_link_libraries(link_fuzz_corpus PRIVATE fivebar_link_codec_fuzz fivebar_warnings)
+
+# ServerCore/ServerSession driven by arbitrary bytes, timings and answers to its events.
+add_library(fivebar_link_session_fuzz OBJECT ${FIVEBAR_LINK_SESSION_SOURCES})
+target_link_libraries(fivebar_link_session_fuzz PUBLIC fivebar_link_codec_fuzz OpenSSL::Crypto
+  PRIVATE fivebar_warnings)
+add_executable(server_session_fuzz server_session_fuzz.cpp)
+target_link_options(server_session_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(server_session_fuzz PRIVATE fivebar_link_session_fuzz fivebar_link_codec_fuzz
+  fivebar_warnings)
+add_executable(server_session_corpus server_session_corpus.cpp)
+target_link_options(server_session_corpus PRIVATE -fsanitize=address,undefined)
+target_link_libraries(server_session_corpus PRIVATE fivebar_link_codec_fuzz fivebar_warnings)
