@@ -119,7 +119,13 @@ void Server::run(const std::atomic<bool>& quit) {
       for (std::size_t i = 1; i < fds.size(); ++i) {
         auto it = connections_.find(ids[i - 1]);
         if (it == connections_.end()) continue;
-        if (fds[i].revents & (POLLIN | POLLHUP | POLLERR)) readFrom(it->first, it->second, now);
+        const ServerSession* s = core_.session(it->first);
+        if ((fds[i].revents & (POLLHUP | POLLERR)) && (!s || !s->wantsInput())) {
+          // Gone while its input was held back (or while closing): nothing more to read.
+          core_.transportClosed(it->first, now);
+        } else if (fds[i].revents & (POLLIN | POLLHUP | POLLERR)) {
+          readFrom(it->first, it->second, now);
+        }
       }
       iterate(now);
     } catch (const std::exception& e) {
