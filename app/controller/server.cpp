@@ -276,6 +276,10 @@ void Server::collectVerdicts(SessionTime now) {
 
 void Server::applyVerdict(SessionId session, std::uint32_t seq, UploadVerdict verdict,
                           SessionTime now) {
+  if (!verdict.badPayload.empty()) {
+    core_.uploadBadPayload(session, seq, verdict.badPayload);
+    return;
+  }
   if (!verdict.failure.empty()) {
     core_.uploadFailed(session, seq, verdict.failure);
     return;

@@ -10,6 +10,7 @@
 #include "core/common/sha256.hpp"
 #include "core/control/trajectory.hpp"
 #include "core/link/canonical_json.hpp"
+#include "core/link/json_text.hpp"
 #include "core/params/param_json.hpp"
 
 namespace fivebar::controller {
@@ -102,11 +103,14 @@ UploadVerdict validateUpload(const std::string& json, const UploadRules& rules,
     return true;
   };
   try {
-    const nlohmann::json raw = nlohmann::json::parse(json, nullptr, false);
-    if (!raw.is_discarded()) {
-      v.violations = checkShape(raw);
-      if (!v.violations.empty() || late()) return v;
+    // The strict parse of the link (section 1), as the codec would have done it.
+    const link::Decoded<nlohmann::json> raw = link::parseJsonObject(json, "SET_PARAMS payload");
+    if (!raw) {
+      v.badPayload = raw.error().message;
+      return v;
     }
+    v.violations = checkShape(raw.value());
+    if (!v.violations.empty() || late()) return v;
     ParamSet p;
     try {
       p = paramsFromText(json, "SET_PARAMS");

@@ -47,6 +47,8 @@ struct UploadVerdict {
   std::unique_ptr<ActiveSet> set;
   /// Refused: every violation found (at most 256).
   std::vector<link::ParamViolation> violations;
+  /// Not a strict JSON object (BAD_PAYLOAD): the parser's message.
+  std::string badPayload;
   /// Could not be judged (INTERNAL): why.
   std::string failure;
 };
@@ -54,7 +56,7 @@ struct UploadVerdict {
 /// The violation of a validation over its time budget.
 link::ParamViolation overBudget(std::chrono::milliseconds budget);
 
-/// Judges one upload; `deadline` is checked between the stages. Never throws.
+/// Parses and judges one upload; `deadline` is checked between the stages. Never throws.
 UploadVerdict validateUpload(const std::string& json, const UploadRules& rules,
                              std::chrono::steady_clock::time_point deadline);
 

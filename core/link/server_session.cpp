@@ -312,7 +312,12 @@ void ServerSession::pump(SessionTime now) {
 }
 
 void ServerSession::onFrame(const Frame& frame, SessionTime now) {
-  Decoded<Message> d = decodeMessage(frame);
+  // A SET_PARAMS payload (up to 1 MiB of JSON) is parsed with the validation, off the network
+  // thread: here it is taken as it came.
+  Decoded<Message> d =
+      frame.type == static_cast<std::uint8_t>(MessageType::kSetParams)
+          ? Decoded<Message>(Message(SetParams{std::string(asText(frame.payload))}))
+          : decodeMessage(frame);
   if (!d) {
     if (frame.type == static_cast<std::uint8_t>(MessageType::kError)) {
       core_.log(id_, label() + " sent a malformed ERROR: " + d.error().message);
@@ -820,6 +825,20 @@ void ServerCore::uploadRejected(SessionId session, std::uint32_t requestSeq,
     r.violations = std::move(violations);
     s->send(r);
     s->answered(now_);
+  });
+}
+
+void ServerCore::uploadBadPayload(SessionId session, std::uint32_t requestSeq,
+                                  std::string_view text) {
+  ServerSession* s = this->session(session);
+  if (!s || s->phase_ != SessionPhase::kEstablished || !s->outstanding_ ||
+      s->outstanding_->seq != requestSeq) {
+    return;
+  }
+  guarded(*s, [&] {
+    s->outstanding_.reset();
+    s->protocolError(ErrorCode::kBadPayload, std::string(text), requestSeq, now_);
+    s->drainQueue(now_);
   });
 }
 

@@ -111,8 +111,9 @@ struct Command {
   std::uint32_t requestSeq = 0;
   MessageType command = MessageType::kArm;
 };
-/// A SET_PARAMS from the controlling session: validate it off the network thread, then answer
-/// with uploadAccepted, uploadRejected or uploadFailed.
+/// A SET_PARAMS from the controlling session, its payload as it came (not parsed on the network
+/// thread): parse and validate it off the network thread, then answer with uploadAccepted,
+/// uploadRejected, uploadBadPayload (not a strict JSON object) or uploadFailed.
 struct Upload {
   SessionId session = 0;
   std::uint32_t requestSeq = 0;
@@ -277,6 +278,9 @@ class ServerCore {
                       const std::string& hash, const std::string& json);
   void uploadRejected(SessionId session, std::uint32_t requestSeq,
                       std::vector<ParamViolation> violations);
+  /// The payload is not a strict JSON object (spec 8.1): ERROR(BAD_PAYLOAD), non-fatal, counted
+  /// in the error budget like any malformed payload.
+  void uploadBadPayload(SessionId session, std::uint32_t requestSeq, std::string_view text);
   /// The upload could not be judged (ERROR(INTERNAL), non-fatal).
   void uploadFailed(SessionId session, std::uint32_t requestSeq, std::string_view text);
   /// One telemetry row (the engine's trace columns) of controller cycle `cycle`.

@@ -463,7 +463,13 @@ TEST(Controller, SlowUploadIsJudgedOffTheNetworkThreadWithinItsBudget) {
     }
   }
   EXPECT_GT(queries, 5);
-  EXPECT_LT(worst, std::chrono::milliseconds(300));
+  EXPECT_LT(worst,
+            std::chrono::milliseconds(150));  // it was 190 ms with the parse on the network thread
+  std::printf(
+      "observer: %d GET_STATE during the validation, slowest answer %.1f ms; verdict after "
+      "%.0f ms\n",
+      queries, std::chrono::duration<double, std::milli>(worst).count(),
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   ASSERT_TRUE(verdict) << "no verdict within 4 s";
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(3000));
   if (const auto* rej = std::get_if<link::ParamsRejected>(&*verdict)) {

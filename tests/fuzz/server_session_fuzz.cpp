@@ -208,6 +208,9 @@ class Harness {
         core_.uploadRejected(u.session, u.requestSeq,
                              {{"a\xff", "b", "not json \xfe", ""}, {"", "", "1", "m"}});
         break;
+      case 2:
+        core_.uploadBadPayload(u.session, u.requestSeq, "SET_PARAMS payload: syntax \xff error");
+        break;
       default:
         core_.uploadFailed(u.session, u.requestSeq, std::string(5000, '\xc3'));
         break;

@@ -218,13 +218,25 @@ TEST(LinkServerSession, InvalidUtf8HelloIsAnsweredWithValidUtf8AndEndsTheSession
   EXPECT_TRUE(a.session().finished());
   // The other session is untouched.
   EXPECT_EQ(b.session().phase(), SessionPhase::kEstablished);
-  // Invalid UTF-8 in a SET_PARAMS text after WELCOME: a non-fatal, valid UTF-8 ERROR.
-  b.sendRaw(encodeFrame(MessageType::kSetParams, 1, asBytes(std::string("{\"format\":\"\xff\"}"))),
-            t0 + 1ms);
+  // Invalid UTF-8 in a SET_PARAMS text after WELCOME: handed over unparsed; the parser's
+  // message (quoting the bad byte) comes back as a non-fatal, valid UTF-8 ERROR that counts in
+  // the error budget.
+  b.send(Control{ControlAction::kTake}, t0 + 1ms);
+  b.received();
+  events(core);
+  const std::string bad = "{\"format\":\"\xff\"}";
+  b.sendRaw(encodeFrame(MessageType::kSetParams, 2, asBytes(bad)), t0 + 1ms);
+  const auto uploads = eventsOf<server_event::Upload>(core);
+  ASSERT_EQ(uploads.size(), 1u);
+  EXPECT_EQ(uploads[0].json, bad);
+  core.uploadBadPayload(b.id(), 2, "SET_PARAMS payload: syntax error near '\xff'");
   const ErrorMessage e2 = b.only<ErrorMessage>();
   EXPECT_EQ(e2.code, ErrorCode::kBadPayload);
   EXPECT_FALSE(e2.fatal);
+  EXPECT_EQ(e2.requestSeq, 2u);
   EXPECT_TRUE(isValidUtf8(e2.text));
+  EXPECT_EQ(b.session().recentErrors(), 1u);
+  EXPECT_FALSE(b.session().hasOutstandingRequest());
 }
 
 TEST(LinkServerSession, ObserverIsRefusedStartButMayStop) {
