@@ -30,7 +30,7 @@ std::vector<Message> seeds() {
   t.rowCount = 2;
   t.values = {0.0, 1.5, -2.0, 0.00025, 1.25, 3.0};
   ParamsRejected rejected{4, {{"control.kp", "[0, 500]", "900", "expected kp <= 500, got 900"}}};
-  return {Hello{1, "studio", 100, 500},
+  return {Hello{1, "studio", 100, 500, 1},
           AuthChallenge{},
           AuthResponse{},
           w,
@@ -49,6 +49,8 @@ std::vector<Message> seeds() {
           ResetFault{},
           GetState{},
           State{6, ControllerState::kArmed, ControllerState::kIdle, StateReason::kCommanded, 8},
+          Control{ControlAction::kTake},
+          ControlState{9, SessionRole::kObserver, true, 2},
           Subscribe{4, 0},
           Subscribed{7, 4, 32, 3},
           Unsubscribe{},
