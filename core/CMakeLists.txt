@@ -3,7 +3,7 @@
 #   common  <-  model  <-  params  <-  control  <-  analysis, sim  <-  io
 #   common  <-  link
 #
-# common: errors, byte strings, hashing (SHA-256), hex, UTF-8, CRC-32;  model: FIVEBAR (eq. 1-8);
+# common: errors, byte strings, hashing (SHA-256), hex, UTF-8, CRC-32, canonical JSON;  model: FIVEBAR (eq. 1-8);
 # params: the parameter set, its schema, validation, JSON, presets;  control: trajectories,
 # design and anti-windup (eq. 9-25);  analysis: frequency domain;  sim: plants, simulation,
 # traces, metrics;  io: files (parameter files, scenario files, traces, exports);  link: the
@@ -38,7 +38,7 @@ function(fivebar_layer name)
   endif()
 endfunction()
 
-fivebar_layer(common DEPS OpenSSL::Crypto)
+fivebar_layer(common DEPS OpenSSL::Crypto nlohmann_json::nlohmann_json)
 fivebar_layer(model LINKS fivebar_common DEPS Eigen3::Eigen)
 fivebar_layer(params LINKS fivebar_model DEPS nlohmann_json::nlohmann_json)
 fivebar_layer(control LINKS fivebar_params)

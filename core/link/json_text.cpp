@@ -4,6 +4,8 @@
 #include <set>
 #include <vector>
 
+#include "core/common/canonical_json_text.hpp"
+
 namespace fivebar::link {
 
 namespace {
@@ -110,7 +112,7 @@ Decoded<Json> parseJsonObject(std::string_view text, std::string_view what) {
 }
 
 std::string dumpJson(const Json& value) {
-  return value.dump(-1, ' ', false, Json::error_handler_t::replace);
+  return canonicalJsonText(value);
 }
 
 }  // namespace fivebar::link

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/canonical_json_text.hpp"
 #include "core/common/error.hpp"
 #include "core/common/sha256.hpp"
 #include "core/params/schema_rows.hpp"
@@ -208,7 +209,9 @@ ParamSet paramsFromText(const std::string& text, const std::string& source) {
 }
 
 std::string canonicalText(const ParamSet& p) {
-  return toJson(p).dump();
+  // The link's canonical text (docs/link-protocol.md 8.5), so that a set's hash is the same
+  // whether the controller or an export computes it.
+  return canonicalJsonText(toJson(p));
 }
 std::string paramsHash(const ParamSet& p) {
   return sha256Hex(canonicalText(p));

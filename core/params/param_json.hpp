@@ -27,7 +27,8 @@ nlohmann::json parseJsonText(const std::string& text, const std::string& source)
 /// dumped whole (containers show their first elements; no recursion into nested ones).
 std::string shortJson(const nlohmann::json& v);
 
-/// Canonical text of a parameter set (sorted keys, fixed number format) and its SHA-256 hash
+/// Canonical text of a parameter set (docs/link-protocol.md 8.5: sorted keys, shortest round-trip
+/// numbers; the same bytes as link::canonicalJson of its JSON) and its SHA-256 hash
 /// (hex) — what exports and the controller link call "the hash of the parameter set".
 std::string canonicalText(const ParamSet& p);
 std::string paramsHash(const ParamSet& p);
