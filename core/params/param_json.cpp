@@ -183,6 +183,12 @@ json toJson(const ParamSet& p) {
 }
 
 ParamSet paramsFromJson(const json& j) {
+  ParamSet p = readParamsJson(j);
+  validate(p);
+  return p;
+}
+
+ParamSet readParamsJson(const json& j) {
   ParamSet p;
   if (!j.is_object()) throw ParamError("(top level)", "an object", show(j));
   if (const auto f = j.find("format"); f != j.end()) {
@@ -196,7 +202,6 @@ ParamSet paramsFromJson(const json& j) {
                        "this build reads format version " + std::to_string(kParamFormatVersion));
   }
   readObject(j, "", p, {"format", "version"});
-  validate(p);
   return p;
 }
 

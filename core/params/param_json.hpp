@@ -17,6 +17,9 @@ inline constexpr int kScenarioFormatVersion = 1;
 nlohmann::json toJson(const ParamSet& p);
 /// Parses and validates; throws ParamError.
 ParamSet paramsFromJson(const nlohmann::json& j);
+/// Reads (types, names, unknown fields: throws ParamError at the first) without checking the
+/// bounds: validateAll (param_validate.hpp) then lists every bound violated.
+ParamSet readParamsJson(const nlohmann::json& j);
 /// Parses text (syntax errors name the source, the line and the column) and validates.
 ParamSet paramsFromText(const std::string& text, const std::string& source = "parameters");
 /// Parses JSON text; a syntax error or a number out of a double's range throws ParamError naming

@@ -3,8 +3,10 @@
 // field (arrays indexed: "saturation.u_max[1]", "robot.masses[2].m"), the bound and the value.
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "core/common/error.hpp"
+#include "core/params/param_validate.hpp"
 #include "core/params/schema_rows.hpp"
 
 namespace fivebar {
@@ -17,28 +19,45 @@ std::string indexed(const std::string& path, size_t i) {
   return path + "[" + std::to_string(i) + "]";
 }
 
+/// Where violations go: validate() throws the first one (as it always did), validateAll()
+/// collects up to a limit and goes on.
+class Violations {
+ public:
+  explicit Violations(std::vector<ParamError>* collect = nullptr, std::size_t limit = 0)
+      : collect_(collect), limit_(limit) {}
+  void add(ParamError e) {
+    if (!collect_) throw e;
+    if (collect_->size() < limit_) collect_->push_back(std::move(e));
+  }
+  bool full() const { return collect_ && collect_->size() >= limit_; }
+
+ private:
+  std::vector<ParamError>* collect_;
+  std::size_t limit_;
+};
+
 /// The static bounds of one field's value (numbers, integers and the elements of pairs).
-void checkStatic(const FieldSpec& f, const json& v, const std::string& field) {
+void checkStatic(const FieldSpec& f, const json& v, const std::string& field, Violations& out) {
   switch (f.type) {
     case FieldType::Number:
     case FieldType::Integer:
       if (!f.inBounds(v.get<double>()))
-        throw ParamError(field, f.boundText(), numberText(v.get<double>()));
+        out.add(ParamError(field, f.boundText(), numberText(v.get<double>())));
       break;
     case FieldType::Pair:
     case FieldType::IntPair:
       for (size_t i = 0; i < 2; ++i)
         if (!f.inBounds(v[i].get<double>()))
-          throw ParamError(indexed(field, i), f.boundText(), numberText(v[i].get<double>()));
+          out.add(ParamError(indexed(field, i), f.boundText(), numberText(v[i].get<double>())));
       break;
     case FieldType::Point:
       if (!std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()))
-        throw ParamError(field, "finite", "non-finite");
+        out.add(ParamError(field, "finite", "non-finite"));
       break;
     case FieldType::PointPair:
       for (size_t i = 0; i < 2; ++i)
         if (!std::isfinite(v[i][0].get<double>()) || !std::isfinite(v[i][1].get<double>()))
-          throw ParamError(indexed(field, i), "finite", "non-finite");
+          out.add(ParamError(indexed(field, i), "finite", "non-finite"));
       break;
     default:
       break;
@@ -47,40 +66,54 @@ void checkStatic(const FieldSpec& f, const json& v, const std::string& field) {
 
 template <class T>
 void checkElements(const std::vector<T>& list, const std::vector<Row<T>>& rows,
-                   const std::string& path, const std::string& prefix) {
-  for (size_t i = 0; i < list.size(); ++i)
+                   const std::string& path, const std::string& prefix, Violations& out) {
+  for (size_t i = 0; i < list.size() && !out.full(); ++i)
     for (const Row<T>& r : rows)
-      checkStatic(r, r.get(list[i]), indexed(path, i) + "." + r.path.substr(prefix.size()));
+      checkStatic(r, r.get(list[i]), indexed(path, i) + "." + r.path.substr(prefix.size()), out);
 }
 
-}  // namespace
-
-void validate(const ParamSet& p) {
+void validateInto(const ParamSet& p, Violations& out) {
   for (const Row<ParamSet>& r : schema_detail::paramRows()) {
-    checkStatic(r, r.get(p), r.path);
+    if (out.full()) return;
+    // The lists are checked element by element below (not as one JSON value of every element).
+    if (r.type != FieldType::List) checkStatic(r, r.get(p), r.path, out);
     for (const CrossBound& c : r.cross) {
       const double v = getNumber(p, r.path), other = getNumber(p, c.other);
       const FieldSpec* of = findFieldSpec(c.other);
       const std::string unit = of && !of->unit.empty() ? " " + of->unit : "";
       if (c.strict ? !(v < other) : !(v <= other))
-        throw ParamError(
+        out.add(ParamError(
             r.path,
             std::string(c.strict ? "< " : "<= ") + c.other + " (" + numberText(other) + unit + ")",
-            numberText(v), c.why);
+            numberText(v), c.why));
     }
     if (r.path == "robot.masses") {
       if (p.robot.masses.size() < r.minItems)
-        throw ParamError(r.path, "at least one point mass", "none");
-      checkElements(p.robot.masses, schema_detail::massRows(), r.path, "robot.masses[].");
+        out.add(ParamError(r.path, "at least one point mass", "none"));
+      checkElements(p.robot.masses, schema_detail::massRows(), r.path, "robot.masses[].", out);
     }
     if (r.path == "scenario.segments") {
       if (p.scenario.builtin == ScenarioKind::Custom && p.scenario.file.empty() &&
           p.scenario.segments.empty())
-        throw ParamError(r.path, "at least one segment for a custom scenario", "none");
+        out.add(ParamError(r.path, "at least one segment for a custom scenario", "none"));
       checkElements(p.scenario.segments, schema_detail::segmentRows(), r.path,
-                    "scenario.segments[].");
+                    "scenario.segments[].", out);
     }
   }
+}
+
+}  // namespace
+
+void validate(const ParamSet& p) {
+  Violations throwFirst;
+  validateInto(p, throwFirst);
+}
+
+std::vector<ParamError> validateAll(const ParamSet& p, std::size_t limit) {
+  std::vector<ParamError> all;
+  Violations collect(&all, limit);
+  validateInto(p, collect);
+  return all;
 }
 
 RobotParams plantRobot(const ParamSet& p) {
