@@ -84,8 +84,11 @@ int main(int argc, char** argv) {
     p.plant.type = parseEnum<PlantType>(plant, "--plant");
     p.controller.Ts = Ts;
     validate(p);
-    if (auto v = cfg.envelope.check(p); !v.empty())
+    // The start set is the controller's own (the fixed rules hold trivially); its ranges must
+    // hold too.
+    if (auto v = checkEnvelope(p, p, cfg.envelope); !v.empty())
       throw Error("the start parameter set is outside the envelope: " + v.front().message);
+    cfg.own = p;
     std::vector<std::unique_ptr<ActiveSet>> sets;
     sets.push_back(makeActiveSet(p));
 

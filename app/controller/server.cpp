@@ -47,11 +47,6 @@ const std::vector<std::string>& traceUnits() {
   return u;
 }
 
-std::string jsonValue(const std::string& v) {
-  if (!v.empty() && nlohmann::json::accept(v)) return nlohmann::json::parse(v).dump();
-  return nlohmann::json(v).dump();
-}
-
 std::string clip(std::string s, std::size_t n) {
   if (s.size() > n) s.resize(n);
   while (!s.empty() && (static_cast<unsigned char>(s.back()) & 0xC0) == 0x80) s.pop_back();
@@ -512,43 +507,12 @@ void Server::setParams(Client& c, std::uint32_t seq, const std::string& json) {
   ParamsRejected rej;
   rej.requestSeq = seq;
   ParamSet p;
-  try {
-    p = paramsFromText(json, "SET_PARAMS");
-    Trajectory traj = Trajectory::fromScenario(p.scenario);
-    traj.check(FiveBar(p.robot));
-  } catch (const ParamError& e) {
-    rej.violations.push_back({clip(e.field(), kMaxViolationTextBytes),
-                              clip(e.bound(), kMaxViolationTextBytes), jsonValue(e.value()),
-                              clip(e.what(), kMaxViolationTextBytes)});
-  } catch (const std::exception& e) {
+  // Every violation: the engine's bounds, the workspace, the envelope (envelope.hpp).
+  rej.violations = checkUpload(json, cfg_.own, cfg_.envelope, p);
+  if (loop_.state() == ControllerState::kRunning && rej.violations.size() < kMaxViolations) {
     rej.violations.push_back(
-        {"", "a valid parameter set", "null", clip(e.what(), kMaxViolationTextBytes)});
-  }
-  if (rej.violations.empty()) {
-    for (auto& v : cfg_.envelope.check(p)) {
-      if (rej.violations.size() < kMaxViolations) rej.violations.push_back(std::move(v));
-    }
-    if (std::abs(p.controller.Ts - loop_.Ts()) > 1e-12) {
-      rej.violations.push_back(
-          {"controller.Ts",
-           "= " + nlohmann::json(loop_.Ts()).dump() + " (the controller's sample time)",
-           nlohmann::json(p.controller.Ts).dump(),
-           "expected controller.Ts equal to the loop's sample time " +
-               nlohmann::json(loop_.Ts()).dump() + " s, got " +
-               nlohmann::json(p.controller.Ts).dump()});
-    }
-    if (name(p.plant.type) != cfg_.plantType) {
-      rej.violations.push_back({"plant.type", "= " + cfg_.plantType + " (the controller's robot)",
-                                nlohmann::json(p.plant.type).dump(),
-                                "expected plant.type " + cfg_.plantType +
-                                    " (the robot behind this controller), got " +
-                                    name(p.plant.type)});
-    }
-    if (loop_.state() == ControllerState::kRunning && rej.violations.size() < kMaxViolations) {
-      rej.violations.push_back(
-          {"", "only when not running", "null",
-           "expected the controller idle, armed, safe_hold or fault, got running (STOP first)"});
-    }
+        {"", "only when not running", "null",
+         "expected the controller idle, armed, safe_hold or fault, got running (STOP first)"});
   }
   if (!rej.violations.empty()) {
     if (rej.violations.size() > kMaxViolations) rej.violations.resize(kMaxViolations);

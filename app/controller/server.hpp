@@ -24,6 +24,7 @@ struct ServerConfig {
   std::uint16_t port = link::kDefaultPort;
   std::optional<link::Bytes> secret;  ///< set: every client must authenticate
   Envelope envelope = Envelope::builtin();
+  ParamSet own;  ///< the controller's own set (its start set): the envelope's fixed rules
   std::string plantType = "model";
   std::string robotId = "fivebar-sim-01";
   double reportJitterSeconds = 0;  ///< > 0: print loop period statistics after this long
