@@ -43,12 +43,29 @@ class ControllerProcess {
     port_ = static_cast<std::uint16_t>(std::stoi(line.substr(prefix.size())));
   }
   ~ControllerProcess() {
-    ::kill(pid_, SIGTERM);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
+    if (pid_ > 0) terminate(10000);  // a controller that ignores SIGTERM is killed, not awaited
     ::close(out_);
   }
   std::uint16_t port() const { return port_; }
+  pid_t pid() const { return pid_; }
+  /// SIGTERM, then waits up to timeoutMs for the exit: its wait status, or -1 when the process
+  /// did not stop in time (it is then killed with SIGKILL).
+  int terminate(int timeoutMs) {
+    ::kill(pid_, SIGTERM);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeoutMs);
+    int status = 0;
+    while (std::chrono::steady_clock::now() < until) {
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return status;
+      }
+      ::usleep(10000);
+    }
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return -1;
+  }
   bool alive() const { return ::kill(pid_, 0) == 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
 
   /// One line of stdout within timeoutMs ("" on timeout).
