@@ -555,7 +555,7 @@ TEST(ControllerAttack, SigtermStopsTheProcessDuringAnAttack) {
   establish(boss, proc.port(), "boss", true);
   ASSERT_EQ(command(boss, link::Arm{})->state, link::ControllerState::kArmed);
   // In flight: a huge upload, a FIFO scenario, a half frame that never ends, idle handshakes.
-  boss.c.send(link::SetParams{hugeSet(100000)});
+  boss.c.send(link::SetParams{restSet(35000)});
   boss.c.send(
       link::SetParams{setText([](nlohmann::json& j) { j["scenario"]["file"] = "/dev/zero"; })});
   std::vector<std::unique_ptr<LinkClient>> idle;
