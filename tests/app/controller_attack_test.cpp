@@ -301,10 +301,12 @@ TEST(ControllerAttack, SetParamsWithInvalidUtf8IsRefusedAndTheControllerLives) {
   ControllerProcess proc(FIVEBAR_CONTROLLER, {});
   Session boss;
   establish(boss, proc.port(), "boss", true);
-  for (const std::string text : {std::string("{\"format\":\"\xff\"}"),
-                                 std::string("{\"format\":\"fivebar-params\",\"x\xfe\":1}"),
-                                 std::string("\xff\xff\xff"), std::string("{\"a\":\"\xc3\"}")}) {
-    const std::uint32_t seq = boss.c.send(link::SetParams{text});
+  for (const std::string& text : {std::string("{\"format\":\"\xff\"}"),
+                                  std::string("{\"format\":\"fivebar-params\",\"x\xfe\":1}"),
+                                  std::string("\xff\xff\xff"), std::string("{\"a\":\"\xc3\"}")}) {
+    // Raw frames: the client's own encoder refuses to write malformed UTF-8.
+    const std::uint32_t seq = boss.c.nextSequence();
+    boss.c.sendRaw(link::encodeFrame(link::MessageType::kSetParams, seq, link::asBytes(text)));
     auto a = boss.answer(seq);
     ASSERT_TRUE(a) << "no answer";
     const bool refused = std::holds_alternative<link::ParamsRejected>(*a) ||
@@ -329,7 +331,7 @@ TEST(ControllerAttack, ScenarioFileIsRefusedNamingTheFieldAndNothingIsOpened) {
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   const long rssBefore = rssKb(proc.pid());
   std::vector<std::vector<link::ParamViolation>> answers;
-  for (const std::string file :
+  for (const std::string& file :
        {png, fifo, std::string("/dev/zero"), std::string("/nonexistent/scenario.json"),
         std::string("/etc/passwd"), std::string("sc\xff\xfe.json")}) {
     const std::uint32_t seq = boss.c.send(link::SetParams{setText([&](nlohmann::json& j) {

@@ -88,7 +88,7 @@ TEST(ControllerEnvelope, MassesTorqueTsPlantAndLists) {
 
 TEST(ControllerEnvelope, ScenarioFileIsRefusedAndNeverOpened) {
   // A FIFO would block, /dev/zero would never end: the name alone is refused.
-  for (const std::string file : {"/dev/zero", "/tmp/does-not-exist.json", "\xff\xfe.png"}) {
+  for (const std::string& file : {"/dev/zero", "/tmp/does-not-exist.json", "\xff\xfe.png"}) {
     const auto v = upload([&](nlohmann::json& j) { j["scenario"]["file"] = "scenario.json"; });
     ASSERT_EQ(fields(v), (std::vector<std::string>{"scenario.file"}));
     ParamSet p = own();
@@ -128,8 +128,8 @@ TEST(ControllerEnvelope, AtMost256AndTextsTheLinkCanCarry) {
   r.violations = v;
   EXPECT_FALSE(r.check().has_value());
   // Invalid UTF-8 and syntax errors are quoted back as valid UTF-8.
-  for (const std::string text : {std::string("{\"format\":\"\xff\"}"), std::string("\xff"),
-                                 std::string("{\"x\xc3\":1}"), std::string(5000, '[')}) {
+  for (const std::string& text : {std::string("{\"format\":\"\xff\"}"), std::string("\xff"),
+                                  std::string("{\"x\xc3\":1}"), std::string(5000, '[')}) {
     const auto e = checkUpload(text, own(), EnvelopeConfig::builtin(), accepted);
     ASSERT_FALSE(e.empty());
     link::ParamsRejected rr;
