@@ -394,18 +394,25 @@ TEST(ControllerAttack, EnvelopeViolationsAreAllListed) {
 class HugeUpload : public ::testing::TestWithParam<int> {};
 
 TEST_P(HugeUpload, NeitherDropsTheControllingSessionNorStallsOthers) {
-  // 100 000 segments ({}: the most one frame holds), or 35 000 valid rests.
-  const bool rests = GetParam() == 1;
-  const std::string text = rests ? restSet(35000) : hugeSet(100000);
+  // 100 000 segments ({}: the most one frame holds), 35 000 valid rests (beyond the segment
+  // limit), or 19 000 (within it: the whole validation runs on a worker, under its time budget).
+  const std::size_t rests = GetParam() == 1 ? 35000 : GetParam() == 2 ? 19000 : 0;
+  const std::string text = rests ? restSet(rests) : hugeSet(100000);
   ASSERT_LE(text.size(), link::kMaxPayloadSize);
   ControllerProcess proc(FIVEBAR_CONTROLLER, {});
   Session boss;
   establish(boss, proc.port(), "boss", true);
   ASSERT_EQ(command(boss, link::Arm{})->state, link::ControllerState::kArmed);
   Watcher watcher(proc.port());
+  // The frame is built before (encoding checks the JSON: that time is the client's, not the
+  // server's), then sent raw.
+  const std::uint32_t seq = boss.c.nextSequence();
+  const link::Bytes frame =
+      link::encodeFrame(link::MessageType::kSetParams, seq, link::asBytes(text));
+  boss.pump(150);  // a heartbeat goes out just before
   boss.maxSilenceMs = 0;
   const auto t0 = Clock::now();
-  const std::uint32_t seq = boss.c.send(link::SetParams{text});
+  boss.c.sendRaw(frame);
   std::string what;
   rejectedFields(boss, seq, what, 60000);  // refused by the engine, the workspace or a budget
   const double answerMs = msSince(t0);
@@ -414,8 +421,9 @@ TEST_P(HugeUpload, NeitherDropsTheControllingSessionNorStallsOthers) {
   std::printf(
       "%s upload answered in %.0f ms (%s); server silent at most %.0f ms (controlling "
       "session), %.0f ms (observer); slowest GET_STATE %.0f ms\n",
-      rests ? "35 000-rest" : "100 000-segment", answerMs, what.substr(0, 200).c_str(),
-      boss.maxSilenceMs, watcher.maxSilenceMs(), watcher.worstAnswerMs());
+      rests ? (std::to_string(rests) + "-rest").c_str() : "100000-segment", answerMs,
+      what.substr(0, 200).c_str(), boss.maxSilenceMs, watcher.maxSilenceMs(),
+      watcher.worstAnswerMs());
   EXPECT_NE(what, "no answer");
   EXPECT_FALSE(boss.c.closed());
   EXPECT_FALSE(boss.sawSafeHold);
@@ -428,10 +436,11 @@ TEST_P(HugeUpload, NeitherDropsTheControllingSessionNorStallsOthers) {
   EXPECT_LT(watcher.worstAnswerMs(), 500);
 }
 
-INSTANTIATE_TEST_SUITE_P(ControllerAttack, HugeUpload, ::testing::Values(0, 1),
+INSTANTIATE_TEST_SUITE_P(ControllerAttack, HugeUpload, ::testing::Values(0, 1, 2),
                          [](const ::testing::TestParamInfo<int>& i) {
-                           return i.param ? std::string("Rests35000")
-                                          : std::string("Segments100000");
+                           return std::string(i.param == 0   ? "Segments100000"
+                                              : i.param == 1 ? "Rests35000"
+                                                             : "Rests19000");
                          });
 
 TEST(ControllerAttack, GarbageStreamsNeitherDropTheRunningSessionNorStallIt) {
