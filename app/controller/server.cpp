@@ -62,7 +62,7 @@ Server::Server(ControlLoop& loop, ServerConfig config,
       cfg_(std::move(config)),
       sets_(sets),
       core_(makeCore(cfg_, loop)),
-      workers_(UploadRules{cfg_.envelope, loop.Ts(), cfg_.plantType, cfg_.uploadBudget}) {
+      workers_(UploadRules{cfg_.envelope, loop.Ts(), cfg_.plantType, cfg_.uploadBudget, cfg_.own}) {
   const ActiveSet* s = loop_.active() ? loop_.active() : sets_.back().get();
   core_.setActiveParams(s->hash, s->json);
 }

@@ -19,31 +19,13 @@ using link::ParamViolation;
 
 namespace {
 
-std::string jsonValue(const std::string& v) {
-  if (!v.empty() && nlohmann::json::accept(v)) return nlohmann::json::parse(v).dump();
-  return nlohmann::json(v).dump();
-}
-
-std::string num(double v) {
-  return nlohmann::json(v).dump();
-}
-
-/// The checks on the raw JSON, before the engine reads the set: no file named, bounded size.
+/// The check on the raw JSON, before the engine reads the set: a bounded number of segments.
+/// (A named scenario.file is the envelope's: checkUpload refuses it with the other violations.)
 std::vector<ParamViolation> checkShape(const nlohmann::json& j) {
   std::vector<ParamViolation> out;
   if (!j.is_object()) return out;  // the engine's reader names this
   const auto sc = j.find("scenario");
   if (sc == j.end() || !sc->is_object()) return out;
-  if (const auto file = sc->find("file"); file != sc->end()) {
-    const bool empty = file->is_null() || (file->is_string() && file->get<std::string>().empty());
-    if (!empty) {
-      out.push_back({"scenario.file", "empty (inline the scenario: start and segments)",
-                     file->dump(),
-                     "expected no scenario.file in an upload (the controller never opens a path "
-                     "named by a client; inline the scenario before uploading), got " +
-                         file->dump()});
-    }
-  }
   if (const auto seg = sc->find("segments"); seg != sc->end() && seg->is_array()) {
     if (seg->size() > kMaxUploadSegments) {
       out.push_back({"scenario.segments",
@@ -55,22 +37,6 @@ std::vector<ParamViolation> checkShape(const nlohmann::json& j) {
     }
   }
   return out;
-}
-
-/// The controller's own values a set must keep (Ts, the plant behind it).
-void checkFixed(const ParamSet& p, const UploadRules& rules, std::vector<ParamViolation>& out) {
-  if (std::abs(p.controller.Ts - rules.Ts) > 1e-12) {
-    out.push_back({"controller.Ts", "= " + num(rules.Ts) + " (the controller's sample time)",
-                   num(p.controller.Ts),
-                   "expected controller.Ts equal to the loop's sample time " + num(rules.Ts) +
-                       " s, got " + num(p.controller.Ts)});
-  }
-  if (!rules.plantType.empty() && name(p.plant.type) != rules.plantType) {
-    out.push_back({"plant.type", "= " + rules.plantType + " (the controller's robot)",
-                   nlohmann::json(name(p.plant.type)).dump(),
-                   "expected plant.type " + rules.plantType +
-                       " (the robot behind this controller), got " + name(p.plant.type)});
-  }
 }
 
 }  // namespace
@@ -111,23 +77,9 @@ UploadVerdict validateUpload(const std::string& json, const UploadRules& rules,
     }
     v.violations = checkShape(raw.value());
     if (!v.violations.empty() || late()) return v;
+    // The reading, every engine bound, the workspace and every envelope violation (envelope.hpp).
     ParamSet p;
-    try {
-      p = paramsFromText(json, "SET_PARAMS");
-      if (late()) return v;
-      Trajectory traj = Trajectory::fromScenario(p.scenario);
-      if (late()) return v;
-      traj.check(FiveBar(p.robot));
-    } catch (const ParamError& e) {
-      v.violations.push_back({e.field(), e.bound(), jsonValue(e.value()), e.what()});
-      return v;
-    }
-    if (late()) return v;
-    for (auto& violation : rules.envelope.check(p)) {
-      if (v.violations.size() < link::kMaxViolations) v.violations.push_back(std::move(violation));
-    }
-    checkFixed(p, rules, v.violations);
-    if (v.violations.size() > link::kMaxViolations) v.violations.resize(link::kMaxViolations);
+    v.violations = checkUpload(json, rules.own, rules.envelope, p);
     if (!v.violations.empty() || late()) return v;
     v.set = makeActiveSet(p);
     // The hash is that of the text the client sent, in canonical form (link section 8.5).

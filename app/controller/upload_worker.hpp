@@ -37,9 +37,12 @@ std::unique_ptr<ActiveSet> makeActiveSet(const ParamSet& p);
 /// What an upload is judged against.
 struct UploadRules {
   Envelope envelope = Envelope::builtin();
-  double Ts = 0.00025;    ///< the loop's sample time: controller.Ts must equal it
-  std::string plantType;  ///< the controller's plant: plant.type must equal it
+  double Ts = 0.00025;    ///< the loop's sample time (= own.controller.Ts)
+  std::string plantType;  ///< the controller's plant (= own.plant.type)
   std::chrono::milliseconds budget = kDefaultUploadBudget;
+  /// The controller's own set (its start set, with controller.Ts = Ts and plant.type =
+  /// plantType): the envelope's fixed rules (geometry, masses, limits, Ts, plant) compare with it.
+  ParamSet own;
 };
 
 struct UploadVerdict {

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "core/common/canonical_json_text.hpp"
 #include "core/common/error.hpp"
 #include "core/common/sha256.hpp"
 #include "core/params/schema_rows.hpp"
@@ -182,6 +183,12 @@ json toJson(const ParamSet& p) {
 }
 
 ParamSet paramsFromJson(const json& j) {
+  ParamSet p = readParamsJson(j);
+  validate(p);
+  return p;
+}
+
+ParamSet readParamsJson(const json& j) {
   ParamSet p;
   if (!j.is_object()) throw ParamError("(top level)", "an object", show(j));
   if (const auto f = j.find("format"); f != j.end()) {
@@ -195,7 +202,6 @@ ParamSet paramsFromJson(const json& j) {
                        "this build reads format version " + std::to_string(kParamFormatVersion));
   }
   readObject(j, "", p, {"format", "version"});
-  validate(p);
   return p;
 }
 
@@ -208,7 +214,9 @@ ParamSet paramsFromText(const std::string& text, const std::string& source) {
 }
 
 std::string canonicalText(const ParamSet& p) {
-  return toJson(p).dump();
+  // The link's canonical text (docs/link-protocol.md 8.5), so that a set's hash is the same
+  // whether the controller or an export computes it.
+  return canonicalJsonText(toJson(p));
 }
 std::string paramsHash(const ParamSet& p) {
   return sha256Hex(canonicalText(p));

@@ -17,6 +17,9 @@ inline constexpr int kScenarioFormatVersion = 1;
 nlohmann::json toJson(const ParamSet& p);
 /// Parses and validates; throws ParamError.
 ParamSet paramsFromJson(const nlohmann::json& j);
+/// Reads (types, names, unknown fields: throws ParamError at the first) without checking the
+/// bounds: validateAll (param_validate.hpp) then lists every bound violated.
+ParamSet readParamsJson(const nlohmann::json& j);
 /// Parses text (syntax errors name the source, the line and the column) and validates.
 ParamSet paramsFromText(const std::string& text, const std::string& source = "parameters");
 /// Parses JSON text; a syntax error or a number out of a double's range throws ParamError naming
@@ -27,7 +30,8 @@ nlohmann::json parseJsonText(const std::string& text, const std::string& source)
 /// dumped whole (containers show their first elements; no recursion into nested ones).
 std::string shortJson(const nlohmann::json& v);
 
-/// Canonical text of a parameter set (sorted keys, fixed number format) and its SHA-256 hash
+/// Canonical text of a parameter set (docs/link-protocol.md 8.5: sorted keys, shortest round-trip
+/// numbers; the same bytes as link::canonicalJson of its JSON) and its SHA-256 hash
 /// (hex) — what exports and the controller link call "the hash of the parameter set".
 std::string canonicalText(const ParamSet& p);
 std::string paramsHash(const ParamSet& p);

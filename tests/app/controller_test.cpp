@@ -486,7 +486,7 @@ TEST(Controller, SlowUploadIsJudgedOffTheNetworkThreadWithinItsBudget) {
   ctl.send(link::SetParams{sent});
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const auto k = std::chrono::steady_clock::now();
-  EXPECT_TRUE(proc.terminate(3000));
+  EXPECT_NE(proc.terminate(3000), -1) << "SIGTERM did not stop the controller within 3 s";
   EXPECT_LT(std::chrono::steady_clock::now() - k, std::chrono::milliseconds(3000));
 }
 
