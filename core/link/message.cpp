@@ -22,7 +22,7 @@ Decoded<Message> decodeMessage(const Frame& frame) {
   if (!type) {
     return LinkError{ErrorCode::kUnknownType,
                      "expected a message type of protocol version 1 (0x01..0x07, 0x10..0x14, "
-                     "0x20..0x26, 0x30..0x33), got type 0x" +
+                     "0x20..0x28, 0x30..0x33), got type 0x" +
                          toHex(ByteView(&frame.type, 1)) + " (frame sequence " +
                          std::to_string(frame.sequence) + ", " +
                          std::to_string(frame.payload.size()) + " payload bytes)"};
@@ -66,6 +66,10 @@ Decoded<Message> decodeMessage(const Frame& frame) {
       return as<GetState>(frame);
     case MessageType::kState:
       return as<State>(frame);
+    case MessageType::kControl:
+      return as<Control>(frame);
+    case MessageType::kControlState:
+      return as<ControlState>(frame);
     case MessageType::kSubscribe:
       return as<Subscribe>(frame);
     case MessageType::kSubscribed:

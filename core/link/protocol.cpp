@@ -23,6 +23,8 @@ std::optional<MessageType> toMessageType(std::uint8_t raw) {
     case MessageType::kResetFault:
     case MessageType::kGetState:
     case MessageType::kState:
+    case MessageType::kControl:
+    case MessageType::kControlState:
     case MessageType::kSubscribe:
     case MessageType::kSubscribed:
     case MessageType::kUnsubscribe:
@@ -72,6 +74,10 @@ std::string_view messageTypeName(MessageType type) {
       return "GET_STATE";
     case MessageType::kState:
       return "STATE";
+    case MessageType::kControl:
+      return "CONTROL";
+    case MessageType::kControlState:
+      return "CONTROL_STATE";
     case MessageType::kSubscribe:
       return "SUBSCRIBE";
     case MessageType::kSubscribed:
@@ -100,6 +106,7 @@ Direction messageDirection(MessageType type) {
     case MessageType::kStop:
     case MessageType::kResetFault:
     case MessageType::kGetState:
+    case MessageType::kControl:
     case MessageType::kSubscribe:
     case MessageType::kUnsubscribe:
       return Direction::kClientToServer;
@@ -109,6 +116,7 @@ Direction messageDirection(MessageType type) {
     case MessageType::kParamsRejected:
     case MessageType::kParams:
     case MessageType::kState:
+    case MessageType::kControlState:
     case MessageType::kSubscribed:
     case MessageType::kTelemetry:
       return Direction::kServerToClient;

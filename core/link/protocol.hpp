@@ -13,6 +13,9 @@ namespace fivebar::link {
 /// First four bytes of every frame: 'F' 'B' 'L' 'K'.
 inline constexpr std::array<std::uint8_t, 4> kMagic{0x46, 0x42, 0x4C, 0x4B};
 inline constexpr std::uint8_t kProtocolVersion = 1;
+/// Minor version of this implementation (1.1: roles, CONTROL and CONTROL_STATE). HELLO and
+/// WELCOME carry it as `protocol_minor`; a peer without it speaks 1.0.
+inline constexpr std::uint16_t kProtocolMinor = 1;
 /// magic(4) version(1) type(1) flags(2) sequence(4) payload_length(4) crc32(4).
 inline constexpr std::size_t kHeaderSize = 20;
 /// Largest frame, header included.
@@ -54,6 +57,9 @@ enum class MessageType : std::uint8_t {
   kResetFault = 0x24,
   kGetState = 0x25,
   kState = 0x26,
+  // Roles (protocol 1.1).
+  kControl = 0x27,
+  kControlState = 0x28,
   // Telemetry.
   kSubscribe = 0x30,
   kSubscribed = 0x31,

@@ -13,7 +13,7 @@ set(FIVEBAR_LINK_CODEC_SOURCES
   ${_link}/protocol.cpp ${_link}/error_code.cpp ${_link}/frame.cpp ${_link}/frame_decoder.cpp
   ${_link}/json_text.cpp ${_link}/json_object_reader.cpp ${_link}/controller_state.cpp
   ${_link}/message_codec.cpp ${_link}/session_messages.cpp ${_link}/params_messages.cpp
-  ${_link}/control_messages.cpp ${_link}/telemetry_messages.cpp ${_link}/message.cpp
+  ${_link}/control_messages.cpp ${_link}/role_messages.cpp ${_link}/telemetry_messages.cpp ${_link}/message.cpp
   ${_link}/telemetry_gap.cpp)
 # The codec is compiled once, with coverage instrumentation and the sanitizers; the fuzzer links
 # libFuzzer on top, the corpus writer only the sanitizer runtimes.

@@ -49,6 +49,8 @@ std::vector<Message> seeds() {
           ResetFault{},
           GetState{},
           State{6, ControllerState::kArmed, ControllerState::kIdle, StateReason::kCommanded, 8},
+          Control{ControlAction::kTake},
+          ControlState{9, SessionRole::kObserver, true, 2},
           Subscribe{4, 0},
           Subscribed{7, 4, 32, 3},
           Unsubscribe{},

@@ -69,7 +69,7 @@ TEST(LinkMessages, TypedDecodeChecksTheType) {
 }
 
 TEST(LinkMessages, UnknownTypeIsReportedNotDecoded) {
-  for (std::uint8_t raw : {0x00, 0x08, 0x0f, 0x15, 0x27, 0x34, 0x7f, 0xff}) {
+  for (std::uint8_t raw : {0x00, 0x08, 0x0f, 0x15, 0x29, 0x34, 0x7f, 0xff}) {
     const Frame frame = singleFrame(encodeFrame(raw, 9, Bytes{1, 2, 3}));
     EXPECT_EQ(frame.type, raw);
     Decoded<Message> decoded = decodeMessage(frame);
@@ -87,7 +87,8 @@ TEST(LinkMessages, FixedLayoutsRejectWrongLengths) {
   for (const Case c : {Case{MessageType::kAuthChallenge, 36}, Case{MessageType::kAuthResponse, 64},
                        Case{MessageType::kHeartbeat, 16}, Case{MessageType::kParamsAccepted, 76},
                        Case{MessageType::kGetParams, 0}, Case{MessageType::kArm, 0},
-                       Case{MessageType::kState, 16}, Case{MessageType::kSubscribe, 4},
+                       Case{MessageType::kState, 16}, Case{MessageType::kControl, 4},
+                       Case{MessageType::kControlState, 12}, Case{MessageType::kSubscribe, 4},
                        Case{MessageType::kSubscribed, 12}, Case{MessageType::kUnsubscribe, 0}}) {
     SCOPED_TRACE(std::string(messageTypeName(c.type)));
     Decoded<Message> longer = decodeMessage(frameOf(c.type, Bytes(c.size + 1, 0)));
@@ -262,6 +263,46 @@ TEST(LinkMessages, FullRateTelemetryFitsTheFrameLimit) {
   const Bytes bytes = t.encode(0);
   EXPECT_LE(bytes.size(), kMaxFrameSize);
   EXPECT_TRUE(Telemetry::decode(singleFrame(bytes)).ok());
+}
+
+TEST(LinkMessages, RoleMessagesCheckTheirFields) {
+  Decoded<Message> d = decodeMessage(frameOf(MessageType::kControl, Bytes{2, 0, 0, 0}));
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().code, ErrorCode::kBadPayload);
+  EXPECT_EQ(d.error().message,
+            "CONTROL payload: field 'action' expected 0 (release) or 1 (take), got 2");
+  d = decodeMessage(frameOf(MessageType::kControl, Bytes{0, 0, 0, 0}));
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  EXPECT_EQ(std::get<Control>(d.value()).action, ControlAction::kRelease);
+  EXPECT_EQ(Control{ControlAction::kTake}.encodePayload(), (Bytes{1, 0, 0, 0}));
+
+  const ControlState answer{7, SessionRole::kObserver, true, 2};
+  EXPECT_EQ(answer.encodePayload(), (Bytes{7, 0, 0, 0, 0, 1, 0, 0, 2, 0, 0, 0}));
+  Bytes payload = answer.encodePayload();
+  payload[4] = 2;
+  d = decodeMessage(frameOf(MessageType::kControlState, payload));
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().message,
+            "CONTROL_STATE payload: field 'role' expected 0 (observer) or 1 (controller), got 2");
+  payload = answer.encodePayload();
+  payload[5] = 3;
+  d = decodeMessage(frameOf(MessageType::kControlState, payload));
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().message, "CONTROL_STATE payload: field 'held' expected 0 or 1, got 3");
+  payload[5] = 0;
+  d = decodeMessage(frameOf(MessageType::kControlState, payload));
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().message,
+            "CONTROL_STATE payload: field 'holder_session_id' expected 0 when 'held' is 0, got 2");
+  EXPECT_THROW((ControlState{1, SessionRole::kController, false, 0}.encode(0)),
+               std::invalid_argument);
+  EXPECT_THROW((ControlState{1, SessionRole::kObserver, true, 0}.encode(0)), std::invalid_argument);
+  EXPECT_NO_THROW((ControlState{kNoRequest, SessionRole::kObserver, false, 0}.encode(0)));
+  EXPECT_EQ(messageDirection(MessageType::kControl), Direction::kClientToServer);
+  EXPECT_EQ(messageDirection(MessageType::kControlState), Direction::kServerToClient);
+  EXPECT_FALSE(allowedDuringHandshake(MessageType::kControl));
+  EXPECT_EQ(sessionRoleName(SessionRole::kController), "controller");
+  EXPECT_EQ(controlActionName(ControlAction::kRelease), "release");
 }
 
 }  // namespace

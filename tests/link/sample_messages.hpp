@@ -83,6 +83,8 @@ inline std::vector<Message> sampleMessages() {
       ResetFault{},
       GetState{},
       State{14, ControllerState::kRunning, ControllerState::kArmed, StateReason::kCommanded, 4000},
+      Control{ControlAction::kTake},
+      ControlState{16, SessionRole::kController, true, 3},
       Subscribe{4, 64},
       Subscribed{15, 4, 64, 21},
       Unsubscribe{},
