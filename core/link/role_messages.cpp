@@ -64,10 +64,10 @@ Decoded<Control> Control::decode(const Frame& frame) {
 }
 
 std::optional<LinkError> ControlState::check() const {
-  const auto role = static_cast<unsigned>(this->role);
-  if (role > 1) {
-    return detail::badPayload(
-        kType, "field 'role' expected 0 (observer) or 1 (controller), got " + std::to_string(role));
+  const auto rawRole = static_cast<unsigned>(role);
+  if (rawRole > 1) {
+    return detail::badPayload(kType, "field 'role' expected 0 (observer) or 1 (controller), got " +
+                                         std::to_string(rawRole));
   }
   if (!held && holderSessionId != 0) {
     return detail::badPayload(kType, "field 'holder_session_id' expected 0 when 'held' is 0, got " +
@@ -77,7 +77,7 @@ std::optional<LinkError> ControlState::check() const {
     return detail::badPayload(
         kType, "field 'holder_session_id' expected a session id >= 1 when 'held' is 1, got 0");
   }
-  if (this->role == SessionRole::kController && !held) {
+  if (role == SessionRole::kController && !held) {
     return detail::badPayload(kType, "field 'held' expected 1 when 'role' is controller, got 0");
   }
   return std::nullopt;

@@ -51,10 +51,14 @@ std::optional<LinkError> Hello::check() const {
 
 Bytes Hello::encodePayload() const {
   detail::throwIfInvalid(check());
-  return jsonBytes(Json{{"protocol_version", protocolVersion},
-                        {"client_name", clientName},
-                        {"heartbeat_period_ms", heartbeatPeriodMs},
-                        {"watchdog_timeout_ms", watchdogTimeoutMs}});
+  Json j{{"protocol_version", protocolVersion},
+         {"client_name", clientName},
+         {"heartbeat_period_ms", heartbeatPeriodMs},
+         {"watchdog_timeout_ms", watchdogTimeoutMs}};
+  if (protocolMinor > 0) {
+    j["protocol_minor"] = protocolMinor;
+  }
+  return jsonBytes(j);
 }
 
 Bytes Hello::encode(std::uint32_t sequence) const {
@@ -68,14 +72,17 @@ Decoded<Hello> Hello::decodePayload(ByteView payload) {
   JsonObjectReader r(json.value(), what);
   Hello m;
   std::uint64_t version = 0;
+  std::uint64_t minor = 0;
   std::uint64_t period = kDefaultHeartbeatPeriodMs;
   std::uint64_t timeout = kDefaultWatchdogTimeoutMs;
   r.integer("protocol_version", version, 1, 0xFFFF);
+  r.integer("protocol_minor", minor, 0, 0xFFFF, true);
   r.text("client_name", m.clientName, 1, kMaxNameBytes);
   r.integer("heartbeat_period_ms", period, 1, kMaxHeartbeatMs, true);
   r.integer("watchdog_timeout_ms", timeout, 1, kMaxHeartbeatMs, true);
   if (!r.ok()) return *r.error();
   m.protocolVersion = static_cast<std::uint16_t>(version);
+  m.protocolMinor = static_cast<std::uint16_t>(minor);
   m.heartbeatPeriodMs = static_cast<std::uint32_t>(period);
   m.watchdogTimeoutMs = static_cast<std::uint32_t>(timeout);
   return detail::checked(std::move(m));
@@ -219,6 +226,24 @@ std::optional<LinkError> Welcome::check() const {
     return badPayload(kType, "field 'state' expected a controller state, got number " +
                                  std::to_string(static_cast<unsigned>(state)));
   }
+  if (protocolMinor == 0 &&
+      (sessionId != 0 || maxSessions != 0 || role != SessionRole::kObserver)) {
+    return badPayload(kType,
+                      "fields 'session_id', 'role' and 'max_sessions' expected only with "
+                      "'protocol_minor' >= 1, got protocol_minor 0");
+  }
+  if (protocolMinor > 0) {
+    if (sessionId == 0) {
+      return badPayload(kType, "field 'session_id' expected 1..4294967295, got 0");
+    }
+    if (maxSessions == 0) {
+      return badPayload(kType, "field 'max_sessions' expected 1..4294967295, got 0");
+    }
+    if (static_cast<unsigned>(role) > 1) {
+      return badPayload(kType, "field 'role' expected observer or controller, got number " +
+                                   std::to_string(static_cast<unsigned>(role)));
+    }
+  }
   return detail::checkHash(kType, "params_hash", paramsHash);
 }
 
@@ -239,6 +264,12 @@ Bytes Welcome::encodePayload() const {
          {"params_hash", paramsHash}};
   if (serverProof) {
     j["server_proof"] = toHex(*serverProof);
+  }
+  if (protocolMinor > 0) {
+    j["protocol_minor"] = protocolMinor;
+    j["session_id"] = sessionId;
+    j["role"] = std::string(sessionRoleName(role));
+    j["max_sessions"] = maxSessions;
   }
   return jsonBytes(j);
 }
@@ -279,7 +310,25 @@ Decoded<Welcome> Welcome::decodePayload(ByteView payload) {
   r.text("state", state, 1, 16);
   r.text("params_hash", m.paramsHash, 64, 64);
   r.text("server_proof", proof, 64, 64, true);
+  std::uint64_t minor = 0;
+  std::uint64_t sessionId = 0;
+  std::uint64_t maxSessions = 0;
+  std::string role = "observer";
+  r.integer("protocol_minor", minor, 0, 0xFFFF, true);
+  if (minor > 0) {
+    r.integer("session_id", sessionId, 1, 0xFFFFFFFFu);
+    r.text("role", role, 1, 16);
+    r.integer("max_sessions", maxSessions, 1, 0xFFFFFFFFu);
+  }
   if (!r.ok()) return *r.error();
+  if (role == "controller") {
+    m.role = SessionRole::kController;
+  } else if (role != "observer") {
+    return badPayload(kType, "field 'role' expected observer or controller, got '" + role + "'");
+  }
+  m.protocolMinor = static_cast<std::uint16_t>(minor);
+  m.sessionId = static_cast<std::uint32_t>(sessionId);
+  m.maxSessions = static_cast<std::uint32_t>(maxSessions);
   const auto parsedState = controllerStateFromName(state);
   if (!parsedState) {
     return badPayload(kType,

@@ -18,6 +18,7 @@
 #include "core/link/error_code.hpp"
 #include "core/link/frame.hpp"
 #include "core/link/protocol.hpp"
+#include "core/link/role_messages.hpp"
 
 namespace fivebar::link {
 
@@ -37,6 +38,9 @@ struct Hello {
   /// Proposed heartbeat period and watchdog timeout; WELCOME says what is in force.
   std::uint32_t heartbeatPeriodMs = kDefaultHeartbeatPeriodMs;
   std::uint32_t watchdogTimeoutMs = kDefaultWatchdogTimeoutMs;
+  /// Minor version the client speaks (1: roles); 0 when `protocol_minor` is absent (a 1.0
+  /// client). Sent only when above 0.
+  std::uint16_t protocolMinor = 0;
 
   std::optional<LinkError> check() const;
   Bytes encodePayload() const;
@@ -107,6 +111,16 @@ struct Welcome {
   std::string paramsHash;
   /// HMAC proof of the server, present exactly when the session was authenticated.
   std::optional<Mac> serverProof;
+  /// Protocol 1.1: the minor in force (min of the client's and the server's). When it is 0,
+  /// the three fields below are not sent and must keep their defaults; when it is 1 or more
+  /// they are all sent (session_id >= 1, max_sessions >= 1).
+  std::uint16_t protocolMinor = 0;
+  /// The server's number of this session (1, 2, ... in accept order).
+  std::uint32_t sessionId = 0;
+  /// The role the session starts with (every session starts as an observer).
+  SessionRole role = SessionRole::kObserver;
+  /// The server's connection limit.
+  std::uint32_t maxSessions = 0;
 
   std::optional<LinkError> check() const;
   Bytes encodePayload() const;

@@ -30,7 +30,7 @@ std::vector<Message> seeds() {
   t.rowCount = 2;
   t.values = {0.0, 1.5, -2.0, 0.00025, 1.25, 3.0};
   ParamsRejected rejected{4, {{"control.kp", "[0, 500]", "900", "expected kp <= 500, got 900"}}};
-  return {Hello{1, "studio", 100, 500},
+  return {Hello{1, "studio", 100, 500, 1},
           AuthChallenge{},
           AuthResponse{},
           w,

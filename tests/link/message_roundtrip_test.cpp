@@ -305,5 +305,45 @@ TEST(LinkMessages, RoleMessagesCheckTheirFields) {
   EXPECT_EQ(controlActionName(ControlAction::kRelease), "release");
 }
 
+TEST(LinkMessages, MinorOneFieldsOfHelloAndWelcome) {
+  Decoded<Message> d =
+      decodeMessage(frameOf(MessageType::kHello, R"({"protocol_version":1,"client_name":"c"})"));
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  EXPECT_EQ(std::get<Hello>(d.value()).protocolMinor, 0);
+  const Bytes legacy = Hello{1, "c", 100, 500}.encodePayload();
+  EXPECT_EQ(std::string(legacy.begin(), legacy.end()).find("protocol_minor"), std::string::npos);
+  d = decodeMessage(frameOf(MessageType::kHello,
+                            R"({"protocol_version":1,"client_name":"c","protocol_minor":70000})"));
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().message,
+            "HELLO payload: field 'protocol_minor' expected an integer in [0, 65535], got 70000");
+
+  Welcome w = test::sampleWelcome();
+  const Bytes bytes = w.encodePayload();
+  const std::string text(bytes.begin(), bytes.end());
+  EXPECT_NE(text.find(R"("protocol_minor":1)"), std::string::npos);
+  EXPECT_NE(text.find(R"("role":"observer")"), std::string::npos);
+  EXPECT_NE(text.find(R"("session_id":3)"), std::string::npos);
+  EXPECT_NE(text.find(R"("max_sessions":8)"), std::string::npos);
+
+  w.protocolMinor = 0;
+  EXPECT_TRUE(w.check().has_value());
+  w.sessionId = 0;
+  w.maxSessions = 0;
+  EXPECT_FALSE(w.check().has_value());
+  const Bytes old = w.encodePayload();
+  EXPECT_EQ(std::string(old.begin(), old.end()).find("session_id"), std::string::npos);
+  Decoded<Welcome> back = Welcome::decodePayload(old);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back.value(), w);
+
+  std::string bad = text;
+  bad.replace(bad.find(R"("role":"observer")"), 17, R"("role":"admin")");
+  Decoded<Welcome> refused = Welcome::decodePayload(Bytes(bad.begin(), bad.end()));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().message,
+            "WELCOME payload: field 'role' expected observer or controller, got 'admin'");
+}
+
 }  // namespace
 }  // namespace fivebar::link

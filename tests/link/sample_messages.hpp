@@ -19,7 +19,7 @@ inline Welcome sampleWelcome() {
   w.serverName = "fivebar-controller 0.1.0";
   w.robot = {"fivebar-sim-01", "five-bar parallel, RR-RR", "simulated"};
   w.units = {{"length", "m"}, {"time", "s"}, {"angle", "rad"}, {"torque", "N*m"}};
-  w.capabilities = {"params", "telemetry", "arm"};
+  w.capabilities = {"params", "telemetry", "arm", "control"};
   w.sampleTime = 0.00025;
   for (std::string_view c : kTraceColumns) {
     w.traceColumns.emplace_back(c);
@@ -30,6 +30,9 @@ inline Welcome sampleWelcome() {
   Mac proof{};
   for (std::size_t i = 0; i < proof.size(); ++i) proof[i] = static_cast<std::uint8_t>(i * 7);
   w.serverProof = proof;
+  w.protocolMinor = 1;
+  w.sessionId = 3;
+  w.maxSessions = 8;
   return w;
 }
 
@@ -64,7 +67,7 @@ inline std::vector<Message> sampleMessages() {
       {"control.mode", "one of pi|pid", "\"pd\"", "expected pi or pid, got pd"},
       {"", "required", "null", "expected field 'plant', got nothing"}};
   return {
-      Hello{1, "fivebar-studio 0.1.0 \xc3\xa9", 50, 400},
+      Hello{1, "fivebar-studio 0.1.0 \xc3\xa9", 50, 400, 1},
       challenge,
       response,
       sampleWelcome(),
