@@ -16,6 +16,7 @@
 #include <QTcpSocket>
 #include <QTemporaryDir>
 #include <QTextStream>
+#include <QThread>
 
 #include <cmath>
 #include <random>
@@ -415,6 +416,8 @@ TEST(StudioLink, AnUploadOutsideTheEnvelopeIsRefusedWithTheFieldMarked) {
   ParamSet p = s.w->document()->params();
   p.controller.D = 0.95;
   s.w->document()->change(p, "test: D outside the envelope");
+  // The local study of the new set first: showing it clears the marks of earlier runs.
+  ASSERT_TRUE(s.w.waitCurrent());
   const auto r = s.upload();
   ASSERT_TRUE(r.has_value());
   EXPECT_FALSE(r->ok);
@@ -427,6 +430,142 @@ TEST(StudioLink, AnUploadOutsideTheEnvelopeIsRefusedWithTheFieldMarked) {
   s.link->requestParams();
   waitFor([] { return false; }, 300);
   EXPECT_EQ(s.link->controllerParamsHash(), hash);
+}
+
+TEST(StudioLink, AFileScenarioIsInlinedBeforeTheUpload) {
+  // The controller refuses a set naming scenario.file (it opens no path a client names): the
+  // studio sends the file's scenario inline, and the controller then runs the studio's set.
+  Controller c;
+  Studio s(c.port());
+  ParamSet p = s.w->document()->params();
+  p.scenario.file = FIVEBAR_SOURCE_DIR "/resources/scenarios/arc-demo.json";
+  s.w->document()->change(p, "test: a file scenario");
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(s.connected());
+  const auto r = s.upload();
+  ASSERT_TRUE(r.has_value());
+  EXPECT_TRUE(r->ok) << r->message.toStdString();
+  ASSERT_NE(s.link->controllerParams(), nullptr);
+  EXPECT_TRUE(s.link->controllerParams()->scenario.file.empty());
+  EXPECT_EQ(s.link->controllerParams()->scenario.builtin, ScenarioKind::Custom);
+  EXPECT_EQ(s.link->controllerParams()->scenario.segments.size(),
+            readScenarioFile(p.scenario.file).segments.size());
+  EXPECT_TRUE(s.link->controllerRuns(s.w->document()->params()))
+      << "the document's set (with its file) is what the controller runs";
+  EXPECT_TRUE(s.panel->setLabel()->text().contains("the studio's set"))
+      << s.panel->setLabel()->text().toStdString();
+}
+
+TEST(StudioLink, AStalledGuiThreadDoesNotTripTheControllersWatchdog) {
+  // The link runs on its own thread: heartbeats go on while the GUI thread is blocked for
+  // three times the watchdog timeout, and the controller keeps running.
+  Controller c;
+  Studio s(c.port());
+  EXPECT_NE(s.link->linkThread(), QThread::currentThread());
+  ParamSet p = s.w->document()->params();
+  p.scenario.speed_factor = 0.2;  // about 6.5 s: still running after the stall
+  s.w->document()->change(p, "test: a slow run");
+  ASSERT_TRUE(s.readyWithTheStudiosSet()) << s.panel->logText().toStdString();
+  ASSERT_EQ(s.link->welcome()->watchdogTimeoutMs, 500u);
+  std::vector<link::ControllerState> seen;
+  QObject::connect(s.link, &ControllerLink::controllerStateChanged, [&] {
+    if (s.link->controllerState()) seen.push_back(*s.link->controllerState());
+  });
+  s.panel->commandButton(link::MessageType::kArm)->click();
+  ASSERT_TRUE(s.state(link::ControllerState::kArmed));
+  s.panel->commandButton(link::MessageType::kStart)->click();
+  ASSERT_TRUE(s.state(link::ControllerState::kRunning));
+  const std::uint64_t rowsBefore = s.link->rowsReceived();
+
+  QElapsedTimer stall;
+  stall.start();
+  QThread::msleep(1500);  // the GUI thread does nothing: no events, no timers
+  std::cout << "GUI thread blocked for " << stall.elapsed() << " ms\n";
+
+  // What happened meanwhile comes in order once the GUI thread runs again.
+  waitFor([] { return false; }, 300);
+  EXPECT_EQ(s.link->status(), Status::Connected) << s.link->statusText().toStdString();
+  EXPECT_EQ(s.link->sessions(), 1) << "the link was never lost";
+  EXPECT_EQ(s.link->controllerState(), link::ControllerState::kRunning);
+  for (const auto st : seen) EXPECT_NE(st, link::ControllerState::kSafeHold);
+  EXPECT_FALSE(s.panel->logText().contains("watchdog")) << s.panel->logText().toStdString();
+  // Telemetry of the stall was received on the link's thread and delivered afterwards.
+  EXPECT_GT(s.link->rowsReceived(), rowsBefore + 1000);  // 1.5 s at 1 kHz
+  EXPECT_EQ(s.link->rowsLost(), 0u);
+  s.panel->commandButton(link::MessageType::kStop)->click();
+  ASSERT_TRUE(s.state(link::ControllerState::kArmed));
+}
+
+TEST(StudioLink, ASecondStudioIsAnObserverItsStartIsRefusedAndItsStopWorks) {
+  Controller c;
+  Studio first(c.port());
+  ASSERT_TRUE(first.readyWithTheStudiosSet()) << first.panel->logText().toStdString();
+  // The upload took control.
+  ASSERT_TRUE(waitFor([&] { return first.link->role().inControl; }, 3000));
+  EXPECT_EQ(first.panel->roleLabel()->text().toStdString(), "in control");
+  EXPECT_EQ(first.panel->controlButton()->text().toStdString(), "Release control");
+  const std::uint32_t holder = first.link->role().sessionId;
+  EXPECT_GE(holder, 1u);
+  first.panel->commandButton(link::MessageType::kArm)->click();
+  ASSERT_TRUE(first.state(link::ControllerState::kArmed));
+
+  Studio second(c.port());
+  ASSERT_TRUE(second.panel->connectNow());
+  ASSERT_TRUE(second.connected()) << second.link->statusText().toStdString();
+  EXPECT_TRUE(second.link->role().supported);
+  EXPECT_FALSE(second.link->role().inControl);
+  EXPECT_TRUE(second.panel->roleLabel()->text().startsWith("observer"))
+      << second.panel->roleLabel()->text().toStdString();
+  EXPECT_EQ(second.panel->controlButton()->text().toStdString(), "Take control");
+
+  // Its START is refused, saying who holds control; the controller stays armed.
+  QString refused;
+  QObject::connect(second.link, &ControllerLink::commandRefused,
+                   [&](const QString& t) { refused = t; });
+  ASSERT_TRUE(second.link->sendCommand(link::MessageType::kStart));
+  ASSERT_TRUE(waitFor([&] { return !refused.isEmpty(); }, 3000));
+  std::cout << "observer's START: " << refused.toStdString() << "\n";
+  EXPECT_TRUE(refused.startsWith("START refused")) << refused.toStdString();
+  EXPECT_TRUE(refused.contains(QStringLiteral("session %1").arg(holder))) << refused.toStdString();
+  EXPECT_TRUE(second.panel->logText().contains(refused));
+  EXPECT_EQ(second.panel->roleLabel()->text().toStdString(),
+            QStringLiteral("observer — session %1 holds control").arg(holder).toStdString());
+  waitFor([] { return false; }, 200);
+  EXPECT_EQ(first.link->controllerState(), link::ControllerState::kArmed);
+  // Its upload is refused too.
+  std::optional<UploadResult> up = second.upload();
+  ASSERT_TRUE(up.has_value());
+  EXPECT_FALSE(up->ok);
+  EXPECT_TRUE(up->message.contains("holds control")) << up->message.toStdString();
+
+  // The first starts; the observer's STOP is an emergency action and works.
+  first.panel->commandButton(link::MessageType::kStart)->click();
+  ASSERT_TRUE(first.state(link::ControllerState::kRunning));
+  ASSERT_TRUE(second.state(link::ControllerState::kRunning));
+  ASSERT_TRUE(second.panel->commandButton(link::MessageType::kStop)->isEnabled());
+  second.panel->commandButton(link::MessageType::kStop)->click();
+  ASSERT_TRUE(first.state(link::ControllerState::kArmed));
+  EXPECT_EQ(first.link->controllerReason(), link::StateReason::kCommanded);
+  EXPECT_TRUE(first.link->role().inControl) << "an emergency STOP takes nothing away";
+
+  // Once the first releases control, the second takes it.
+  first.panel->commandButton(link::MessageType::kDisarm)->click();
+  ASSERT_TRUE(first.state(link::ControllerState::kIdle));
+  first.panel->controlButton()->click();
+  ASSERT_TRUE(waitFor([&] { return !first.link->role().inControl; }, 3000));
+  ASSERT_TRUE(waitFor([&] { return !second.link->role().held; }, 3000))
+      << "the holder's release is announced to every session";
+  second.panel->controlButton()->click();
+  ASSERT_TRUE(waitFor([&] { return second.link->role().inControl; }, 3000));
+  EXPECT_EQ(second.panel->roleLabel()->text().toStdString(), "in control");
+  EXPECT_TRUE(waitFor(
+      [&] {
+        return first.panel->roleLabel()->text() ==
+               QStringLiteral("observer — session %1 holds control")
+                   .arg(second.link->role().sessionId);
+      },
+      3000))
+      << first.panel->roleLabel()->text().toStdString();
 }
 
 }  // namespace

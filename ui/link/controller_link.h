@@ -1,41 +1,38 @@
 #pragma once
-// The studio's end of the controller link (docs/link-protocol.md): a QTcpSocket client that
-// speaks protocol version 1 through the codec of core/link. It handshakes (with challenge and
-// response when a secret is given, and checks the server's proof), sends heartbeats and
-// watches the controller's, measures the round-trip time with a GET_STATE every second,
-// subscribes to telemetry and counts lost rows, uploads whole parameter sets and confirms them
-// by reading them back with their hash, sends the state commands, and reconnects after a loss
-// until told to disconnect.
+// The studio's end of the controller link (docs/link-protocol.md, protocol 1.1). The protocol
+// is core/link's ClientSession (handshake with the secret's challenge and response and the
+// server's proof checked, heartbeats and watchdog, upload and read-back, telemetry gaps,
+// round-trip statistics, CONTROL); the socket, the timers and the reconnection are a
+// LinkWorker on a thread of its own (ui/link/link_worker.h), so that a stalled GUI thread
+// never stops the heartbeats and never trips the controller's watchdog.
 //
-// Everything runs on the thread that owns the object (the GUI thread): the socket is
-// asynchronous, and a TELEMETRY frame at full rate is decoded in a few microseconds.
+// ControllerLink is the GUI thread's face of it: its getters answer from a copy of the
+// worker's state that queued updates bring, in the order the worker saw them; its requests
+// are queued to the worker. Telemetry recording to CSV runs here, on the GUI thread (a stall
+// delays rows, it loses none).
 
 #include <QByteArray>
 #include <QElapsedTimer>
 #include <QObject>
 #include <QString>
 #include <QStringList>
+#include <QThread>
 #include <array>
+#include <chrono>
 #include <cstdint>
-#include <deque>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/link/controller_state.hpp"
-#include "core/link/error_budget.hpp"
-#include "core/link/frame_decoder.hpp"
 #include "core/link/message.hpp"
-#include "core/link/telemetry_gap.hpp"
 #include "core/params/param_set.hpp"
 #include "core/sim/trace.hpp"
 
-class QTcpSocket;
-class QTimer;
-
 namespace fivebar::ui {
+
+class LinkWorker;
 
 struct LinkSettings {
   QString host = QStringLiteral("127.0.0.1");
@@ -73,6 +70,58 @@ struct UploadResult {
   std::uint64_t appliedCycle = 0;
 };
 
+/// The session's role under protocol 1.1 (CONTROL): who may upload, ARM, START.
+struct LinkRole {
+  /// The controller knows roles (WELCOME protocol_minor >= 1 and the "control" capability).
+  bool supported = false;
+  bool inControl = false;
+  /// Some session holds control, and which (0: none or not known).
+  bool held = false;
+  std::uint32_t holderSessionId = 0;
+  /// This session's id (WELCOME session_id; 0 if not given).
+  std::uint32_t sessionId = 0;
+};
+
+/// What the worker tells the GUI thread (internal to ControllerLink and LinkWorker).
+struct LinkUpdate {
+  enum class Kind {
+    kStatus,     // status, lastError, welcome, sessions, attempt, retry
+    kState,      // state, reason, stateCycle (the controller changed state or reported it)
+    kParams,     // paramsJson, paramsHash
+    kUpload,     // upload
+    kRefused,    // text
+    kTelemetry,  // rows
+    kLog,        // text, error
+    kRole,       // role
+    kStats,      // rtt, rows counters, decimation
+  };
+  Kind kind = Kind::kStats;
+  quint64 generation = 0;
+  int status = 0;
+  QString text;
+  bool error = false;
+  std::optional<link::Welcome> welcome;
+  int sessions = 0;
+  int attempt = 0;
+  bool retrying = false;
+  std::chrono::steady_clock::time_point retryAt{};
+  std::optional<link::ControllerState> state;
+  std::optional<link::StateReason> reason;
+  std::uint64_t stateCycle = 0;
+  bool logTransition = false;
+  link::ControllerState previous = link::ControllerState::kIdle;
+  std::string paramsJson, paramsHash;
+  UploadResult upload;
+  std::vector<TelemetrySample> rows;
+  /// The frame's values as they came (all WELCOME columns, row-major), for recording.
+  std::vector<double> raw;
+  std::size_t rawColumns = 0;
+  LinkRole role;
+  double rtt[4] = {0, 0, 0, 0};  // last, min, median, max (NaN before the first)
+  std::uint64_t rowsReceived = 0, rowsLost = 0;
+  int decimation = 0;
+};
+
 class ControllerLink : public QObject {
   Q_OBJECT
 
@@ -84,14 +133,14 @@ class ControllerLink : public QObject {
   ~ControllerLink() override;
 
   /// Connects (or reconnects with new settings). A secret shorter than 16 bytes is refused
-  /// here, with the reason in lastError().
+  /// here, before anything is sent, with the reason in lastError().
   bool connectTo(const LinkSettings& settings);
   /// Says BYE and closes; no reconnection.
   void disconnectFrom();
 
   Status status() const { return status_; }
   /// Lost, with a reconnection scheduled.
-  bool reconnecting() const;
+  bool reconnecting() const { return status_ == Status::Lost && retrying_; }
   static QString statusName(Status s);
   /// One line for the panel: "connected to …", "lost: …; reconnecting in 1.0 s (attempt 3)".
   QString statusText() const;
@@ -107,22 +156,27 @@ class ControllerLink : public QObject {
   /// Controller sample time from WELCOME (s); 0 before the first.
   double sampleTime() const { return welcome_ ? welcome_->sampleTime : 0.0; }
 
-  /// Round trip of a GET_STATE (ms): the latest and the median of the last 20; NaN before the
-  /// first answer.
-  double rttMs() const { return rttLast_; }
-  double rttMedianMs() const;
-  /// Smallest and largest of the last 20 (the smallest is the network's; the others include
-  /// the time the studio's event loop was busy).
-  double rttMinMs() const;
-  double rttMaxMs() const;
-  /// Telemetry of the current subscription: rows received and rows lost (gaps in the row
-  /// sequence), and the decimation in force (0: not subscribed).
-  /// Both count from connectTo(), over every subscription and reconnection since.
-  std::uint64_t rowsReceived() const { return gap_.rowsReceived() + receivedBefore_; }
-  std::uint64_t rowsLost() const { return gap_.rowsLost() + lostBefore_; }
+  /// Round trip of a GET_STATE (ms), timed on the link's thread: the latest and the median,
+  /// smallest and largest of the last 20; NaN before the first answer.
+  double rttMs() const { return rtt_[0]; }
+  double rttMinMs() const { return rtt_[1]; }
+  double rttMedianMs() const { return rtt_[2]; }
+  double rttMaxMs() const { return rtt_[3]; }
+  /// Telemetry rows received and lost (gaps in the row sequence), counted from connectTo()
+  /// over every subscription and reconnection since; the decimation in force (0: none).
+  std::uint64_t rowsReceived() const { return rowsReceived_; }
+  std::uint64_t rowsLost() const { return rowsLost_; }
   int decimationInForce() const { return decimation_; }
   /// Connections made since connectTo() (1 after the first WELCOME, 2 after a reconnection).
   int sessions() const { return sessions_; }
+
+  /// Protocol 1.1 roles: whether this studio is in control, or an observer (and who holds it).
+  const LinkRole& role() const { return role_; }
+  /// "in control", "observer — session 2 holds control", "observer", or "" (no roles).
+  QString roleText() const;
+  /// CONTROL take / release (the answer comes as roleChanged() or a log line).
+  bool takeControl();
+  bool releaseControl();
 
   /// The controller's active set (PARAMS), once read: canonical JSON text and its hash.
   const std::string& controllerParamsJson() const { return ctlJson_; }
@@ -132,14 +186,16 @@ class ControllerLink : public QObject {
   /// Whether the controller runs exactly `p` (same hash of the canonical JSON).
   bool controllerRuns(const ParamSet& p) const;
 
-  /// Uploads the whole set (SET_PARAMS), then reads it back (GET_PARAMS) and checks the hash
-  /// and the values; uploadFinished() tells. False (with lastError) when not connected or an
-  /// upload is in flight.
+  /// Uploads the whole set (a file scenario inlined first: the controller opens no file),
+  /// taking control first if this session is an observer, then reads it back (GET_PARAMS) and
+  /// checks the hash and the values; uploadFinished() tells. False (with lastError) when not
+  /// connected or an upload is in flight.
   bool upload(const ParamSet& p);
-  bool uploading() const { return uploadSeq_.has_value() || verifySeq_.has_value(); }
+  bool uploading() const { return uploading_; }
   void requestParams();
   /// The state commands (ARM, START, STOP, DISARM, RESET_FAULT); refusals come as
-  /// commandRefused().
+  /// commandRefused(). ARM, START and RESET_FAULT take control first if this session is an
+  /// observer; STOP and DISARM are emergency actions any session may send.
   bool sendCommand(link::MessageType command);
   /// SUBSCRIBE with a new decimation (0: UNSUBSCRIBE).
   void setDecimation(int decimation);
@@ -161,6 +217,9 @@ class ControllerLink : public QObject {
   QString recordingPath() const;
   long recordedRows() const;
 
+  /// The thread the socket and the session run on (tests check it is not the GUI's).
+  QThread* linkThread() const { return thread_; }
+
  signals:
   void statusChanged(fivebar::ui::ControllerLink::Status status);
   /// The controller changed state (or reported it); cycle: when it entered the state.
@@ -170,91 +229,46 @@ class ControllerLink : public QObject {
   void uploadFinished(const fivebar::ui::UploadResult& result);
   void commandRefused(const QString& text);
   void telemetryReceived();
+  /// This session's role changed (protocol 1.1).
+  void roleChanged();
   /// RTT, telemetry counters.
   void statsChanged();
   /// A line for the panel's log (errors of the controller, refusals, reconnections).
   void logMessage(const QString& text, bool error);
 
  private:
-  void open();
-  void onConnected();
-  void onReadyRead();
-  void onSocketClosed();
-  void onTick();
-  void onHeartbeat();
-  void handle(const link::Message& m, std::uint32_t seq);
-  void handleHandshake(const link::Message& m);
-  void established(const link::Welcome& w);
-  void onFrameError(const link::FrameError& e, std::uint32_t requestSeq = link::kNoRequest);
-  /// The link is gone: close, show why, schedule a reconnection unless `final`.
-  void lose(const QString& why, bool final = false);
-  void setStatus(Status s);
-  std::uint32_t send(const link::Message& m);
-  /// A request in flight: answered within timeoutMs, or the link counts as failed.
-  void track(std::uint32_t seq, link::MessageType type, int timeoutMs);
-  void sendError(link::ErrorCode code, bool fatal, std::uint32_t requestSeq,
-                 const std::string& text);
-  void onTelemetry(const link::Telemetry& t);
-  void onParams(const link::Params& p);
-  void finishUpload(UploadResult r);
-  void failPending(const QString& why);
+  friend class LinkWorker;
+  /// Called on the GUI thread, in order, for each update the worker posted.
+  void apply(const LinkUpdate& u);
+  void record(const LinkUpdate& u);
+  bool requestControl(bool take);
+  template <typename F>
+  void post(F&& f);
 
   LinkSettings settings_;
-  QTcpSocket* socket_ = nullptr;
-  QTimer* tick_ = nullptr;       // 20 ms: watchdog, request timeouts, RTT probes
-  QTimer* heartbeat_ = nullptr;  // P'
-  QTimer* retry_ = nullptr;      // reconnection
+  QThread* thread_ = nullptr;
+  LinkWorker* worker_ = nullptr;
+  quint64 generation_ = 0;
+
   Status status_ = Status::Disconnected;
-  bool wanted_ = false;  // the user wants a connection
-  int attempt_ = 0;
-  int sessions_ = 0;
   QString lastError_;
-  QElapsedTimer phaseClock_;  // since connect / handshake start
-  QElapsedTimer rxClock_;     // since the last good frame
-  QElapsedTimer retryClock_;
-  int retryDelayMs_ = 0;
-
-  link::FrameDecoder decoder_;
-  link::ErrorBudget budget_;
-  std::uint32_t txSeq_ = 0;
-  std::uint64_t peerSentNs_ = 0;
-  link::Nonce clientNonce_{}, serverNonce_{};
-  bool challenged_ = false;
   std::optional<link::Welcome> welcome_;
-  int watchdogMs_ = 500;
-
+  int sessions_ = 0;
+  int attempt_ = 0;
+  bool retrying_ = false;
+  std::chrono::steady_clock::time_point retryAt_{};
   std::optional<link::ControllerState> state_;
   std::optional<link::StateReason> reason_;
   std::uint64_t stateCycle_ = 0;
-
-  // requests in flight: sequence -> (what, when)
-  struct Pending {
-    link::MessageType type;
-    QElapsedTimer sent;
-    int timeoutMs;
-  };
-  std::map<std::uint32_t, Pending> pending_;
-  std::optional<std::uint32_t> probeSeq_;
-  QElapsedTimer probeClock_;
-  double rttLast_;
-  std::deque<double> rtts_;
-
-  // upload
-  std::optional<std::uint32_t> uploadSeq_, verifySeq_;
-  std::string uploadJson_, uploadHash_;
-  UploadResult uploadResult_;
+  LinkRole role_;
+  double rtt_[4];
+  std::uint64_t rowsReceived_ = 0, rowsLost_ = 0;
+  int decimation_ = 0;
+  bool uploading_ = false;
 
   std::string ctlJson_, ctlHash_;
   std::unique_ptr<ParamSet> ctlParams_;
 
-  // telemetry
-  int decimation_ = 0;
-  std::optional<std::uint32_t> subscribeSeq_;
-  link::TelemetryGapDetector gap_;
-  std::uint64_t lostBefore_ = 0;  // rows lost in earlier subscriptions of this connectTo()
-  std::uint64_t receivedBefore_ = 0;
-  std::vector<int> columnMap_;  // WELCOME column -> Col, -1 if unknown
-  int cycleColumn_ = -1;        // the WELCOME column "t"
   std::vector<TelemetrySample> batch_;
   std::optional<TelemetrySample> last_;
 

@@ -151,8 +151,18 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
   rttLabel_ = mk();
   telemetryLabel_ = mk();
   setLabel_ = mk();
+  roleLabel_ = mk();
+  control_ = new QPushButton(tr("Take control"), stat);
+  control_->setToolTip(
+      tr("Protocol 1.1: one session at a time may upload, ARM, START and reset faults; the others "
+         "observe (STOP and DISARM are emergency actions every session may send). Uploading, "
+         "arming or starting takes control by itself when no other session holds it."));
+  auto* roleRow = new QHBoxLayout;
+  roleRow->addWidget(roleLabel_, 1);
+  roleRow->addWidget(control_);
   sf->addRow(tr("Link"), linkLabel_);
   sf->addRow(tr("Robot"), robotLabel_);
+  sf->addRow(tr("Role"), roleRow);
   sf->addRow(tr("Controller"), stateLabel_);
   sf->addRow(tr("Round trip"), rttLabel_);
   sf->addRow(tr("Telemetry"), telemetryLabel_);
@@ -221,6 +231,12 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
     secret_->setPlaceholderText(tr("none (loopback)"));
   });
   connect(upload_, &QPushButton::clicked, this, &LinkPanel::uploadNow);
+  connect(control_, &QPushButton::clicked, this, [this] {
+    if (link_->role().inControl)
+      link_->releaseControl();
+    else
+      link_->takeControl();
+  });
   connect(arm_, &QPushButton::clicked, this, [this] { link_->sendCommand(MessageType::kArm); });
   connect(start_, &QPushButton::clicked, this, [this] { link_->sendCommand(MessageType::kStart); });
   connect(stop_, &QPushButton::clicked, this, [this] { link_->sendCommand(MessageType::kStop); });
@@ -236,6 +252,7 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
   connect(link_, &ControllerLink::statusChanged, this, &LinkPanel::refresh);
   connect(link_, &ControllerLink::controllerStateChanged, this, &LinkPanel::refresh);
   connect(link_, &ControllerLink::controllerParamsChanged, this, &LinkPanel::refresh);
+  connect(link_, &ControllerLink::roleChanged, this, &LinkPanel::refresh);
   connect(link_, &ControllerLink::logMessage, this, &LinkPanel::appendLog);
   connect(link_, &ControllerLink::uploadFinished, this, [this](const UploadResult& r) {
     if (!r.ok && !r.fields.isEmpty()) emit uploadRefused(r.fields, r.violations);
@@ -432,6 +449,13 @@ void LinkPanel::refresh() {
     robotLabel_->setText(tr("%1 · %2 · Ts %3 ms")
                              .arg(q(w->robot.id), q(w->robot.plant))
                              .arg(w->sampleTime * 1e3, 0, 'g', 4));
+  const LinkRole& role = link_->role();
+  const QString roleText = link_->roleText();
+  roleLabel_->setText(!up              ? QStringLiteral("—")
+                      : role.supported ? roleText
+                                       : tr("no roles (protocol 1.0 controller)"));
+  control_->setVisible(up && role.supported);
+  control_->setText(role.inControl ? tr("Release control") : tr("Take control"));
   const auto st = link_->controllerState();
   if (st && up) {
     QString reason;
@@ -498,8 +522,7 @@ void LinkPanel::refreshStats() {
                                                     .arg(link_->rttMaxMs(), 0, 'f', 1)
                                               : QStringLiteral("—"));
   rttLabel_->setToolTip(
-      tr("GET_STATE answered, timed in the studio every second: the minimum is the link's, "
-         "larger values include the time the studio was busy"));
+      tr("A GET_STATE every second, timed on the link's own thread (not delayed by the GUI)"));
   if (up || link_->rowsReceived() > 0) {
     const int d = link_->decimationInForce();
     QString rate = d > 0 ? tr("every %1th cycle").arg(d) : tr("off");

@@ -62,6 +62,10 @@ class LinkPanel : public QWidget {
   QLabel* rttLabel() const { return rttLabel_; }
   QLabel* telemetryLabel() const { return telemetryLabel_; }
   QLabel* setLabel() const { return setLabel_; }
+  /// "in control" / "observer — session N holds control" (protocol 1.1 roles).
+  QLabel* roleLabel() const { return roleLabel_; }
+  /// Take control (as an observer) / Release control (in control).
+  QPushButton* controlButton() const { return control_; }
   QString logText() const;
 
   /// A secret as bytes (a file's content: it may be binary). Typing in the field replaces it.
@@ -109,6 +113,8 @@ class LinkPanel : public QWidget {
   QLabel* rttLabel_ = nullptr;
   QLabel* telemetryLabel_ = nullptr;
   QLabel* setLabel_ = nullptr;
+  QLabel* roleLabel_ = nullptr;
+  QPushButton* control_ = nullptr;
   QComboBox* rate_ = nullptr;
   QPushButton* upload_ = nullptr;
   QPushButton* arm_ = nullptr;
