@@ -456,6 +456,29 @@ TEST(StudioLink, AFileScenarioIsInlinedBeforeTheUpload) {
       << s.panel->setLabel()->text().toStdString();
 }
 
+TEST(StudioLink, AConnectionOverTheLimitIsShownWithTheControllersReason) {
+  Controller c({"--max-sessions", "1"});
+  Studio s(c.port());
+  ASSERT_TRUE(s.panel->connectNow());
+  ASSERT_TRUE(s.connected());
+  ControllerLink second;
+  LinkSettings st;
+  st.port = c.port();
+  st.decimation = 0;
+  ASSERT_TRUE(second.connectTo(st));
+  ASSERT_TRUE(waitFor([&] { return second.lastError().contains("BUSY"); }, 5000))
+      << second.statusText().toStdString();
+  EXPECT_TRUE(second.lastError().contains("connection limit 1 reached"))
+      << second.lastError().toStdString();
+  EXPECT_NE(second.status(), Status::Connected);
+  EXPECT_TRUE(second.reconnecting()) << "a place may free up: it tries again";
+  // The first session is not disturbed; once it leaves, the second gets in.
+  EXPECT_EQ(s.link->status(), Status::Connected);
+  s.link->disconnectFrom();
+  EXPECT_TRUE(waitFor([&] { return second.status() == Status::Connected; }, 8000))
+      << second.statusText().toStdString();
+}
+
 TEST(StudioLink, AStalledGuiThreadDoesNotTripTheControllersWatchdog) {
   // The link runs on its own thread: heartbeats go on while the GUI thread is blocked for
   // three times the watchdog timeout, and the controller keeps running.
