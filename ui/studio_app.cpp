@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "core/io/read_file.hpp"
 #include "ui/link/controller_link.h"
 #include "ui/link/link_panel.h"
 #include "ui/link/telemetry_overlay.h"
@@ -238,13 +239,17 @@ int runStudio(int argc, char** argv) {
     panel->hostEdit()->setText(host);
     panel->portEdit()->setValue(port);
     if (cli.isSet(secretFile)) {
-      QFile f(cli.value(secretFile));
-      if (!f.open(QIODevice::ReadOnly)) {
+      const QString secretPath = cli.value(secretFile);
+      std::string secret;
+      try {  // the bounded reader: a FIFO or a device is refused, never waited on
+        secret = readBoundedTextFile(secretPath.toStdString(), "secret file");
+      } catch (const std::exception& e) {
         std::fprintf(stderr, "fivebar-studio: --secret-file: cannot read %s: %s\n",
-                     qPrintable(f.fileName()), qPrintable(f.errorString()));
+                     qPrintable(secretPath), e.what());
         return false;
       }
-      panel->setSecret(f.readAll(), f.fileName());
+      panel->setSecret(QByteArray(secret.data(), static_cast<qsizetype>(secret.size())),
+                       secretPath);
     }
     if (!panel->connectNow()) {
       std::fprintf(stderr, "fivebar-studio: --connect: %s\n",

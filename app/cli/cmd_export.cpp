@@ -5,6 +5,7 @@
 #include "core/common/error.hpp"
 #include "core/io/export.hpp"
 #include "core/io/param_files.hpp"
+#include "core/io/read_file.hpp"
 #include "core/params/param_json.hpp"
 
 namespace fivebar::cli {
@@ -31,7 +32,15 @@ int doExport(const ExportOpts& o) {
 }
 
 int doImport(const ImportOpts& o) {
-  const ParamSet p = importParams(readTextFile(o.in), o.format);
+  if (o.format != "json" && o.format != "yaml")  // before reading: the option is the error
+    throw ParamError("--format", "one of json, yaml", "\"" + shortText(o.format) + "\"");
+  const std::string text = readBoundedTextFile(o.in, "import file");
+  ParamSet p;
+  try {
+    p = importParams(text, o.format);
+  } catch (const ParamError& e) {
+    rethrowInSource(e, o.in);  // every read error names the file
+  }
   if (o.out.empty() || o.out == "-") {
     std::cout << toJson(p).dump(2) << "\n";
   } else {

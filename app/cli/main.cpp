@@ -56,6 +56,22 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, cli::Action*>> actions;
   for (auto& reg : cli::Registry::all()) reg(app, actions);
+  // A first word that is neither an option nor a command: name it and list the commands
+  // (CLI11 alone says only "A subcommand is required").
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->check_name(word);
+    }
+    if (!known) {
+      std::cerr << "fivebar: bad input: unknown command \"" << shortText(word)
+                << "\" (commands: " << names << "; fivebar --help)\n";
+      return cli::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -58,8 +58,8 @@ void compareTree(const json& expected, const json& got, const std::string& path)
         std::string known;
         for (auto e = expected.begin(); e != expected.end(); ++e)
           known += (known.empty() ? "" : ", ") + e.key();
-        throw ParamError(path + "." + it.key(), "a known field (" + known + ")",
-                         "unknown field \"" + it.key() + "\"");
+        throw ParamError(path + "." + shortText(it.key()), "a known field (" + known + ")",
+                         "unknown field \"" + shortText(it.key()) + "\"");
       }
     for (auto it = expected.begin(); it != expected.end(); ++it) {
       if (!got.contains(it.key()))

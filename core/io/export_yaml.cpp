@@ -32,6 +32,7 @@
 #include "core/common/error.hpp"
 #include "core/io/export.hpp"
 #include "core/io/export_detail.hpp"
+#include "core/params/param_json.hpp"
 
 namespace fivebar {
 
@@ -100,8 +101,8 @@ json zip(const json& par, const std::string& path, const std::vector<std::string
   size_t n = 0;
   for (auto it = par.begin(); it != par.end(); ++it) {
     if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end())
-      throw ParamError(path + "." + it.key(), "a known field (" + known + ")",
-                       "unknown field \"" + it.key() + "\"");
+      throw ParamError(path + "." + shortText(it.key()), "a known field (" + known + ")",
+                       "unknown field \"" + shortText(it.key()) + "\"");
     if (!it.value().is_array())
       throw ParamError(path + "." + it.key(), "an array", show(it.value()));
     if (first.empty()) {

@@ -1,28 +1,23 @@
 #include "core/io/param_files.hpp"
 
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 
 #include <fcntl.h>
 #include <unistd.h>
 
 #include "core/common/error.hpp"
+#include "core/io/read_file.hpp"
 #include "core/params/param_json.hpp"
 #include "core/params/schema.hpp"
 
 namespace fivebar {
 
 std::string readTextFile(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw ParamError(path, "a readable file", "cannot open it");
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
+  return readBoundedTextFile(path, "file");
 }
 
 ParamSet readParamsFile(const std::string& path) {
-  return paramsFromText(readTextFile(path), path);
+  return paramsFromText(readBoundedTextFile(path, "parameter file"), path);
 }
 
 void writeFileAtomic(const std::string& path, const std::string& text) {
@@ -55,7 +50,7 @@ void writeParamsFile(const std::string& path, const ParamSet& p) {
 }
 
 ScenarioParams readScenarioFile(const std::string& path) {
-  return scenarioFromJson(parseJsonText(readTextFile(path), path), path);
+  return scenarioFromJson(parseJsonText(readBoundedTextFile(path, "scenario file"), path), path);
 }
 
 void resolveScenarioFile(ParamSet& p) {

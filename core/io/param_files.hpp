@@ -8,9 +8,11 @@
 
 namespace fivebar {
 
-/// The whole text of a file; throws ParamError(path, "a readable file", ...) when it cannot be
-/// opened.
+/// The whole text of a file, read through readBoundedTextFile (core/io/read_file.hpp: a
+/// regular file of at most 16 MiB, else ParamError naming the path).
 std::string readTextFile(const std::string& path);
+/// A parameter file (bounded as readBoundedTextFile bounds it; parsed and validated as
+/// paramsFromText does: nesting, duplicate keys, syntax errors with line and column).
 ParamSet readParamsFile(const std::string& path);
 /// Validates, then writes atomically.
 void writeParamsFile(const std::string& path, const ParamSet& p);

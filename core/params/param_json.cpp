@@ -1,6 +1,8 @@
 #include "core/params/param_json.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -29,87 +31,164 @@ std::string lineCol(const std::string& text, size_t byte) {
   return "line " + std::to_string(line) + ", column " + std::to_string(col);
 }
 
-/// A SAX pass that only tracks the dotted path of the value being read ("controller.Ts",
-/// "scenario.segments[0].duration") and where the parser stopped. nlohmann reports a number
-/// beyond the range of a double ("1e999", json::out_of_range 406) with neither field nor
-/// position; this pass recovers both so that the error can name the field.
-class PathSax final : public nlohmann::json_sax<json> {
+/// An iterator over the text that records how far the parser has read (nlohmann's SAX events
+/// carry no position; the lexer reads one character at a time through this iterator, so at each
+/// event `*mark` is just past the token the event is about).
+class MarkingIterator {
  public:
-  bool null() override { return value(); }
-  bool boolean(bool) override { return value(); }
-  bool number_integer(number_integer_t) override { return value(); }
-  bool number_unsigned(number_unsigned_t) override { return value(); }
-  bool number_float(number_float_t, const string_t&) override { return value(); }
-  bool string(string_t&) override { return value(); }
-  bool binary(binary_t&) override { return value(); }
-  bool start_object(std::size_t) override { return push(false); }
+  using iterator_category = std::forward_iterator_tag;
+  using value_type = char;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const char*;
+  using reference = const char&;
+  MarkingIterator(const char* p, const char** mark) : p_(p), mark_(mark) {}
+  reference operator*() const { return *p_; }
+  MarkingIterator& operator++() {
+    *mark_ = ++p_;
+    return *this;
+  }
+  MarkingIterator operator++(int) {
+    MarkingIterator old = *this;
+    ++*this;
+    return old;
+  }
+  bool operator==(const MarkingIterator& o) const { return p_ == o.p_; }
+  bool operator!=(const MarkingIterator& o) const { return p_ != o.p_; }
+
+ private:
+  const char* p_;
+  const char** mark_;
+};
+
+/// The reader's DOM builder: nlohmann's SAX parser (iterative) drives it, and the tree is built
+/// here on an explicit stack, so that the nesting bound and duplicate keys are checked before
+/// the tree gets deep or a value is overwritten, and every error knows the dotted path of the
+/// value ("controller.Ts", "scenario.segments[0].duration") and where the parser was. Nothing
+/// here recurses on the input's depth.
+class TreeSax final : public nlohmann::json_sax<json> {
+ public:
+  TreeSax(const std::string& text, const std::string& source, const char** mark)
+      : text_(text), source_(source), mark_(mark) {}
+
+  bool null() override { return add(json(nullptr)); }
+  bool boolean(bool b) override { return add(json(b)); }
+  bool number_integer(number_integer_t v) override { return add(json(v)); }
+  bool number_unsigned(number_unsigned_t v) override { return add(json(v)); }
+  bool number_float(number_float_t v, const string_t&) override { return add(json(v)); }
+  bool string(string_t& v) override { return add(json(std::move(v))); }
+  bool binary(binary_t&) override { return add(json(nullptr)); }  // not produced by JSON text
+  bool start_object(std::size_t) override { return push(json::object(), false); }
   bool key(string_t& k) override {
-    stack_.back().key = k;
+    Frame& f = stack_.back();
+    if (f.value.contains(k)) {
+      const std::string field = shortText(joined(path(), shortText(k)), 200);
+      throw ParamError(field.empty() ? source_ : field, "each key once in an object",
+                       "a second \"" + shortText(k) + "\"",
+                       "in " + source_ + " at " + here() + "; JSON would keep only the last");
+    }
+    f.key = std::move(k);
     return true;
   }
   bool end_object() override { return pop(); }
-  bool start_array(std::size_t) override { return push(true); }
+  bool start_array(std::size_t) override { return push(json::array(), true); }
   bool end_array() override { return pop(); }
-  bool parse_error(std::size_t byte, const std::string& token, const json::exception&) override {
-    byte_ = byte;
-    token_ = token;
-    return false;
-  }
-  std::string path() const {
-    std::string p;
-    for (const Frame& f : stack_) {
-      if (f.array)
-        p += "[" + std::to_string(f.count) + "]";
-      else
-        p += (p.empty() ? "" : ".") + f.key;
+  bool parse_error(std::size_t byte, const std::string& token,
+                   const nlohmann::detail::exception& e) override {
+    const std::string at = lineCol(text_, byte > 0 ? byte - 1 : 0);
+    if (e.id == 406) {  // a number beyond the range of a double: name its field
+      const std::string field = shortText(slotPath(), 200);
+      throw ParamError(field.empty() ? source_ : field, "a finite number", shortText(token),
+                       "in " + source_ + " at " + at);
     }
-    return p;
+    std::string msg = e.what();
+    const auto p = msg.find("]: ");
+    msg = p == std::string::npos ? msg : msg.substr(p + 3);
+    throw ParamError(source_, "valid JSON", "a syntax error at " + at,
+                     msg.size() > 200 ? msg.substr(0, 200) + "..." : msg);
   }
-  std::size_t byte() const { return byte_; }
-  const std::string& token() const { return token_; }
+
+  json take() { return std::move(root_); }
 
  private:
   struct Frame {
+    json value;
     bool array = false;
-    std::size_t count = 0;  ///< arrays: elements completed (= index of the current one)
-    std::string key;        ///< objects: the current key
+    std::string key;  ///< objects: the current key
   };
-  bool value() {
-    if (!stack_.empty() && stack_.back().array) ++stack_.back().count;
-    return true;
+
+  /// Where the parser is: the last character it read.
+  std::string here() const {
+    const auto read = static_cast<size_t>(*mark_ - text_.data());
+    return lineCol(text_, read > 0 ? read - 1 : 0);
   }
-  bool push(bool array) {
-    stack_.push_back(Frame{array, 0, {}});
+
+  static std::string joined(const std::string& a, const std::string& key) {
+    return a.empty() ? key : a + "." + key;
+  }
+  /// Dotted path of the container on top of the stack.
+  std::string path() const {
+    std::string p;
+    for (size_t i = 0; i + 1 < stack_.size(); ++i) p = slotOf(p, stack_[i]);
+    return p;
+  }
+  static std::string slotOf(const std::string& p, const Frame& f) {
+    if (f.array) return p + "[" + std::to_string(f.value.size()) + "]";
+    return joined(p, shortText(f.key));
+  }
+  /// Dotted path of the value being read.
+  std::string slotPath() const { return stack_.empty() ? "" : slotOf(path(), stack_.back()); }
+
+  bool push(json v, bool array) {
+    if (stack_.size() >= kMaxParamJsonDepth) {
+      const std::string field = shortText(slotPath(), 200);
+      throw ParamError(
+          field.empty() ? source_ : field,
+          "a nesting of at most " + std::to_string(kMaxParamJsonDepth) + " arrays and objects",
+          "a deeper one", "in " + source_ + " at " + here());
+    }
+    stack_.push_back(Frame{std::move(v), array, {}});
     return true;
   }
   bool pop() {
+    json v = std::move(stack_.back().value);
     stack_.pop_back();
-    return value();
+    return add(std::move(v));
   }
+  bool add(json v) {
+    if (stack_.empty()) {
+      root_ = std::move(v);
+      return true;
+    }
+    Frame& f = stack_.back();
+    if (f.array)
+      f.value.push_back(std::move(v));
+    else
+      f.value[f.key] = std::move(v);
+    return true;
+  }
+
+  const std::string& text_;
+  const std::string& source_;
+  const char** mark_;
   std::vector<Frame> stack_;
-  std::size_t byte_ = 0;
-  std::string token_;
+  json root_;
 };
 
 }  // namespace
 
 json parseJsonText(const std::string& text, const std::string& source) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    std::string msg = e.what();
-    const auto p = msg.find("]: ");
-    throw ParamError(source, "valid JSON",
-                     "a syntax error at " + lineCol(text, e.byte > 0 ? e.byte - 1 : 0),
-                     p == std::string::npos ? msg : msg.substr(p + 3));
-  } catch (const json::out_of_range&) {
-    // A number too large for a double: name its field (JSON cannot hold inf or NaN).
-    PathSax sax;
-    json::sax_parse(text, &sax);
-    const std::string field = sax.path();
-    throw ParamError(field.empty() ? source : field, "a finite number", sax.token(),
-                     "in " + source + " at " + lineCol(text, sax.byte() > 0 ? sax.byte() - 1 : 0));
-  }
+  const char* mark = text.data();
+  TreeSax sax(text, source, &mark);
+  const MarkingIterator first(text.data(), &mark), last(text.data() + text.size(), &mark);
+  json::sax_parse(first, last, &sax);
+  return sax.take();
+}
+
+void rethrowInSource(const ParamError& e, const std::string& source) {
+  const std::string in = "in " + source;
+  if (e.field().rfind(source, 0) == 0 || e.detail().find(in) != std::string::npos) throw e;
+  throw ParamError(e.field(), e.bound(), e.value(),
+                   e.detail().empty() ? in : e.detail() + "; " + in);
 }
 
 namespace {
@@ -139,7 +218,7 @@ void refuseUnknown(const json& j, const std::string& prefix,
     if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw ParamError(prefix + it.key(), "a known field (" + list + ")",
+      throw ParamError(prefix + shortText(it.key()), "a known field (" + list + ")",
                        "unknown field " + show(json(it.key())));
     }
 }
@@ -199,12 +278,20 @@ ParamSet paramsFromJson(const json& j) {
   return p;
 }
 
+std::string shortText(const std::string& s, std::size_t max) {
+  return s.size() > max ? s.substr(0, max) + "..." : s;
+}
+
 std::string shortJson(const json& v) {
   return show(v);
 }
 
 ParamSet paramsFromText(const std::string& text, const std::string& source) {
-  return paramsFromJson(parseJsonText(text, source));
+  try {
+    return paramsFromJson(parseJsonText(text, source));
+  } catch (const ParamError& e) {
+    rethrowInSource(e, source);
+  }
 }
 
 std::string canonicalText(const ParamSet& p) {
@@ -241,10 +328,15 @@ ScenarioParams scenarioFromJson(const json& j, const std::string& source) {
   }
   if (p.scenario.segments.empty())
     throw ParamError(source + ": segments", "at least one segment", "none");
-  const FieldSpec& sf = *rowOf("scenario.speed_factor");
-  if (!sf.inBounds(p.scenario.speed_factor))
-    throw ParamError(source + ": speed_factor", sf.boundText(),
-                     numberText(p.scenario.speed_factor));
+  // The file's fields against the same bounds as a set's own scenario (speed_factor, start,
+  // every segment's fields): the rest of p is the defaults, valid.
+  try {
+    validate(p);
+  } catch (const ParamError& e) {
+    const std::string f = e.field();
+    const std::string own = f.rfind("scenario.", 0) == 0 ? f.substr(9) : f;
+    throw ParamError(source + ": " + own, e.bound(), e.value(), e.detail());
+  }
   return p.scenario;
 }
 

@@ -17,6 +17,16 @@ std::string indexed(const std::string& path, size_t i) {
   return path + "[" + std::to_string(i) + "]";
 }
 
+/// A point's coordinates: finite, and within the row's bounds (named by index:
+/// "scenario.start[1]").
+void checkPoint(const FieldSpec& f, const json& v, const std::string& field) {
+  for (size_t i = 0; i < 2; ++i) {
+    const double c = v[i].get<double>();
+    if (!std::isfinite(c)) throw ParamError(indexed(field, i), "finite", "non-finite");
+    if (!f.inBounds(c)) throw ParamError(indexed(field, i), f.boundText(), numberText(c));
+  }
+}
+
 /// The static bounds of one field's value (numbers, integers and the elements of pairs).
 void checkStatic(const FieldSpec& f, const json& v, const std::string& field) {
   switch (f.type) {
@@ -32,13 +42,10 @@ void checkStatic(const FieldSpec& f, const json& v, const std::string& field) {
           throw ParamError(indexed(field, i), f.boundText(), numberText(v[i].get<double>()));
       break;
     case FieldType::Point:
-      if (!std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()))
-        throw ParamError(field, "finite", "non-finite");
+      checkPoint(f, v, field);
       break;
     case FieldType::PointPair:
-      for (size_t i = 0; i < 2; ++i)
-        if (!std::isfinite(v[i][0].get<double>()) || !std::isfinite(v[i][1].get<double>()))
-          throw ParamError(indexed(field, i), "finite", "non-finite");
+      for (size_t i = 0; i < 2; ++i) checkPoint(f, v[i], indexed(field, i));
       break;
     default:
       break;

@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "core/common/error.hpp"
+#include "core/params/param_json.hpp"
 #include "core/params/schema_rows.hpp"
 
 namespace fivebar {
@@ -67,7 +68,8 @@ std::string FieldSpec::boundText() const {
       return "a list";
     case FieldType::Point:
     case FieldType::PointPair:
-      return "finite";
+      if (std::isinf(lo) && std::isinf(hi)) return "finite";
+      return "each coordinate in [" + numberText(lo) + ", " + numberText(hi) + "]" + u;
     case FieldType::Integer:
     case FieldType::IntPair:
       if (!allowed.empty()) {
@@ -82,6 +84,8 @@ std::string FieldSpec::boundText() const {
     case FieldType::Number:
     case FieldType::Pair: {
       const bool loInf = std::isinf(lo), hiInf = std::isinf(hi);
+      if (nonzeroLo > 0)  // 0 means "not given"
+        return "0, or in [" + numberText(nonzeroLo) + ", " + numberText(hi) + "]" + u;
       if (loInf && hiInf) return "finite";
       if (hiInf) return (loOpen ? "> " : ">= ") + numberText(lo) + u;
       if (loInf) return (hiOpen ? "< " : "<= ") + numberText(hi) + u;
@@ -100,6 +104,7 @@ bool FieldSpec::inBounds(double v) const {
   }
   if (loOpen ? !(v > lo) : !(v >= lo)) return false;
   if (hiOpen ? !(v < hi) : !(v <= hi)) return false;
+  if (nonzeroLo > 0 && v != 0 && !(std::abs(v) >= nonzeroLo)) return false;
   return true;
 }
 
@@ -201,6 +206,13 @@ Row<T> row(FieldSpec spec, std::function<bool(const T&)> written = {}) {
 }
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+/// The shortest time constant or duration a field accepts: 1 us, the shortest controller.Ts.
+/// (A denormal T2 = 5e-324 would pass "> 0" and break the discretization later.)
+constexpr double kMinTimeConstant = 1e-6;
+/// Every coordinate of a point (robot.A, scenario points) within +-1 km: the links are at most
+/// 10 m, so this is far outside any workspace, and every length and angle computed from such
+/// points stays finite.
+constexpr double kMaxCoordinate = 1000;
 
 // The meanings below are written for a user with the paper at hand; docs/parameters.md shows
 // them (schemaMarkdown), the studio's tooltips quote them.
@@ -218,6 +230,8 @@ std::vector<Row<ParamSet>> buildParamRows() {
   // ---- robot (section II, eq. 1-8) ----
   v.push_back(row<P, &P::robot, &R::A>({.path = "robot.A",
                                         .unit = "m",
+                                        .lo = -kMaxCoordinate,
+                                        .hi = kMaxCoordinate,
                                         .equation = "eq. (1)-(2), Fig. 2",
                                         .meaning = "motor axes A_0, A_1"}));
   v.push_back(row<P, &P::robot, &R::crank>({.path = "robot.crank",
@@ -251,19 +265,22 @@ std::vector<Row<ParamSet>> buildParamRows() {
   v.push_back(row<P, &P::robot, &R::I_m>({.path = "robot.I_m",
                                           .unit = "kg m^2",
                                           .lo = 0,
+                                          .hi = 100,
                                           .equation = "eq. (5b): diag{I_m, I_m}",
                                           .meaning = "rotor inertia of each motor"}));
   v.push_back(row<P, &P::robot, &R::tau_max>(
       {.path = "robot.tau_max",
        .unit = "N m",
-       .lo = 0,
-       .loOpen = true,
+       .lo = 1e-6,
+       .hi = 1e6,
        .equation = "eq. (24)",
        .meaning = "torque limit of each motor (the plants clamp to it; saturation.mode torque "
                   "derives u_max from it)"}));
   v.push_back(row<P, &P::robot, &R::gravity>(
       {.path = "robot.gravity",
        .unit = "m/s^2",
+       .lo = -1000,
+       .hi = 1000,
        .equation = "eq. (4), (5b): eta_q",
        .meaning =
            "gravitational acceleration in the plane of motion; a vertical setup uses [0, -9.81]"}));
@@ -329,16 +346,14 @@ std::vector<Row<ParamSet>> buildParamRows() {
   v.push_back(
       row<P, &P::anti_windup, &A::T1>({.path = "anti_windup.T1",
                                        .unit = "s",
-                                       .lo = 0,
+                                       .lo = 1e-5,
                                        .hi = 10,
-                                       .loOpen = true,
                                        .equation = "eq. (14), (17)",
                                        .meaning = "P = (T2 s + 1)/(T1 s); ||H_delta||_1 = T1"}));
   v.push_back(row<P, &P::anti_windup, &A::T2>(
       {.path = "anti_windup.T2",
        .unit = "s",
-       .lo = 0,
-       .loOpen = true,
+       .lo = kMinTimeConstant,
        .cross = {{"anti_windup.T1", true, "eq. (14) needs 0 < T2 < T1"}},
        .equation = "eq. (14)",
        .meaning = "H_delta = T1/((T_el s + 1)(T2 s + 1)); L_v(inf) = 1 - T2/T1"}));
@@ -395,6 +410,8 @@ std::vector<Row<ParamSet>> buildParamRows() {
   v.push_back(row<P, &P::scenario, &Sc::start>(
       {.path = "scenario.start",
        .unit = "m",
+       .lo = -kMaxCoordinate,
+       .hi = kMaxCoordinate,
        .meaning =
            "custom: the start point (the robot starts at rest there; written only for custom)"},
       custom));
@@ -523,6 +540,7 @@ std::vector<Row<PointMass>> buildMassRows() {
   v.push_back(row<M, &M::m>({.path = "robot.masses[].m",
                              .unit = "kg",
                              .lo = 0,
+                             .hi = 1000,
                              .equation = "eq. (5b)",
                              .meaning = "mass"}));
   return v;
@@ -536,12 +554,16 @@ std::vector<Row<SegmentSpec>> buildSegmentRows() {
       row<G, &G::type>({.path = "scenario.segments[].type", .meaning = "the kind of segment"}));
   v.push_back(row<G, &G::to>({.path = "scenario.segments[].to",
                               .unit = "m",
+                              .lo = -kMaxCoordinate,
+                              .hi = kMaxCoordinate,
                               .extraBound = "required for line; not the current point",
                               .meaning = "end point of a line"},
                              [](const G& s) { return s.type == SegmentType::Line; }));
   v.push_back(row<G, &G::center>(
       {.path = "scenario.segments[].center",
        .unit = "m",
+       .lo = -kMaxCoordinate,
+       .hi = kMaxCoordinate,
        .extraBound = "arc: away from the current point",
        .meaning = "centre of an arc; the arc starts at the current point, its radius is "
                   "the distance to it"},
@@ -549,6 +571,8 @@ std::vector<Row<SegmentSpec>> buildSegmentRows() {
   v.push_back(
       row<G, &G::angle>({.path = "scenario.segments[].angle",
                          .unit = "rad",
+                         .lo = -1000,
+                         .hi = 1000,
                          .extraBound = "arc: nonzero",
                          .meaning = "signed swept angle of an arc, positive counter-clockwise"},
                         [](const G& s) { return s.type == SegmentType::Arc; }));
@@ -556,6 +580,8 @@ std::vector<Row<SegmentSpec>> buildSegmentRows() {
       {.path = "scenario.segments[].duration",
        .unit = "s",
        .lo = 0,
+       .hi = 3600,
+       .nonzeroLo = kMinTimeConstant,
        .extraBound = "rest: > 0",
        .meaning = "a rest's length; a motion's duration if > 0 (then divided by "
                   "sqrt(speed_factor)), else taken from peak_accel"},
@@ -564,6 +590,8 @@ std::vector<Row<SegmentSpec>> buildSegmentRows() {
       {.path = "scenario.segments[].peak_accel",
        .unit = "m/s^2",
        .lo = 0,
+       .hi = 1e6,
+       .nonzeroLo = 1e-6,
        .extraBound = "motion with duration 0: > 0",
        .meaning = "the peak |xddot_ref| component of the dominant axis over the "
                   "segment; sets the duration"},
@@ -653,7 +681,7 @@ T objectFromJson(const json& j, const std::string& field, const std::vector<Row<
     if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw ParamError(field + "." + it.key(), "a known field (" + list + ")",
+      throw ParamError(field + "." + shortText(it.key()), "a known field (" + list + ")",
                        "unknown field " + show(json(it.key())));
     }
   return out;

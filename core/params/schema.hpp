@@ -52,19 +52,22 @@ struct FieldSpec {
   std::string path{};  ///< "anti_windup.T2"; list elements: "robot.masses[].m"
   FieldType type = FieldType::Number;
   std::string unit{};  ///< SI ("s", "m/s^2", "N m"); empty: dimensionless or not a number
-  /// Static bounds of a number, an integer, or each element of a pair or point. For points,
-  /// only finiteness is required (lo = -inf, hi = +inf).
+  /// Static bounds of a number, an integer, or each element of a pair, or each coordinate of a
+  /// point (points without bounds: only finiteness is required, lo = -inf, hi = +inf).
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   bool loOpen = false, hiOpen = false;  ///< (lo, ...: lo excluded
-  std::vector<int> allowed{};           ///< integers: the allowed values ({+1, -1}); else bounds
-  std::vector<std::string> names{};     ///< enums: the names, in the enum's order
-  std::vector<CrossBound> cross{};      ///< cross-field bounds
-  std::string extraBound{};             ///< a further bound in words, checked in code (docs only)
-  std::size_t minItems = 0;             ///< lists: the fewest elements (when the list is in use)
-  std::string equation{};               ///< "eq. (14)", "Fig. 4"; empty where the paper has none
-  std::string meaning{};                ///< one line
-  nlohmann::json def{};  ///< the default, as written in JSON (filled from ParamSet{})
+  /// When > 0, a nonzero value must also have |v| >= nonzeroLo (0 means "not given": a
+  /// segment's duration, peak_accel); said as "0, or in [nonzeroLo, hi]".
+  double nonzeroLo = 0;
+  std::vector<int> allowed{};        ///< integers: the allowed values ({+1, -1}); else bounds
+  std::vector<std::string> names{};  ///< enums: the names, in the enum's order
+  std::vector<CrossBound> cross{};   ///< cross-field bounds
+  std::string extraBound{};          ///< a further bound in words, checked in code (docs only)
+  std::size_t minItems = 0;          ///< lists: the fewest elements (when the list is in use)
+  std::string equation{};            ///< "eq. (14)", "Fig. 4"; empty where the paper has none
+  std::string meaning{};             ///< one line
+  nlohmann::json def{};              ///< the default, as written in JSON (filled from ParamSet{})
   /// The bound as text, as ParamError says it ("in [0.05, 10]", "> 0 s", "+1 or -1").
   std::string boundText() const;
   /// True when v is within the static bounds.

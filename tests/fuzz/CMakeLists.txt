@@ -33,3 +33,30 @@ target_link_libraries(link_decoder_fuzz PRIVATE fivebar_link_codec_fuzz fivebar_
 add_executable(link_fuzz_corpus link_fuzz_corpus.cpp)
 target_link_options(link_fuzz_corpus PRIVATE -fsanitize=address,undefined)
 target_link_libraries(link_fuzz_corpus PRIVATE fivebar_link_codec_fuzz fivebar_warnings)
+
+# The readers' targets (parameter JSON, YAML import, scenario files). They link the core's
+# libraries; in this build (build/fuzz, clang) the layers that hold the readers -- common,
+# model, params, io -- and control (the trajectory of scenario_fuzz) are compiled with the
+# fuzzer's coverage instrumentation and the sanitizers, the others plainly.
+set(_reader_fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+  -fno-omit-frame-pointer -g)
+foreach(_layer common model params control io)
+  target_compile_options(fivebar_${_layer} PRIVATE ${_reader_fuzz_flags})
+endforeach()
+foreach(_target params_json_fuzz yaml_import_fuzz scenario_fuzz)
+  add_executable(${_target} ${_target}.cpp)
+  target_compile_options(${_target} PRIVATE ${_reader_fuzz_flags})
+  target_link_options(${_target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_include_directories(${_target} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${_target} PRIVATE fivebar_io fivebar_warnings)
+endforeach()
+set(_seed_kind 1)
+foreach(_writer params_json_fuzz_corpus yaml_import_fuzz_corpus scenario_fuzz_corpus)
+  add_executable(${_writer} reader_fuzz_corpus.cpp)
+  target_compile_definitions(${_writer} PRIVATE FIVEBAR_FUZZ_SEEDS=${_seed_kind}
+    FIVEBAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_options(${_writer} PRIVATE -fsanitize=address,undefined)
+  target_include_directories(${_writer} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${_writer} PRIVATE fivebar_io fivebar_warnings)
+  math(EXPR _seed_kind "${_seed_kind} + 1")
+endforeach()

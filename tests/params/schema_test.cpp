@@ -48,10 +48,7 @@ const std::set<std::string> kDimensionless = {
 };
 
 /// Number, Integer and Pair fields without any finite static bound, by design, and why.
-const std::map<std::string, std::string> kUnbounded = {
-    {"scenario.segments[].angle",
-     "a signed swept angle, any finite value; 'nonzero' is checked by Trajectory::build"},
-};
+const std::map<std::string, std::string> kUnbounded = {};
 
 /// Adjustments made before a field is tested (bounds, set/get, JSON), keyed by the field's
 /// schema path: they move the fields its bounds interact with out of the way, so that only the
@@ -65,8 +62,8 @@ const std::map<std::string, std::vector<Adjustment>> kPrepare = {
     {"controller.Ts", {{"controller.T_el", 1.0}}},
     // T_el down to its bound 1e-5 would also break Ts <= T_el.
     {"controller.T_el", {{"controller.Ts", 1e-6}}},
-    // T1 down towards 0 would also break T2 < T1.
-    {"anti_windup.T1", {{"anti_windup.T2", 1e-15}}},
+    // T1 down to its bound 1e-5 would also break T2 < T1 (T2 at its own bound 1e-6).
+    {"anti_windup.T1", {{"anti_windup.T2", 1e-6}}},
     // T2 inside its bounds (lo + 1 = 1 s) needs T2 < T1.
     {"anti_windup.T2", {{"anti_windup.T1", 10.0}}},
     // A segment's center and angle are written (and read back) only for an arc.
@@ -121,9 +118,10 @@ double insideValue(const FieldSpec& f, double current) {
   }
   const bool loF = std::isfinite(f.lo), hiF = std::isfinite(f.hi);
   double v = current + 0.125;
-  if (loF && hiF)
+  if (loF && hiF) {
     v = f.lo + (f.hi - f.lo) / 2;
-  else if (loF)
+    if (v == current) v = f.lo + (f.hi - f.lo) / 4;  // symmetric bounds around the default
+  } else if (loF)
     v = f.lo + 1;
   else if (hiF)
     v = f.hi - 1;

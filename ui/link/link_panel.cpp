@@ -24,6 +24,7 @@
 #include <QVBoxLayout>
 #include <cmath>
 
+#include "core/io/read_file.hpp"
 #include "core/params/param_json.hpp"
 #include "ui/link/telemetry_overlay.h"
 #include "ui/model/studio_document.h"
@@ -329,13 +330,14 @@ bool LinkPanel::connectNow() {
 void LinkPanel::loadSecretFile() {
   const QString path = QFileDialog::getOpenFileName(this, tr("Shared secret file"));
   if (path.isEmpty()) return;
-  QFile f(path);
-  if (!f.open(QIODevice::ReadOnly)) {
-    appendLog(tr("secret: cannot read %1: %2").arg(path, f.errorString()), true);
-    return;
+  // As the controller reads it: the whole file, byte for byte, through the bounded reader (a
+  // FIFO or a device is refused, never waited on).
+  try {
+    const std::string s = readBoundedTextFile(path.toStdString(), "secret file");
+    setSecret(QByteArray(s.data(), static_cast<qsizetype>(s.size())), path);
+  } catch (const std::exception& e) {
+    appendLog(tr("secret: cannot read %1: %2").arg(path, QString::fromUtf8(e.what())), true);
   }
-  // As the controller reads it: the whole file, byte for byte.
-  setSecret(f.readAll(), path);
 }
 
 void LinkPanel::setSecret(const QByteArray& secret, const QString& from) {

@@ -1,0 +1,54 @@
+// Writes the seed corpus of one reader fuzz target into the directory given as argument
+// (built three times, FIVEBAR_FUZZ_SEEDS = 1 params JSON, 2 YAML export, 3 scenario files):
+// the defaults, every preset and a custom scenario in the target's format, plus the
+// repository's resources/params/*.json and resources/scenarios/*.json.
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/io/export.hpp"
+#include "core/io/read_file.hpp"
+#include "tests/fuzz/reader_fuzz_support.hpp"
+
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  using namespace fivebar;
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: %s CORPUS_DIR\n", argv[0]);
+    return 2;
+  }
+  std::vector<std::string> seeds;
+  for (const ParamSet& p : fuzz::seedSets()) {
+#if FIVEBAR_FUZZ_SEEDS == 1
+    seeds.push_back(toJson(p).dump(2));
+    seeds.push_back(toJson(p).dump());
+#elif FIVEBAR_FUZZ_SEEDS == 2
+    seeds.push_back(exportParams(p, "yaml"));
+#else
+    if (p.scenario.builtin == ScenarioKind::Custom)
+      seeds.push_back(scenarioToJson(p.scenario).dump(2));
+#endif
+  }
+  const fs::path src(FIVEBAR_SOURCE_DIR);
+#if FIVEBAR_FUZZ_SEEDS == 1 || FIVEBAR_FUZZ_SEEDS == 2
+  for (const auto& e : fs::directory_iterator(src / "resources/params")) {
+    const std::string text = readBoundedTextFile(e.path().string(), "seed");
+#if FIVEBAR_FUZZ_SEEDS == 1
+    seeds.push_back(text);
+#else
+    seeds.push_back(exportParams(paramsFromText(text, e.path().string()), "yaml"));
+#endif
+  }
+#else
+  for (const auto& e : fs::directory_iterator(src / "resources/scenarios"))
+    seeds.push_back(readBoundedTextFile(e.path().string(), "seed"));
+#endif
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    std::ofstream f(fs::path(argv[1]) / ("seed-" + std::to_string(i)), std::ios::binary);
+    f << seeds[i];
+    if (!f) return 1;
+  }
+  return 0;
+}
