@@ -23,6 +23,9 @@ int doAnalyze(const AnalyzeOpts& o) {
   const ParamSet p = loadParams(o.params);
   analysis::AnalysisOptions ao;
   ao.sampled = o.sampled;
+  if (o.realization != "KA" && o.realization != "KD")  // named as the option, before any work
+    throw ParamError("--realization", "KA (K_D = 0, as the controller) or KD (K_A = 0)",
+                     "\"" + shortText(o.realization) + "\"");
   ao.realization = o.realization;
   if (!o.modes.empty()) {
     ao.modes.clear();
