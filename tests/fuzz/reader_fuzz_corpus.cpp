@@ -4,12 +4,25 @@
 // repository's resources/params/*.json and resources/scenarios/*.json.
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#if FIVEBAR_FUZZ_SEEDS == 2
 #include "core/io/export.hpp"
-#include "core/io/read_file.hpp"
+#endif
 #include "tests/fuzz/reader_fuzz_support.hpp"
+
+namespace {
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+}  // namespace
 
 namespace fs = std::filesystem;
 
@@ -34,7 +47,7 @@ int main(int argc, char** argv) {
   const fs::path src(FIVEBAR_SOURCE_DIR);
 #if FIVEBAR_FUZZ_SEEDS == 1 || FIVEBAR_FUZZ_SEEDS == 2
   for (const auto& e : fs::directory_iterator(src / "resources/params")) {
-    const std::string text = readBoundedTextFile(e.path().string(), "seed");
+    const std::string text = slurp(e.path());
 #if FIVEBAR_FUZZ_SEEDS == 1
     seeds.push_back(text);
 #else
@@ -43,7 +56,7 @@ int main(int argc, char** argv) {
   }
 #else
   for (const auto& e : fs::directory_iterator(src / "resources/scenarios"))
-    seeds.push_back(readBoundedTextFile(e.path().string(), "seed"));
+    seeds.push_back(slurp(e.path()));
 #endif
   for (size_t i = 0; i < seeds.size(); ++i) {
     std::ofstream f(fs::path(argv[1]) / ("seed-" + std::to_string(i)), std::ios::binary);
