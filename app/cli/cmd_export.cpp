@@ -6,6 +6,7 @@
 #include "core/io/atomic_file.hpp"
 #include "core/io/export.hpp"
 #include "core/io/param_files.hpp"
+#include "core/io/read_file.hpp"
 #include "core/params/param_json.hpp"
 
 namespace fivebar::cli {
@@ -32,11 +33,19 @@ int doExport(const ExportOpts& o) {
 }
 
 int doImport(const ImportOpts& o) {
+  if (o.format != "json" && o.format != "yaml")  // before reading: the option is the error
+    throw ParamError("--format", "one of json, yaml", "\"" + shortText(o.format) + "\"");
   // The output is checked first: --out naming the --in file is refused before it is read.
   const bool toStdout = o.out.empty() || isStdoutName(o.out);
   AtomicFile out;
   if (!toStdout) out.open(o.out, {o.in});
-  const ParamSet p = importParams(readTextFile(o.in), o.format);
+  const std::string text = readBoundedTextFile(o.in, "import file");
+  ParamSet p;
+  try {
+    p = importParams(text, o.format);
+  } catch (const ParamError& e) {
+    rethrowInSource(e, o.in);  // every read error names the file
+  }
   if (toStdout) {
     std::cout << toJson(p).dump(2) << "\n";
   } else {

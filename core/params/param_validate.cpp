@@ -36,6 +36,18 @@ class Violations {
   std::size_t limit_;
 };
 
+/// A point's coordinates: finite, and within the row's bounds (named by index:
+/// "scenario.start[1]").
+void checkPoint(const FieldSpec& f, const json& v, const std::string& field, Violations& out) {
+  for (size_t i = 0; i < 2; ++i) {
+    const double c = v[i].get<double>();
+    if (!std::isfinite(c))
+      out.add(ParamError(indexed(field, i), "finite", "non-finite"));
+    else if (!f.inBounds(c))
+      out.add(ParamError(indexed(field, i), f.boundText(), numberText(c)));
+  }
+}
+
 /// The static bounds of one field's value (numbers, integers and the elements of pairs).
 void checkStatic(const FieldSpec& f, const json& v, const std::string& field, Violations& out) {
   switch (f.type) {
@@ -51,13 +63,10 @@ void checkStatic(const FieldSpec& f, const json& v, const std::string& field, Vi
           out.add(ParamError(indexed(field, i), f.boundText(), numberText(v[i].get<double>())));
       break;
     case FieldType::Point:
-      if (!std::isfinite(v[0].get<double>()) || !std::isfinite(v[1].get<double>()))
-        out.add(ParamError(field, "finite", "non-finite"));
+      checkPoint(f, v, field, out);
       break;
     case FieldType::PointPair:
-      for (size_t i = 0; i < 2; ++i)
-        if (!std::isfinite(v[i][0].get<double>()) || !std::isfinite(v[i][1].get<double>()))
-          out.add(ParamError(indexed(field, i), "finite", "non-finite"));
+      for (size_t i = 0; i < 2; ++i) checkPoint(f, v[i], indexed(field, i), out);
       break;
     default:
       break;

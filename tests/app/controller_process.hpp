@@ -66,7 +66,9 @@ class ControllerProcess {
     pid_ = -1;
     return -1;
   }
-  bool alive() const { return pid_ > 0 && ::kill(pid_, 0) == 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0; }
+  bool alive() const {
+    return pid_ > 0 && ::kill(pid_, 0) == 0 && ::waitpid(pid_, nullptr, WNOHANG) == 0;
+  }
 
   /// One line of stdout within timeoutMs ("" on timeout).
   std::string readLine(int timeoutMs) {
