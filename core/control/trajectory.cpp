@@ -129,7 +129,9 @@ Trajectory Trajectory::build(const Vec2& start, const std::vector<SegmentSpec>& 
         g.dtheta = sp.angle;
         g.p1 = g.center +
                g.radius * Vec2(std::cos(g.theta0 + g.dtheta), std::sin(g.theta0 + g.dtheta));
-        for (int k = 0; k <= 2000; ++k) {
+        // The peak over 2001 points is needed only to derive the duration from peak_accel.
+        const bool needPeak = !(sp.duration > 0 && std::isfinite(sp.duration));
+        for (int k = 0; needPeak && k <= 2000; ++k) {
           const Profile pr = profileAt(sp.profile == ProfileKind::Cycloidal, k / 2000.0);
           const double th = g.theta0 + g.dtheta * pr.s, w = g.dtheta * pr.ds,
                        al = g.dtheta * pr.dds;
@@ -158,6 +160,8 @@ Trajectory Trajectory::build(const Vec2& start, const std::vector<SegmentSpec>& 
     throw ParamError("scenario.segments", "at least one line or arc", "only rests");
   tr.parts_ = static_cast<int>(tr.partMotion_.size());
   tr.duration_ = t;
+  tr.starts_.reserve(tr.segs_.size());
+  for (const Segment& g : tr.segs_) tr.starts_.push_back(g.t0);
   return tr;
 }
 
@@ -207,13 +211,37 @@ Trajectory Trajectory::fromScenario(const ScenarioParams& s, const Vec2& from,
   return t;
 }
 
+std::size_t Trajectory::locate(double t, std::size_t hint) const {
+  // The segment is the last i with !(t < t0_i), or 0: the start times never decrease, so this
+  // is upper_bound - 1 (NaN compares false throughout and lands on the last segment).
+  const std::size_t n = starts_.size();
+  const auto first = starts_.begin();
+  if (hint >= n || t < starts_[hint])
+    hint = 0;  // behind the cursor: search from the start
+  else {
+    // Monotone time mostly stays in the segment or steps to the next few.
+    for (int k = 0; k < 4; ++k) {
+      if (hint + 1 >= n || t < starts_[hint + 1]) return hint;
+      ++hint;
+    }
+  }
+  const auto it = std::upper_bound(first + static_cast<std::ptrdiff_t>(hint), starts_.end(), t);
+  return it == first ? 0 : static_cast<std::size_t>(it - first) - 1;
+}
+
 Reference Trajectory::eval(double t) const {
+  return evalSegment(locate(t, 0), t);
+}
+
+Reference Trajectory::eval(double t, std::size_t& cursor) const {
+  cursor = locate(t, cursor);
+  return evalSegment(cursor, t);
+}
+
+Reference Trajectory::evalSegment(std::size_t i, double t) const {
   Reference r;
-  // Segments are few: a linear scan from the back is fast enough and branch-predictable.
-  int i = static_cast<int>(segs_.size()) - 1;
-  while (i > 0 && t < segs_[i].t0) --i;
   const Segment& g = segs_[i];
-  r.segment = i;
+  r.segment = static_cast<int>(i);
   r.part = g.part;
   if (g.kind == Segment::Kind::Rest) {
     r.x = g.p1;
@@ -269,11 +297,12 @@ PathProjection Trajectory::project(int part, const Vec2& x) const {
 }
 
 void Trajectory::check(const FiveBar& robot) const {
+  std::size_t cursor = 0;
   for (size_t i = 0; i < segs_.size(); ++i) {
     const Segment& g = segs_[i];
     const int n = g.kind == SegmentType::Rest ? 1 : 400;
     for (int k = 0; k <= n; ++k) {
-      const Reference r = eval(g.t0 + g.T * k / n);
+      const Reference r = eval(g.t0 + g.T * k / n, cursor);
       std::string why;
       if (!robot.poseOk(r.x, &why)) {
         std::ostringstream s;
@@ -287,10 +316,11 @@ void Trajectory::check(const FiveBar& robot) const {
 
 double Trajectory::peakAcceleration() const {
   double peak = 0;
+  std::size_t cursor = 0;
   for (const Segment& g : segs_) {
     if (g.kind == SegmentType::Rest) continue;
     for (int k = 0; k <= 500; ++k)
-      peak = std::max(peak, eval(g.t0 + g.T * k / 500.0).xdd.cwiseAbs().maxCoeff());
+      peak = std::max(peak, eval(g.t0 + g.T * k / 500.0, cursor).xdd.cwiseAbs().maxCoeff());
   }
   return peak;
 }

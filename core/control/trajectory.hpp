@@ -3,6 +3,7 @@
 // built from straight lines, circular arcs and rests with smooth profiles, and the path
 // geometry that the distortion metrics need (eq. 23 and Delta_A of section V).
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -52,7 +53,13 @@ class Trajectory {
   static Trajectory fromScenario(const ScenarioParams& s, const Vec2& from,
                                  double* approachDuration = nullptr);
 
+  /// The reference at time t: the last segment whose start time is <= t (the first for t < 0,
+  /// the last for NaN). Binary search over the segments' start times: O(log n).
   Reference eval(double t) const;
+  /// As eval(t), starting the search at *cursor (a segment index, 0 to begin with) and leaving
+  /// the segment found there: O(1) amortized for non-decreasing t (a run's samples, the
+  /// check's points), a binary search on a jump. The result does not depend on the cursor.
+  Reference eval(double t, std::size_t& cursor) const;
   double duration() const { return duration_; }
   const std::vector<Segment>& segments() const { return segs_; }
   int parts() const { return parts_; }
@@ -62,13 +69,16 @@ class Trajectory {
   double partStart(int p) const { return partPath(p).t0; }
   PathProjection project(int part, const Vec2& x) const;
   /// Checks every segment against the workspace and the singularity margins; throws
-  /// ParamError naming the segment and the offending point.
+  /// ParamError naming the segment and the offending point. Linear in the segment count.
   void check(const FiveBar& robot) const;
   /// The largest |xddot_ref| component over the whole trajectory (m/s^2).
   double peakAcceleration() const;
 
  private:
+  std::size_t locate(double t, std::size_t hint) const;
+  Reference evalSegment(std::size_t i, double t) const;
   std::vector<Segment> segs_;
+  std::vector<double> starts_;  ///< segs_[i].t0, contiguous for the search
   std::vector<int> partMotion_;
   int parts_ = 0;
   double duration_ = 0;
