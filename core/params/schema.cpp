@@ -500,6 +500,7 @@ std::vector<Row<ParamSet>> buildParamRows() {
        .unit = "s",
        .lo = 0,
        .hi = 3600,
+       .extraBound = "t_end / controller.Ts <= 2e+07 samples (with 0: the scenario's duration)",
        .meaning = "length of the run; 0: the scenario's own duration"}));
   return v;
 }

@@ -40,57 +40,74 @@ std::string metricLabel(const std::string& n) {
   return "time in saturation";
 }
 
-Metrics computeMetrics(const Trace& tr, const Trajectory& traj, double tol) {
-  Metrics m;
-  m.parts.resize(traj.parts());
-  if (tr.rows.empty()) return m;
-  const double Ts = tr.rows.size() > 1 ? tr.rows[1][kT] - tr.rows[0][kT] : 0.0;
-  const Vec2 finalPoint = traj.segments().back().p1;
-  double lastOutside = -1;  // last time outside the final tolerance
-  std::vector<double> partLastOutside(traj.parts(), -1.0);
-  std::vector<double> partAreaSigned(traj.parts(), 0.0);
-  double prevIntegrand = 0;
-  int prevPart = -1;
-  for (size_t n = 0; n < tr.rows.size(); ++n) {
-    const Trace::Row& r = tr.rows[n];
-    const int part = static_cast<int>(r[kPart]);
-    const Vec2 x(r[kX], r[kY]), xd(r[kVx], r[kVy]);
-    const PathProjection pp = traj.project(part, x);
-    PartMetrics& pm = m.parts[part];
-    pm.d_max = std::max(pm.d_max, pp.dist);
-    pm.d_lat_max = std::max(pm.d_lat_max, pp.dist_extended);
-    // Delta_A (section V): |integral of dist(x, x*_traj) xdot^T xdot_proj/|xdot_proj| dt| per
-    // part; xdot_proj is along the tangent, so the integrand is dist* |xdot . t|.
-    const double integrand = pp.dist_extended * std::abs(xd.dot(pp.tangent));
-    // The rows' own spacing: a trace with gaps (lost telemetry rows) or a changed decimation
-    // integrates correctly; a simulated trace has dt = Ts throughout.
-    const double dtBack = n > 0 ? r[kT] - tr.rows[n - 1][kT] : Ts;
-    const double dtFwd = n + 1 < tr.rows.size() ? tr.rows[n + 1][kT] - r[kT] : Ts;
-    if (part == prevPart) partAreaSigned[part] += 0.5 * (integrand + prevIntegrand) * dtBack;
-    prevIntegrand = integrand;
-    prevPart = part;
-    m.dxd_max = std::max(m.dxd_max, std::hypot(r[kVxRef] - r[kVx], r[kVyRef] - r[kVy]));
-    m.delta_max = std::max(m.delta_max, std::hypot(r[kVxSat] - r[kUx], r[kVySat] - r[kUy]));
-    m.u_max_abs = std::max({m.u_max_abs, std::abs(r[kUx]), std::abs(r[kUy])});
-    if (std::abs(r[kUx]) > r[kUmaxX] || std::abs(r[kUy]) > r[kUmaxY])
-      m.t_sat += dtFwd;  // held until the next row
-    if ((x - finalPoint).norm() > tol) lastOutside = r[kT];
-    if ((x - traj.partPath(part).p1).norm() > tol) partLastOutside[part] = r[kT];
-  }
+MetricsAccumulator::MetricsAccumulator(const Trajectory& traj, double tol)
+    : traj_(&traj),
+      tol_(tol),
+      partLastOutside_(traj.parts(), -1.0),
+      partAreaSigned_(traj.parts(), 0.0) {
+  m_.parts.resize(traj.parts());
+  if (!traj.segments().empty()) finalPoint_ = traj.segments().back().p1;
+}
+
+void MetricsAccumulator::add(const Trace::Row& r) {
+  add(r, traj_->project(static_cast<int>(r[kPart]), Vec2(r[kX], r[kY])));
+}
+
+void MetricsAccumulator::add(const Trace::Row& r, const PathProjection& pp) {
+  const int part = static_cast<int>(r[kPart]);
+  const double t = r[kT];
+  if (rows_ == 1) Ts_ = t - t0_;
+  // The previous row's saturation is held until this row (dtFwd of the pass over a trace).
+  if (rows_ > 0 && prevSaturated_) m_.t_sat += t - tPrev_;
+  const Vec2 x(r[kX], r[kY]), xd(r[kVx], r[kVy]);
+  PartMetrics& pm = m_.parts[part];
+  pm.d_max = std::max(pm.d_max, pp.dist);
+  pm.d_lat_max = std::max(pm.d_lat_max, pp.dist_extended);
+  // Delta_A (section V): |integral of dist(x, x*_traj) xdot^T xdot_proj/|xdot_proj| dt| per
+  // part; xdot_proj is along the tangent, so the integrand is dist* |xdot . t|.
+  const double integrand = pp.dist_extended * std::abs(xd.dot(pp.tangent));
+  // The rows' own spacing: a trace with gaps (lost telemetry rows) or a changed decimation
+  // integrates correctly; a simulated trace has dt = Ts throughout.
+  if (part == prevPart_) partAreaSigned_[part] += 0.5 * (integrand + prevIntegrand_) * (t - tPrev_);
+  prevIntegrand_ = integrand;
+  prevPart_ = part;
+  m_.dxd_max = std::max(m_.dxd_max, std::hypot(r[kVxRef] - r[kVx], r[kVyRef] - r[kVy]));
+  m_.delta_max = std::max(m_.delta_max, std::hypot(r[kVxSat] - r[kUx], r[kVySat] - r[kUy]));
+  m_.u_max_abs = std::max({m_.u_max_abs, std::abs(r[kUx]), std::abs(r[kUy])});
+  prevSaturated_ = std::abs(r[kUx]) > r[kUmaxX] || std::abs(r[kUy]) > r[kUmaxY];
+  if ((x - finalPoint_).norm() > tol_) lastOutside_ = t;
+  if ((x - traj_->partPath(part).p1).norm() > tol_) partLastOutside_[part] = t;
+  if (rows_ == 0) t0_ = t;
+  tPrev_ = t;
+  ++rows_;
+}
+
+Metrics MetricsAccumulator::result() const {
+  Metrics m = m_;
+  if (rows_ == 0) return m;
+  const Trajectory& traj = *traj_;
+  const double Ts = rows_ > 1 ? Ts_ : 0.0;
+  if (prevSaturated_) m.t_sat += Ts;  // the last row, held for one period
   for (int p = 0; p < traj.parts(); ++p) {
     PartMetrics& pm = m.parts[p];
-    pm.area = std::abs(partAreaSigned[p]);
+    pm.area = std::abs(partAreaSigned_[p]);
     m.d_max = std::max(m.d_max, pm.d_max);
     m.d_lat_max = std::max(m.d_lat_max, pm.d_lat_max);
     m.area += pm.area;
     // Settled within the part: the last sample outside the tolerance is before the part ends.
-    const double partEnd = p + 1 < traj.parts() ? traj.partStart(p + 1) : tr.rows.back()[kT];
-    if (partLastOutside[p] + Ts < partEnd - 0.5 * Ts)
-      pm.settle_time = partLastOutside[p] + Ts - traj.partStart(p);
+    const double partEnd = p + 1 < traj.parts() ? traj.partStart(p + 1) : tPrev_;
+    if (partLastOutside_[p] + Ts < partEnd - 0.5 * Ts)
+      pm.settle_time = partLastOutside_[p] + Ts - traj.partStart(p);
   }
-  const double tEnd = tr.rows.back()[kT];
-  if (lastOutside + Ts < tEnd - 0.5 * Ts) m.cycle_time = lastOutside + Ts;
+  const double tEnd = tPrev_;
+  if (lastOutside_ + Ts < tEnd - 0.5 * Ts) m.cycle_time = lastOutside_ + Ts;
   return m;
+}
+
+Metrics computeMetrics(const Trace& tr, const Trajectory& traj, double tol) {
+  MetricsAccumulator acc(traj, tol);
+  for (const Trace::Row& r : tr.rows) acc.add(r);
+  return acc.result();
 }
 
 std::array<double, 2> axisSaturationTime(const Trace& tr, double Ts) {

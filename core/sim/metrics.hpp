@@ -44,6 +44,39 @@ double metricValue(const Metrics& m, const std::string& name);
 std::string metricUnit(const std::string& name);
 std::string metricLabel(const std::string& name);
 
+/// The metrics computed as a run goes, row by row, in bounded state (a run of any length keeps
+/// the same few numbers per part): the same arithmetic in the same order as a pass over the
+/// whole trace, so result() after the rows of a trace equals computeMetrics of that trace bit
+/// for bit. Settling needs no look back: the last time outside the tolerance is kept, and each
+/// row's time in saturation is added when the next row's time is known.
+class MetricsAccumulator {
+ public:
+  /// traj must outlive the accumulator.
+  MetricsAccumulator(const Trajectory& traj, double settle_tolerance);
+  /// The next row (rows in time order). pp: traj.project(row's part, row's x), when the caller
+  /// has it already.
+  void add(const Trace::Row& r);
+  void add(const Trace::Row& r, const PathProjection& pp);
+  /// The metrics of the rows so far (the accumulator goes on).
+  Metrics result() const;
+  long rows() const { return rows_; }
+
+ private:
+  const Trajectory* traj_;
+  double tol_;
+  Vec2 finalPoint_ = Vec2::Zero();
+  Metrics m_;  ///< the running maxima and t_sat; parts[].d_max and d_lat_max
+  std::vector<double> partLastOutside_, partAreaSigned_;
+  double lastOutside_ = -1;
+  double prevIntegrand_ = 0;
+  int prevPart_ = -1;
+  long rows_ = 0;
+  double t0_ = 0, tPrev_ = 0, Ts_ = 0;  ///< first and previous row's time; rows[1] - rows[0]
+  bool prevSaturated_ = false;          ///< the previous row's t_sat waits for this row's time
+};
+
+/// The metrics of a whole trace (a telemetry trace, a test's hand-made one): a
+/// MetricsAccumulator fed every row.
 Metrics computeMetrics(const Trace& tr, const Trajectory& traj, double settle_tolerance);
 /// The time each axis (x, y) spends saturated, |u_i| > u_max,i, each row counting one sample
 /// period Ts. Per axis, unlike Metrics::t_sat (either axis, held until the next row's time).

@@ -7,18 +7,35 @@
 #include <thread>
 
 #include "core/common/error.hpp"
+#include "core/params/schema.hpp"
 #include "core/sim/model_plant.hpp"
 #include "core/sim/plant_factory.hpp"
 
 namespace fivebar {
 
+void checkSampleCount(double Ts, double t_end, bool t_end_from_scenario) {
+  const double samples = t_end / Ts;
+  if (samples <= kMaxRunSamples) return;
+  const std::string endText =
+      numberText(t_end) + " s" +
+      (t_end_from_scenario ? " (simulation.t_end = 0: the scenario's)" : "");
+  throw ParamError("simulation.t_end",
+                   "simulation.t_end / controller.Ts <= " + numberText(kMaxRunSamples) +
+                       " samples (the run's sample-count limit)",
+                   endText + " / " + numberText(Ts) + " s = " + numberText(samples) + " samples",
+                   "a shorter simulation.t_end or a longer controller.Ts");
+}
+
 Simulation::Simulation(const ParamSet& p, std::optional<AwMode> mode,
-                       std::optional<PlantType> plant, bool check_scenario)
-    : p_(p), mode_(mode.value_or(p.anti_windup.mode)) {
+                       std::optional<PlantType> plant, bool check_scenario, RunOptions options)
+    : p_(p), mode_(mode.value_or(p.anti_windup.mode)), options_(std::move(options)) {
   if (plant) p_.plant.type = *plant;
   p_.anti_windup.mode = mode_;
   validate(p_);
   traj_ = Trajectory::fromScenario(p_.scenario);
+  Ts_ = p_.controller.Ts;
+  tEnd_ = p_.simulation.t_end > 0 ? p_.simulation.t_end : traj_.duration();
+  checkSampleCount(Ts_, tEnd_, !(p_.simulation.t_end > 0));
   if (check_scenario) traj_.check(FiveBar(p_.robot));
   ctrl_ = std::make_unique<Controller>(p_, mode_);
   plant_ = makePlant(p_, p_.plant.type);
@@ -26,10 +43,9 @@ Simulation::Simulation(const ParamSet& p, std::optional<AwMode> mode,
   plant_->reset(r0.x);
   // Decided once: the same geometry gives the controller the plant's kinematics every sample.
   sharedKin_ = plant_->takesTorque() ? plant_->kinematicsFor(ctrl_->model().params()) : nullptr;
-  Ts_ = p_.controller.Ts;
-  tEnd_ = p_.simulation.t_end > 0 ? p_.simulation.t_end : traj_.duration();
   nEnd_ = static_cast<long>(std::floor(tEnd_ / Ts_ + 1e-9));
-  trace_.rows.reserve(static_cast<size_t>(nEnd_) + 1);
+  metrics_.emplace(traj_, p_.simulation.settle_tolerance);
+  if (options_.keep_trace) trace_.rows.reserve(static_cast<size_t>(nEnd_) + 1);
 }
 
 Simulation::~Simulation() = default;
@@ -47,7 +63,7 @@ void Simulation::fail(const std::string& why) {
 bool Simulation::step() {
   if (done_) return false;
   const double t = time();
-  const Reference ref = traj_.eval(t);
+  const Reference ref = traj_.eval(t, cursor_);
   const PlantOutput& po = plant_->output();
   if (!po.ok) {
     fail(po.error);
@@ -94,7 +110,9 @@ bool Simulation::step() {
   row[kLoopGap] = po.loop_gap;
   row[kSegment] = ref.segment;
   row[kPart] = ref.part;
-  trace_.rows.push_back(row);
+  metrics_->add(row, pp);
+  if (options_.row_sink) options_.row_sink(row);
+  if (options_.keep_trace) trace_.rows.push_back(row);
 
   if (!co.ok || !std::isfinite(err)) {
     fail("the controller's output is not finite");
@@ -133,7 +151,7 @@ void Simulation::run(const std::function<bool()>& cancel) {
 }
 
 Metrics Simulation::metrics() const {
-  Metrics m = computeMetrics(trace_, traj_, p_.simulation.settle_tolerance);
+  Metrics m = metrics_->result();
   if (diverged_) {
     m.diverged = true;
     m.t_diverged = tDiverged_;
@@ -143,15 +161,14 @@ Metrics Simulation::metrics() const {
 }
 
 RunResult simulate(const ParamSet& p, std::optional<AwMode> mode, std::optional<PlantType> plant,
-                   bool check_scenario) {
-  Simulation sim(p, mode, plant, check_scenario);
+                   bool check_scenario, const RunOptions& options) {
+  Simulation sim(p, mode, plant, check_scenario, options);
   sim.run();
-  Metrics m = sim.metrics();  // before the trace is moved out
-  return {sim.mode(), sim.params().plant.type, sim.takeTrace(), std::move(m)};
+  return {sim.mode(), sim.params().plant.type, sim.takeTrace(), sim.metrics(), sim.samples()};
 }
 
 std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<AwMode>& modes,
-                                     std::optional<PlantType> plant, int threads) {
+                                     std::optional<PlantType> plant, int threads, bool keep_trace) {
   // Validate once up front so that errors surface on the caller's thread.
   { Simulation probe(p, modes.empty() ? std::optional<AwMode>{} : modes.front(), plant); }
   std::vector<RunResult> out(modes.size());
@@ -162,7 +179,9 @@ std::vector<RunResult> simulateModes(const ParamSet& p, const std::vector<AwMode
   const auto worker = [&] {
     for (size_t i; (i = next++) < modes.size();) {
       try {
-        out[i] = simulate(p, modes[i], plant, false);
+        RunOptions o;
+        o.keep_trace = keep_trace;
+        out[i] = simulate(p, modes[i], plant, false, o);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
