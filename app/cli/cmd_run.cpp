@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "app/cli/command.hpp"
@@ -72,14 +73,23 @@ int doParams(const ParamsOpts& o) {
 int doRun(const RunOpts& o) {
   ParamSet p = loadParams(o.params);
   applyScenario(p, o.scenario);
-  RunResult r = simulate(withScenarioInlined(p), modeOption(o.mode), plantOption(o.plant));
-  if (!o.trace.empty()) writeTraceCsv(o.trace, r.trace);
+  // No trace in memory: the metrics accumulate as the run goes, and --trace streams each row
+  // to the file (opened once the run is accepted, committed when it is over).
+  std::unique_ptr<TraceCsvWriter> traceFile;
+  RunOptions ro;
+  ro.keep_trace = false;
+  if (!o.trace.empty()) ro.row_sink = [&traceFile](const Trace::Row& row) { traceFile->row(row); };
+  Simulation sim(withScenarioInlined(p), modeOption(o.mode), plantOption(o.plant), true, ro);
+  if (!o.trace.empty()) traceFile = std::make_unique<TraceCsvWriter>(o.trace);
+  sim.run();
+  if (traceFile) traceFile->commit();
+  const RunResult r{sim.mode(), sim.params().plant.type, {}, sim.metrics(), sim.samples()};
   const nlohmann::json mj = {{"mode", r.mode},
                              {"plant", r.plant},
                              {"params_hash", paramsHash(p)},
                              {"metrics", toJson(r.metrics)}};
   if (!o.metrics.empty()) writeFileAtomic(o.metrics, mj.dump(2) + "\n");
-  std::cout << "mode " << r.mode << ", plant " << r.plant << ", " << r.trace.size() << " samples\n";
+  std::cout << "mode " << r.mode << ", plant " << r.plant << ", " << r.samples << " samples\n";
   if (r.metrics.diverged) {
     std::cout << "DIVERGED: " << r.metrics.reason << "\n";
   } else {
@@ -96,7 +106,7 @@ int doCompare(const CompareOpts& o) {
   applyScenario(p, o.scenario);
   const std::vector<AwMode> modes = o.modes.empty() ? allModes() : modeList(o.modes);
   const AwMode normalize = parseEnum<AwMode>(o.normalize, "--normalize");
-  const auto runs = simulateModes(withScenarioInlined(p), modes, plantOption(o.plant));
+  const auto runs = simulateModes(withScenarioInlined(p), modes, plantOption(o.plant), 0, false);
   // Normalization reference (the paper's Fig. 14 normalizes to the saturated linear case (b)).
   int ref = -1;
   for (size_t i = 0; i < runs.size(); ++i)

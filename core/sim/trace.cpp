@@ -1,6 +1,6 @@
 #include "core/sim/trace.hpp"
 
-#include <cstdio>
+#include <charconv>
 
 namespace fivebar {
 
@@ -20,24 +20,35 @@ std::vector<double> Trace::column(int c) const {
   return out;
 }
 
-std::string Trace::csv() const {
+std::string traceCsvHeader() {
   std::string s;
-  s.reserve(rows.size() * kNumCols * 14 + 256);
   const auto& names = traceColumnNames();
   for (int c = 0; c < kNumCols; ++c) {
     s += names[c];
     s += c + 1 < kNumCols ? ',' : '\n';
   }
-  char buf[32];
-  for (const Row& r : rows) {
-    for (int c = 0; c < kNumCols; ++c) {
-      const int n = (c == kK || c == kSegment || c == kPart)
-                        ? std::snprintf(buf, sizeof buf, "%d", static_cast<int>(r[c]))
-                        : std::snprintf(buf, sizeof buf, "%.17g", r[c]);
-      s.append(buf, static_cast<size_t>(n));
-      s += c + 1 < kNumCols ? ',' : '\n';
-    }
+  return s;
+}
+
+void appendTraceCsvRow(std::string& s, const Trace::Row& r) {
+  // std::to_chars with a precision prints as printf("%.17g") does (and "%d" for the integer
+  // columns), byte for byte, about four times faster: a long streamed trace is mostly this.
+  char buf[64];
+  for (int c = 0; c < kNumCols; ++c) {
+    const std::to_chars_result res =
+        (c == kK || c == kSegment || c == kPart)
+            ? std::to_chars(buf, buf + sizeof buf, static_cast<int>(r[c]))
+            : std::to_chars(buf, buf + sizeof buf, r[c], std::chars_format::general, 17);
+    s.append(buf, res.ptr);
+    s += c + 1 < kNumCols ? ',' : '\n';
   }
+}
+
+std::string Trace::csv() const {
+  std::string s;
+  s.reserve(rows.size() * kNumCols * 14 + 256);
+  s += traceCsvHeader();
+  for (const Row& r : rows) appendTraceCsvRow(s, r);
   return s;
 }
 

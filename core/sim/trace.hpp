@@ -45,6 +45,13 @@ enum Col : int {
 
 const std::array<const char*, kNumCols>& traceColumnNames();
 
+struct Trace;
+/// The CSV header line (column names, '\n'-terminated), as Trace::csv() starts.
+std::string traceCsvHeader();
+/// Appends one row as a CSV line, as Trace::csv() writes it (full double precision; k,
+/// segment and part as integers): a streamed trace file is the same bytes as csv().
+void appendTraceCsvRow(std::string& out, const std::array<double, kNumCols>& row);
+
 struct Trace {
   using Row = std::array<double, kNumCols>;
   std::vector<Row> rows;
