@@ -13,3 +13,12 @@ endif()
 if(NOT FIVEBAR_CORE_ONLY AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ui/CMakeLists.txt)
   add_subdirectory(ui)
 endif()
+# fivebar-bench-bounded: peak memory of a one-hour run and time per segment of long scenarios,
+# on `fivebar run` child processes (issue #13).
+if(TARGET fivebar)
+  add_executable(fivebar-bench-bounded ${CMAKE_CURRENT_SOURCE_DIR}/bounded/bench_bounded.cpp)
+  target_link_libraries(fivebar-bench-bounded PRIVATE fivebar_warnings)
+  target_include_directories(fivebar-bench-bounded PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(fivebar-bench-bounded PRIVATE FIVEBAR_CLI="$<TARGET_FILE:fivebar>")
+  add_dependencies(fivebar-bench-bounded fivebar)
+endif()
