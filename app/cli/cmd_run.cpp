@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "app/cli/command.hpp"
@@ -74,16 +75,20 @@ int doRun(const RunOpts& o) {
   ParamSet p = loadParams(o.params);
   applyScenario(p, o.scenario);
   // The outputs are checked (and their temporaries created) before the run: a refused target
-  // costs no simulation.
+  // costs no simulation. No trace in memory: the metrics accumulate as the run goes, and
+  // --trace streams each row to the file (committed when the run is over).
   const std::vector<std::string> inputs = inputsOf(o.params, p);
-  AtomicFile traceFile, metricsFile;
-  if (!o.trace.empty()) traceFile.open(o.trace, inputs);
+  std::unique_ptr<TraceCsvWriter> traceFile;
+  AtomicFile metricsFile;
+  if (!o.trace.empty()) traceFile = std::make_unique<TraceCsvWriter>(o.trace, inputs);
   if (!o.metrics.empty()) metricsFile.open(o.metrics, inputs);
-  RunResult r = simulate(withScenarioInlined(p), modeOption(o.mode), plantOption(o.plant));
-  if (traceFile.isOpen()) {
-    traceFile.write(r.trace.csv());
-    traceFile.commit();
-  }
+  RunOptions ro;
+  ro.keep_trace = false;
+  if (traceFile) ro.row_sink = [&traceFile](const Trace::Row& row) { traceFile->row(row); };
+  Simulation sim(withScenarioInlined(p), modeOption(o.mode), plantOption(o.plant), true, ro);
+  sim.run();
+  if (traceFile) traceFile->commit();
+  const RunResult r{sim.mode(), sim.params().plant.type, {}, sim.metrics(), sim.samples()};
   const nlohmann::json mj = {{"mode", r.mode},
                              {"plant", r.plant},
                              {"params_hash", paramsHash(p)},
@@ -92,7 +97,7 @@ int doRun(const RunOpts& o) {
     metricsFile.write(mj.dump(2) + "\n");
     metricsFile.commit();
   }
-  std::cout << "mode " << r.mode << ", plant " << r.plant << ", " << r.trace.size() << " samples\n";
+  std::cout << "mode " << r.mode << ", plant " << r.plant << ", " << r.samples << " samples\n";
   if (r.metrics.diverged) {
     std::cout << "DIVERGED: " << r.metrics.reason << "\n";
   } else {
@@ -111,7 +116,7 @@ int doCompare(const CompareOpts& o) {
   if (!o.json.empty()) jsonFile.open(o.json, inputsOf(o.params, p));
   const std::vector<AwMode> modes = o.modes.empty() ? allModes() : modeList(o.modes);
   const AwMode normalize = parseEnum<AwMode>(o.normalize, "--normalize");
-  const auto runs = simulateModes(withScenarioInlined(p), modes, plantOption(o.plant));
+  const auto runs = simulateModes(withScenarioInlined(p), modes, plantOption(o.plant), 0, false);
   // Normalization reference (the paper's Fig. 14 normalizes to the saturated linear case (b)).
   int ref = -1;
   for (size_t i = 0; i < runs.size(); ++i)
