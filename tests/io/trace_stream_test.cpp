@@ -111,7 +111,8 @@ TEST(TraceStream, AnUncommittedWriterLeavesTheTargetAndNoTemporary) {
     TraceCsvWriter w(path.string());
     Trace::Row r{};
     for (int i = 0; i < 100000; ++i) w.row(r);  // more than one buffer's worth reaches the disk
-    EXPECT_EQ(d.entries(), 2u) << "the temporary beside the target";
+    // The rows go to the atomic writer's unnamed temporary (O_TMPFILE): nothing else is visible.
+    EXPECT_EQ(d.entries(), 1u) << "only the old target while the rows are written";
   }
   EXPECT_EQ(slurp(path), "old contents\n");
   EXPECT_EQ(d.entries(), 1u);
