@@ -7,6 +7,7 @@
 #include <QMenu>
 #include <QMessageBox>
 #include <QSettings>
+#include <QTimer>
 
 #include "core/common/error.hpp"
 #include "core/io/export.hpp"
@@ -17,6 +18,7 @@
 #include "ui/model/param_fields.h"
 #include "ui/model/studio_document.h"
 #include "ui/plots/plot_panel.h"
+#include "ui/widgets/restore_dialog.h"
 
 namespace fivebar::ui {
 namespace {
@@ -135,10 +137,23 @@ QStringList DocumentFiles::exportTraces(const QString& basePath, QString* error)
     if (error) *error = tr("No trace to export yet");
     return files;
   }
+  for (const NamedTrace& t : traces)
+    if (t.decimated) {
+      // Only the rows kept for drawing are in memory: exporting them as the trace would lose
+      // samples without saying so.
+      if (error)
+        *error = tr("The %1 run has %2 samples; the studio keeps only %3 of them, decimated for "
+                    "drawing. Export the whole trace with: fivebar run --params FILE --mode %1 "
+                    "--trace OUT.csv")
+                     .arg(q(t.mode))
+                     .arg(t.samples)
+                     .arg(t.trace->size());
+      return files;
+    }
   try {
-    for (const auto& [mode, trace] : traces) {
-      const QString path = base + "-" + q(mode) + ".csv";
-      writeTraceCsv(path.toStdString(), *trace);
+    for (const NamedTrace& t : traces) {
+      const QString path = base + "-" + q(t.mode) + ".csv";
+      writeTraceCsv(path.toStdString(), *t.trace);
       files << path;
     }
   } catch (const std::exception& e) {
@@ -228,22 +243,74 @@ bool DocumentFiles::confirmDiscard() {
 
 void DocumentFiles::beginAutosave() {
   if (!autosave_) return;
-  if (options_.offerRestore && autosave_->hasRecoverable()) {
-    if (const auto p = autosave_->recover()) {
-      const auto b = QMessageBox::question(
-          window_, tr("Restore autosave?"),
-          tr("The studio did not exit cleanly last time. Restore the parameter set autosaved at "
-             "%1?")
-              .arg(QFileInfo(autosave_->autosavePath()).lastModified().toString(Qt::TextDate)),
-          QMessageBox::Yes | QMessageBox::No, QMessageBox::Yes);
-      if (b == QMessageBox::Yes) doc_->change(*p, tr("Restore autosave"));
+  QString err;
+  if (!autosave_->begin(&err)) {
+    autosaveFailed_ = true;
+    tell(tr("Changes are not autosaved: %1").arg(err), false);
+  } else {
+    autosave_->setDocumentPath(doc_->filePath());
+    connect(doc_, &StudioDocument::filePathChanged, this, [this](const QString& path) {
+      if (autosave_) autosave_->setDocumentPath(path);
+    });
+  }
+  // From the event loop: a FILE given on the command line is open by then.
+  if (options_.offerRestore) QTimer::singleShot(0, this, &DocumentFiles::offerRestore);
+}
+
+void DocumentFiles::tell(const QString& message, bool dialog) {
+  notices_ << message;
+  emit autosaveProblem(message);
+  if (options_.notify)
+    options_.notify(message);
+  else if (dialog)
+    QMessageBox::warning(window_, tr("Autosave"), message);
+}
+
+void DocumentFiles::offerRestore() {
+  if (!autosave_ || restoreOffered_) return;
+  restoreOffered_ = true;
+  std::vector<CorruptAutosave> corrupt;
+  std::vector<AutosaveOrphan> found = autosave_->takeOrphans(&corrupt);
+  for (const CorruptAutosave& c : corrupt) tell(corruptText(c), true);
+  // One that holds nothing unsaved (the same as its file, or an untitled set of defaults)
+  // has nothing to restore.
+  std::vector<AutosaveOrphan> orphans;
+  for (AutosaveOrphan& o : found) {
+    if (o.differences.empty())
+      autosave_->discardOrphan(o.id);
+    else
+      orphans.push_back(std::move(o));
+  }
+  if (orphans.empty()) return;
+  const RestoreChoice choice = options_.chooseRestore ? options_.chooseRestore(orphans)
+                                                      : RestoreDialog::choose(window_, orphans);
+  for (const AutosaveOrphan& o : orphans) {
+    if (o.id == choice.restore) {
+      // The file it belonged to, with the autosaved changes on top (unsaved, one undo step).
+      if (o.documentParams) doc_->reset(*o.documentParams, o.documentPath);
+      doc_->change(o.params, tr("Restore autosave"));
+      // Its content lives on in this instance's autosave before its own goes.
+      if (autosave_->write(doc_->params()))
+        autosave_->discardOrphan(o.id);
+      else
+        autosave_->keepOrphan(o.id);
+    } else if (choice.discard.contains(o.id)) {
+      autosave_->discardOrphan(o.id);
+    } else {
+      autosave_->keepOrphan(o.id);
     }
   }
-  autosave_->begin();
 }
 
 void DocumentFiles::autosave() {
-  if (autosave_) autosave_->write(doc_->params());
+  if (!autosave_ || !autosave_->active()) return;
+  QString err;
+  if (autosave_->write(doc_->params(), &err)) {
+    autosaveFailed_ = false;
+  } else if (!autosaveFailed_) {
+    autosaveFailed_ = true;  // told once (on the status bar), until a write succeeds again
+    tell(tr("Changes are not autosaved: %1").arg(err), false);
+  }
 }
 
 void DocumentFiles::cleanExit() {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/sim/trace.hpp"
+#include "ui/model/autosave.h"
 
 class QMenu;
 class QSettings;
@@ -21,16 +22,28 @@ class QWidget;
 
 namespace fivebar::ui {
 
-class Autosave;
 class PlotPanel;
 class StudioDocument;
 
+/// What to do with the orphaned autosaves offered at start (ui/model/autosave.h).
+struct RestoreChoice {
+  QString restore;      ///< the id of the one restored into the window (empty: none)
+  QStringList discard;  ///< ids whose files are removed; the others are offered again next start
+};
+using RestoreChooser = std::function<RestoreChoice(const std::vector<AutosaveOrphan>&)>;
+
 struct StudioOptions {
   bool useSettings = true;   ///< restore and keep the layout, last parameters, recent files
-  bool autosave = true;      ///< write every change to the autosave file
-  bool offerRestore = true;  ///< ask to restore an autosave after an unclean exit
+  bool autosave = true;      ///< write every change to this instance's autosave file
+  bool offerRestore = true;  ///< offer the autosaves of instances that died
   bool confirmClose = true;  ///< ask before discarding unsaved changes
   QString autosaveDir;       ///< empty: QStandardPaths::AppDataLocation
+  /// Decides about the orphaned autosaves (empty: the restore dialog).
+  RestoreChooser chooseRestore;
+  /// Tells the user about an autosave that could not be read and was kept aside (empty: a
+  /// warning dialog), or could not be written (empty: the status bar only). The status bar
+  /// shows both.
+  std::function<void(const QString&)> notify;
 };
 
 class DocumentFiles : public QObject {
@@ -38,7 +51,13 @@ class DocumentFiles : public QObject {
 
  public:
   /// The traces on screen, by mode (the exported traces).
-  using NamedTraces = std::vector<std::pair<std::string, const Trace*>>;
+  struct NamedTrace {
+    std::string mode;
+    const Trace* trace = nullptr;
+    bool decimated = false;  ///< only the rows kept for drawing (a long run)
+    long samples = 0;        ///< the run's samples
+  };
+  using NamedTraces = std::vector<NamedTrace>;
 
   /// `window`: the parent of the dialogs; `plots`: what Export Plot offers.
   DocumentFiles(QWidget* window, StudioDocument* doc, StudioOptions options,
@@ -66,8 +85,17 @@ class DocumentFiles : public QObject {
   /// Unsaved changes: asks whether to save them. False: keep the document (cancelled).
   bool confirmDiscard();
 
-  /// Offers an autosave left by an unclean exit, then marks this session as running.
+  /// Takes this instance's autosave lock, then (from the event loop, after a FILE of the command
+  /// line is open) offers the orphaned autosaves: offerRestore().
   void beginAutosave();
+  /// Offers every autosave of an instance that died (once): the unreadable ones are kept aside
+  /// and reported, the others given to the chooser (the restore dialog).
+  void offerRestore();
+  bool restoreOffered() const { return restoreOffered_; }
+  /// What the user was told about the autosaves (kept aside, not written), in order.
+  const QStringList& autosaveNotices() const { return notices_; }
+  /// This instance's autosave (null when autosave is off).
+  const Autosave* autosaveFiles() const { return autosave_.get(); }
   /// Writes the document to the autosave file.
   void autosave();
   /// A clean exit: the autosave is not offered next time.
@@ -79,9 +107,13 @@ class DocumentFiles : public QObject {
  signals:
   /// A file was written ("Wrote ...").
   void wrote(const QString& message);
+  /// A problem with the autosave the user must know of (for the status bar).
+  void autosaveProblem(const QString& message);
 
  private:
   void addRecent(const QString& path);
+  /// Tells the user (status bar, StudioOptions::notify, else a warning dialog if `dialog`).
+  void tell(const QString& message, bool dialog);
   void rebuildRecentMenu();
 
   QWidget* window_;
@@ -91,6 +123,9 @@ class DocumentFiles : public QObject {
   std::function<NamedTraces()> traces_;
   std::unique_ptr<Autosave> autosave_;
   QMenu* recentMenu_ = nullptr;
+  bool restoreOffered_ = false;
+  bool autosaveFailed_ = false;
+  QStringList notices_;
 };
 
 }  // namespace fivebar::ui

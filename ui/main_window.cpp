@@ -49,10 +49,12 @@ MainWindow::MainWindow(StudioOptions options, QWidget* parent)
     DocumentFiles::NamedTraces traces;
     if (runMode_ == RunMode::Realtime) {
       for (const auto& l : runner_->lanes())
-        if (l.sim) traces.emplace_back(l.mode, &l.sim->trace());
+        if (l.sim)
+          traces.push_back(
+              {l.mode, &l.sim->trace(), false, static_cast<long>(l.sim->trace().size())});
     } else if (study_) {
       for (const auto& r : study_->runs)
-        if (r.error.empty()) traces.emplace_back(r.mode, r.trace.get());
+        if (r.error.empty()) traces.push_back({r.mode, r.trace.get(), r.decimated, r.samples});
     }
     return traces;
   });
@@ -66,6 +68,9 @@ MainWindow::MainWindow(StudioOptions options, QWidget* parent)
   connect(doc_, &StudioDocument::filePathChanged, this, &MainWindow::updateTitle);
   connect(files_, &DocumentFiles::wrote, status_,
           [this](const QString& text) { status_->setRunMessage(text, false); });
+  connect(files_, &DocumentFiles::autosaveProblem, this, [this](const QString& text) {
+    statusBar()->showMessage(text.section('\n', 0, 0), 30000);
+  });
   connect(worker_, &SimulationWorker::finished, this, &MainWindow::onStudyFinished);
   connect(worker_, &SimulationWorker::started, this, [this] {
     if (runMode_ == RunMode::Instant)
@@ -355,8 +360,14 @@ const Trace* MainWindow::focusTrace() const {
 }
 
 void MainWindow::updateStatusSaturation() {
-  status_->showSaturation(name(doc_->params().anti_windup.mode), focusTrace(),
-                          runMode_ == RunMode::Realtime, doc_->params().controller.Ts);
+  const std::string& focus = name(doc_->params().anti_windup.mode);
+  const std::array<double, 2>* axisTimes = nullptr;
+  if (runMode_ == RunMode::Instant && study_) {
+    const int i = runIndex(*study_, focus);
+    if (i >= 0) axisTimes = &study_->runs[static_cast<size_t>(i)].axisSaturation;
+  }
+  status_->showSaturation(focus, focusTrace(), runMode_ == RunMode::Realtime,
+                          doc_->params().controller.Ts, axisTimes);
 }
 
 void MainWindow::updateRunActions() {
@@ -394,6 +405,17 @@ void MainWindow::applyPreset(const QString& presetName) {
 }
 
 // ---- files and settings --------------------------------------------------------------------
+
+bool MainWindow::restoreOffered() const {
+  return !options_.autosave || !options_.offerRestore || files_->restoreOffered();
+}
+QStringList MainWindow::autosaveNotices() const {
+  return files_->autosaveNotices();
+}
+QString MainWindow::autosavePath() const {
+  const Autosave* a = files_->autosaveFiles();
+  return a && a->active() ? a->autosavePath() : QString();
+}
 
 bool MainWindow::openFile(const QString& path, QString* error) {
   return files_->openFile(path, error);

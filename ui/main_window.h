@@ -107,6 +107,13 @@ class MainWindow : public QMainWindow {
   /// The default arrangement of the docks for the window's current size.
   void applyDefaultLayout();
 
+  /// The orphaned autosaves were offered (or there is no autosave): start-up is complete.
+  bool restoreOffered() const;
+  /// What the user was told about the autosaves (kept aside, not written).
+  QStringList autosaveNotices() const;
+  /// This instance's autosave file (empty when autosave is off or has no lock).
+  QString autosavePath() const;
+
  signals:
   /// A study is on screen: every plot has its data (the replots are queued).
   void studyShown();

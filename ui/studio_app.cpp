@@ -7,18 +7,22 @@
 #include <QFileInfo>
 #include <QImage>
 #include <QLineEdit>
+#include <QMessageBox>
 #include <QPixmap>
 #include <QRegularExpression>
 #include <QSpinBox>
 #include <QStyleFactory>
 #include <QTimer>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 
+#include "core/io/param_files.hpp"
 #include "ui/link/controller_link.h"
 #include "ui/link/link_panel.h"
 #include "ui/link/telemetry_overlay.h"
 #include "ui/main_window.h"
+#include "ui/model/autosave.h"
 #include "ui/model/realtime_runner.h"
 #include "ui/model/simulation_worker.h"
 #include "ui/model/studio_document.h"
@@ -168,6 +172,53 @@ bool runOnController(MainWindow& w, int timeoutMs, QString* error) {
   return true;
 }
 
+namespace {
+
+/// Ends the studio with `code` without hanging: the worker is told to stop, and when some task
+/// cannot be stopped (work that polls no cancel), the process exits without waiting for it.
+int finish(MainWindow& w, int code) {
+  w.runner()->pause();
+  w.worker()->cancel();
+  if (!w.worker()->waitForIdle(5000)) {
+    std::fprintf(stderr,
+                 "fivebar-studio: a simulation still runs and cannot be stopped; exiting "
+                 "without waiting for it\n");
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::_Exit(code);
+  }
+  return code;
+}
+
+/// Whether the studio runs without a display (offscreen tests, CI): no dialogs then.
+bool headless() {
+  const QString p = QGuiApplication::platformName();
+  return p == QLatin1String("offscreen") || p == QLatin1String("minimal");
+}
+
+/// A FILE of the command line, read through the core's reader before any window exists: a bad
+/// one is refused (stderr, and a dialog when there is a display) and the studio exits 2.
+bool checkFileArgument(const QString& path) {
+  try {
+    readParamsFile(path.toStdString());
+    return true;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fivebar-studio: cannot open %s: %s\n", qPrintable(path), e.what());
+    if (!headless())
+      QMessageBox::critical(nullptr, QObject::tr("Cannot open %1").arg(QFileInfo(path).fileName()),
+                            QString::fromUtf8(e.what()));
+    return false;
+  }
+}
+
+QString indented(const QString& text) {
+  QString out;
+  for (const QString& line : text.split('\n')) out += QStringLiteral("  ") + line + '\n';
+  return out;
+}
+
+}  // namespace
+
 int runStudio(int argc, char** argv) {
   QApplication app(argc, argv);
   initStudioApplication();
@@ -200,6 +251,12 @@ int runStudio(int argc, char** argv) {
       "controller-run",
       "With --screenshot and --connect: upload the set, run it on the controller "
       "and render once the run has ended (its telemetry overlaid).");
+  QCommandLineOption quitAfterLoad(
+      "quit-after-load",
+      "Start as usual (settings, this session's autosave, the orphaned autosaves), wait for the "
+      "first simulation, print what was loaded and exit: a smoke test. Orphaned autosaves are "
+      "listed on stdout and kept; problems with them go to stderr.");
+  cli.addOption(quitAfterLoad);
   cli.addOption(shot);
   cli.addOption(size);
   cli.addOption(realtimeAt);
@@ -273,20 +330,20 @@ int runStudio(int argc, char** argv) {
       QString err;
       if (!w.openFile(files.front(), &err)) {
         std::fprintf(stderr, "fivebar-studio: %s\n", qPrintable(err));
-        return 2;
+        return finish(w, 2);
       }
     }
     w.show();
     QString err;
-    if (!connectLink(w)) return 2;
+    if (!connectLink(w)) return finish(w, 2);
     if (cli.isSet(controllerRun)) {
       if (!cli.isSet(connectTo)) {
         std::fprintf(stderr, "fivebar-studio: --controller-run: expected --connect too\n");
-        return 2;
+        return finish(w, 2);
       }
       if (!runOnController(w, 60000, &err)) {
         std::fprintf(stderr, "fivebar-studio: --controller-run: %s\n", qPrintable(err));
-        return 1;
+        return finish(w, 1);
       }
     }
     if (cli.isSet(realtimeAt)) {
@@ -295,11 +352,11 @@ int runStudio(int argc, char** argv) {
       if (!ok || !(t >= 0)) {
         std::fprintf(stderr, "fivebar-studio: --realtime-at expects a time in s, got \"%s\"\n",
                      qPrintable(cli.value(realtimeAt)));
-        return 2;
+        return finish(w, 2);
       }
       if (!renderRealtimeScreenshot(w, cli.value(shot), t, 60000, &err)) {
         std::fprintf(stderr, "fivebar-studio: screenshot failed: %s\n", qPrintable(err));
-        return 1;
+        return finish(w, 1);
       }
       std::printf("wrote %s (%dx%d, real time at t = %g s)\n", qPrintable(cli.value(shot)),
                   sz.width(), sz.height(), t);
@@ -307,17 +364,55 @@ int runStudio(int argc, char** argv) {
     }
     if (!renderScreenshot(w, cli.value(shot), 60000, &err)) {
       std::fprintf(stderr, "fivebar-studio: screenshot failed: %s\n", qPrintable(err));
-      return 1;
+      return finish(w, 1);
     }
     std::printf("wrote %s (%dx%d)\n", qPrintable(cli.value(shot)), sz.width(), sz.height());
-    return 0;
+    return finish(w, 0);
+  }
+
+  if (!files.isEmpty() && !checkFileArgument(files.front())) return 2;
+
+  if (cli.isSet(quitAfterLoad)) {
+    StudioOptions o;
+    o.confirmClose = false;
+    o.chooseRestore = [](const std::vector<AutosaveOrphan>& orphans) {
+      for (const AutosaveOrphan& orphan : orphans)
+        std::printf("autosave offered: %s\n%s", qPrintable(orphanTitle(orphan)),
+                    qPrintable(indented(orphanDetails(orphan))));
+      std::fflush(stdout);
+      return RestoreChoice{};  // all kept for a later start
+    };
+    o.notify = [](const QString& message) {
+      std::fprintf(stderr, "fivebar-studio: %s\n", qPrintable(message));
+    };
+    MainWindow w(o);
+    if (!files.isEmpty()) {
+      QString err;
+      if (!w.openFile(files.front(), &err)) {
+        std::fprintf(stderr, "fivebar-studio: cannot open %s: %s\n", qPrintable(files.front()),
+                     qPrintable(err));
+        return finish(w, 2);
+      }
+    }
+    w.show();
+    if (!connectLink(w)) return finish(w, 2);
+    const int timeoutMs = 60000;
+    if (!waitUntil([&w] { return w.restoreOffered(); }, timeoutMs) ||
+        !renderScreenshot(w, QString(), timeoutMs)) {
+      std::fprintf(stderr, "fivebar-studio: no simulation result within %d ms\n", timeoutMs);
+      return finish(w, 1);
+    }
+    std::printf("loaded %s: %s\n", files.isEmpty() ? "the last set" : qPrintable(files.front()),
+                qPrintable(w.runMessage()));
+    w.close();  // a clean exit: settings kept, this session's autosave removed
+    return finish(w, 0);
   }
 
   MainWindow w;
   w.show();
   if (!files.isEmpty()) w.openFile(files.front());
-  if (!connectLink(w)) return 2;
-  return app.exec();
+  if (!connectLink(w)) return finish(w, 2);
+  return finish(w, app.exec());
 }
 
 }  // namespace fivebar::ui

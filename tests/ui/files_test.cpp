@@ -5,13 +5,11 @@
 #include <QImage>
 #include <QSvgRenderer>
 #include <QTemporaryDir>
-#include <QThread>
 
 #include "core/io/export.hpp"
 #include "core/io/param_files.hpp"
 #include "core/params/param_json.hpp"
 #include "tests/ui/ui_test_support.h"
-#include "ui/model/autosave.h"
 #include "ui/plots/plot_panel.h"
 #include "ui/widgets/number_editor.h"
 #include "ui/widgets/param_panel.h"
@@ -148,42 +146,13 @@ TEST(Files, ParameterExportsReadBack) {
   EXPECT_NO_THROW(paramsFromText(readAll(dir.filePath("plain.json"))));
 }
 
-TEST(Autosave, RestoreIsOfferedOnlyAfterAnUncleanExit) {
-  QTemporaryDir dir;
-  ParamSet p;
-  p.controller.D = 1.25;
-  {
-    Autosave a(dir.path());
-    EXPECT_FALSE(a.hasRecoverable());
-    a.begin();
-    ASSERT_TRUE(a.write(p));
-    // Still running (or crashed): the marker is there and the autosave is newer than any exit.
-    EXPECT_TRUE(a.hasRecoverable());
-    QThread::msleep(20);  // file times are coarser than the clock
-    a.cleanExit();
-    EXPECT_FALSE(a.hasRecoverable()) << "a clean exit removes the marker";
-  }
-  {
-    Autosave a(dir.path());
-    a.begin();
-    EXPECT_FALSE(a.hasRecoverable()) << "nothing written since the clean exit";
-    QThread::msleep(20);
-    p.controller.D = 1.5;
-    ASSERT_TRUE(a.write(p));
-    // The session dies here without cleanExit().
-  }
-  Autosave next(dir.path());
-  ASSERT_TRUE(next.hasRecoverable());
-  const auto r = next.recover();
-  ASSERT_TRUE(r.has_value());
-  EXPECT_EQ(r->controller.D, 1.5);
-}
-
 TEST(Autosave, EveryChangeOfTheWindowIsWritten) {
   TestWindow w;
   ASSERT_TRUE(w.waitCurrent());
   w->paramPanel()->numberEditor("controller.D")->spinBox()->setValue(1.1);
-  const ParamSet saved = readParamsFile(Autosave(w.dir.path()).autosavePath().toStdString());
+  ASSERT_FALSE(w->autosavePath().isEmpty());
+  EXPECT_TRUE(w->autosavePath().startsWith(w.dir.path()));
+  const ParamSet saved = readParamsFile(w->autosavePath().toStdString());
   EXPECT_DOUBLE_EQ(saved.controller.D, 1.1);
 }
 

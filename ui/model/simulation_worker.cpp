@@ -2,13 +2,84 @@
 
 #include <QElapsedTimer>
 #include <QThread>
+#include <array>
+#include <cmath>
+#include <functional>
 #include <mutex>
+#include <optional>
 
 #include "core/common/error.hpp"
 #include "core/io/param_files.hpp"
 #include "core/sim/simulator.hpp"
+#include "ui/model/trace_decimator.h"
+
+namespace fivebar {
+// core/sim/simulator.hpp: the options of a streamed run (keep_trace, row_sink), in a core whose
+// runs stream; declared here so that runDecimated() below can tell.
+struct RunOptions;
+}  // namespace fivebar
 
 namespace fivebar::ui {
+namespace {
+
+/// Whether T is a complete type (here: whether the core streams its runs).
+template <class T>
+constexpr bool kComplete = requires {
+  sizeof(T);
+};
+
+/// The samples of a run of `p`: t_end (or the scenario's duration) / Ts, and the first.
+long runSamples(const ParamSet& p) {
+  const double tEnd =
+      p.simulation.t_end > 0 ? p.simulation.t_end : Trajectory::fromScenario(p.scenario).duration();
+  return static_cast<long>(std::floor(tEnd / p.controller.Ts + 1e-9)) + 1;
+}
+
+/// A long run of `mode`, decimated for drawing (TraceDecimator); false when cancelled. With a
+/// core that streams its runs (RunOptions: no trace kept, every row to a sink, the metrics
+/// accumulated as it runs), the rows go straight into the decimator: neither the worker nor the
+/// plots ever hold the whole trace. Seam: a core without RunOptions keeps the whole trace and
+/// computes the metrics from it, so the trace is decimated once the run has ended and then
+/// dropped; only the decimated rows reach the plots.
+template <class Options = RunOptions>
+bool runDecimated(const ParamSet& p, AwMode mode, const std::function<bool()>& cancel,
+                  ModeRun& run) {
+  std::optional<TraceDecimator> dec;
+  std::array<long, 2> saturatedRows{0, 0};
+  const auto take = [&](const Trace::Row& r) {
+    // As axisSaturationTime counts them.
+    if (std::abs(r[kUx]) > r[kUmaxX]) ++saturatedRows[0];
+    if (std::abs(r[kUy]) > r[kUmaxY]) ++saturatedRows[1];
+    dec->add(r);
+  };
+  if constexpr (kComplete<Options>) {
+    Options o;
+    o.keep_trace = false;
+    o.row_sink = take;
+    Simulation sim(p, mode, {}, true, std::move(o));
+    dec.emplace(0.0, sim.endTime());
+    sim.run(cancel);
+    if (!sim.done()) return false;
+    run.metrics = sim.metrics();
+  } else {
+    Simulation sim(p, mode);
+    dec.emplace(0.0, sim.endTime());
+    sim.run(cancel);
+    if (!sim.done()) return false;
+    run.metrics = sim.metrics();  // from the trace: before it is taken out
+    const Trace whole = sim.takeTrace();
+    for (const Trace::Row& r : whole.rows) take(r);
+  }
+  const double Ts = p.controller.Ts;
+  run.samples = dec->rowsSeen();
+  run.axisSaturation = {static_cast<double>(saturatedRows[0]) * Ts,
+                        static_cast<double>(saturatedRows[1]) * Ts};
+  run.decimated = true;
+  run.trace = std::make_shared<const Trace>(dec->finish());
+  return true;
+}
+
+}  // namespace
 
 struct SimulationWorker::Job {
   unsigned long long gen = 0;
@@ -40,6 +111,10 @@ void SimulationWorker::cancel() {
 
 void SimulationWorker::waitForIdle() {
   pool_.waitForDone();
+}
+
+bool SimulationWorker::waitForIdle(int timeoutMs) {
+  return pool_.waitForDone(timeoutMs);
 }
 
 unsigned long long SimulationWorker::submit(const ParamSet& p,
@@ -129,13 +204,23 @@ void SimulationWorker::runMode(const std::shared_ptr<Job>& job, size_t i) {
   try {
     if (!job->result->error.empty())
       throw ParamError(job->result->errorField, "a readable scenario", job->result->error);
-    Simulation sim(job->result->params, parseEnum<AwMode>(run.mode, "mode"));
-    sim.run([this, &job] { return outdated(*job); });
-    if (!sim.done()) {
-      job->cancelled = true;
+    const ParamSet& p = job->result->params;
+    const AwMode mode = parseEnum<AwMode>(run.mode, "mode");
+    const auto cancel = [this, &job] { return outdated(*job); };
+    if (TraceDecimator::decimates(runSamples(p))) {
+      if (!runDecimated(p, mode, cancel, run)) job->cancelled = true;
     } else {
-      run.metrics = sim.metrics();  // from the trace: before it is moved out
-      run.trace = std::make_shared<const Trace>(sim.takeTrace());
+      // A short run: drawn from every sample, as it is.
+      Simulation sim(p, mode);
+      sim.run(cancel);
+      if (!sim.done()) {
+        job->cancelled = true;
+      } else {
+        run.metrics = sim.metrics();  // from the trace: before it is moved out
+        run.samples = static_cast<long>(sim.trace().size());
+        run.axisSaturation = axisSaturationTime(sim.trace(), p.controller.Ts);
+        run.trace = std::make_shared<const Trace>(sim.takeTrace());
+      }
     }
   } catch (const ParamError& e) {
     run.error = e.what();

@@ -44,6 +44,9 @@ class SimulationWorker : public QObject {
   bool busy() const { return active_.load() > 0; }
   /// Blocks until every task has ended (tests and shutdown only).
   void waitForIdle();
+  /// The same, at most `timeoutMs`; false when some task still runs (work that polls no
+  /// cancel, e.g. the check of a huge scenario).
+  bool waitForIdle(int timeoutMs);
 
  signals:
   void started(unsigned long long generation);

@@ -4,6 +4,7 @@
 // read out of RealtimeRunner (real-time runs); plots only draw these.
 
 #include <QMetaType>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,7 +21,14 @@ namespace fivebar::ui {
 /// One mode's run.
 struct ModeRun {
   std::string mode;
-  std::shared_ptr<const Trace> trace;  ///< never null (empty when the run could not start)
+  /// Never null (empty when the run could not start). A long run's trace is decimated for
+  /// drawing (TraceDecimator: the extreme rows of each pixel column), see `decimated`.
+  std::shared_ptr<const Trace> trace;
+  long samples = 0;        ///< controller samples the run produced (trace->size() unless decimated)
+  bool decimated = false;  ///< trace holds only the rows kept for drawing
+  /// Time each axis (x, y) spent saturated over the whole run (axisSaturationTime), counted
+  /// as the run went: a decimated trace cannot tell it.
+  std::array<double, 2> axisSaturation{0.0, 0.0};
   Metrics metrics;
   std::string error;       ///< set when the run could not start (e.g. a ParamError)
   std::string errorField;  ///< ParamError::field() of that error

@@ -282,8 +282,19 @@ long PlotPanel::rowAt(int lane, double t) const {
   const auto& rows = tr->rows;
   const double Ts = rows.size() > 1 ? rows[1][kT] - rows[0][kT] : 1.0;
   const long n = static_cast<long>(rows.size());
-  const long i = std::lround((t - rows[0][kT]) / Ts);
-  return std::clamp(i, 0L, n - 1);
+  const double span = rows.back()[kT] - rows.front()[kT];
+  if (std::abs(span - static_cast<double>(n - 1) * Ts) <= 1e-6 * std::max(Ts, span)) {
+    // One row per sample: the row is at its sample's index.
+    const long i = std::lround((t - rows[0][kT]) / Ts);
+    return std::clamp(i, 0L, n - 1);
+  }
+  // A trace decimated for drawing (or with gaps): the nearest row by time.
+  const auto it = std::lower_bound(rows.begin(), rows.end(), t,
+                                   [](const Trace::Row& r, double v) { return r[kT] < v; });
+  long i = static_cast<long>(it - rows.begin());
+  if (i >= n) return n - 1;
+  if (i > 0 && t - rows[static_cast<size_t>(i - 1)][kT] < rows[static_cast<size_t>(i)][kT] - t) --i;
+  return i;
 }
 
 std::vector<Vec2> PlotPanel::simplified(const std::vector<Vec2>& line, double tolerance) {

@@ -105,7 +105,7 @@ QString StudioStatusBar::verdictText(const analysis::AnalysisResult* a, const QS
 }
 
 void StudioStatusBar::showSaturation(const std::string& focus, const Trace* trace, bool live,
-                                     double Ts) {
+                                     double Ts, const std::array<double, 2>* axisTimes) {
   QString text = tr("sat: —");
   if (trace && !trace->rows.empty()) {
     const QString axisName[2] = {QStringLiteral("x"), QStringLiteral("y")};
@@ -119,7 +119,7 @@ void StudioStatusBar::showSaturation(const std::string& focus, const Trace* trac
                             : tr("%1 saturated: %2").arg(modeLabel(focus), axes.join('+'));
       if (k >= 0) text += tr(" · k = %1").arg(axisName[k & 1]);
     } else {
-      const auto ts = axisSaturationTime(*trace, Ts);
+      const auto ts = axisTimes ? *axisTimes : axisSaturationTime(*trace, Ts);
       text = (ts[0] == 0 && ts[1] == 0) ? tr("%1 never saturated").arg(modeLabel(focus))
                                         : tr("%1 saturated x %2 ms, y %3 ms")
                                               .arg(modeLabel(focus))

@@ -6,6 +6,7 @@
 #include <QElapsedTimer>
 #include <QObject>
 #include <QString>
+#include <array>
 #include <string>
 
 #include "core/analysis/analysis.hpp"
@@ -41,8 +42,11 @@ class StudioStatusBar : public QObject {
                              std::string focus);
 
   /// The saturated axes of the focus mode: live (real time) at the trace's last row, else over
-  /// the whole run (Ts: the controller's sample period). Null trace: none.
-  void showSaturation(const std::string& focus, const Trace* trace, bool live, double Ts);
+  /// the whole run (Ts: the controller's sample period; `axisTimes`, when given, the times each
+  /// axis was saturated, counted as the run went: for a trace decimated for drawing). Null
+  /// trace: none.
+  void showSaturation(const std::string& focus, const Trace* trace, bool live, double Ts,
+                      const std::array<double, 2>* axisTimes = nullptr);
   QString saturation() const;
 
   /// The real-time factor and frame rate while playing in real time.
