@@ -30,6 +30,7 @@
 #include <yaml-cpp/parser.h>
 
 #include "core/common/error.hpp"
+#include "core/common/utf8.hpp"
 #include "core/io/export.hpp"
 #include "core/io/export_detail.hpp"
 #include "core/params/param_json.hpp"
@@ -413,6 +414,15 @@ class TreeBuilder final : public YAML::EventHandler {
     // yaml-cpp tags an untagged plain scalar "?" and an untagged quoted or block one "!".
     if (tag != "?" && tag != "!") refuseTag(m, tag);
     if (anchor != YAML::NullAnchor) refuseAnchor(m);
+    // A parameter file is UTF-8 text (JSON, the canonical form and the hash need it): a key or
+    // value of other bytes is refused here, naming its place, not later as a failure.
+    if (!isValidUtf8(value)) {
+      const bool key = !stack_.empty() && stack_.back().map && !stack_.back().hasKey;
+      throw ParamError(stack_.empty() || level() < 3 ? lineField(m.line + 1)
+                       : key                         ? stack_.back().path + ".(a key)"
+                                                     : slotPath(),
+                       "valid UTF-8 text", "other bytes", lineOf(m));
+    }
     if (!stack_.empty() && stack_.back().map && !stack_.back().hasKey) {
       readKey(m, value);
       return;

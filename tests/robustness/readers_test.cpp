@@ -101,6 +101,17 @@ TEST(RobustReaders, YamlAliasesAndHugeScalarsAreRefusedBriefly) {
   expectRefused(s.run(Scratch::cli(kParams + "bigkey.json"), bounded()), {"unknown field"});
 }
 
+TEST(RobustReaders, YamlBytesThatAreNotUtf8AreRefusedAsBadInput) {
+  // Found by yaml_import_fuzz: a mass name of other bytes failed later, in the canonical JSON
+  // (exit 1); it is bad input, named where it is written.
+  Scratch s;
+  s.write("latin1.yaml",
+          "fivebar_controller:\n  ros__parameters:\n    robot:\n      masses:\n"
+          "        name: [\"caf\xe9\"]\n");
+  expectRefused(s.run(Scratch::cli("import --in latin1.yaml"), bounded()),
+                {"robot.masses.name[0]", "valid UTF-8", "latin1.yaml"});
+}
+
 TEST(RobustReaders, AFifoNeverBlocks) {
   Scratch s;
   ASSERT_EQ(::mkfifo((s / "fifo").c_str(), 0600), 0);
