@@ -7,6 +7,7 @@
 #include "core/common/error.hpp"
 #include "core/control/trajectory.hpp"
 #include "core/io/param_files.hpp"
+#include "core/io/read_file.hpp"
 #include "core/link/json_text.hpp"
 #include "core/model/fivebar.hpp"
 #include "core/params/param_json.hpp"
@@ -208,12 +209,9 @@ EnvelopeConfig EnvelopeConfig::builtin() {
 }
 
 EnvelopeConfig EnvelopeConfig::fromFile(const std::string& path) {
-  json j;
-  try {
-    j = json::parse(readTextFile(path));
-  } catch (const json::exception& ex) {
-    throw Error("envelope " + path + ": " + ex.what());
-  }
+  // The bounded reader and the strict, non-recursive parser of parameter files: a FIFO, a huge
+  // or deep file and a duplicate key are refused naming the file (and the line).
+  const json j = parseJsonText(readBoundedTextFile(path, "envelope file"), path);
   if (!j.is_object()) throw Error("envelope " + path + ": expected a JSON object");
   EnvelopeConfig e;
   for (const auto& [key, value] : j.items()) {
