@@ -381,8 +381,10 @@ TEST(ControllerAttack, EnvelopeViolationsAreAllListed) {
   })});
   std::string what;
   const auto f = rejectedFields(boss, seq, what);
-  EXPECT_EQ(f, (std::vector<std::string>{"controller.D", "anti_windup.T2", "robot.rod[1]",
-                                         "robot.gravity[1]", "robot.tau_max[1]",
+  // The engine's bounds first, in the schema's order (gravity's physical range [-1000, 1000],
+  // D, T2 < T1), then every envelope violation.
+  EXPECT_EQ(f, (std::vector<std::string>{"robot.gravity[1]", "controller.D", "anti_windup.T2",
+                                         "robot.rod[1]", "robot.gravity[1]", "robot.tau_max[1]",
                                          "robot.min_leg_sin", "robot.min_rod_sin",
                                          "simulation.diverge_error", "controller.D"}))
       << what;

@@ -54,15 +54,21 @@ TEST(ControllerEnvelope, TheIssuesSetsAreRefusedNamingEachField) {
     j["robot"]["crank"] = {0.3, 0.25};
     j["robot"]["gravity"] = {0, 1e6};
   });
-  EXPECT_EQ(fields(v),
-            (std::vector<std::string>{"robot.crank[0]", "robot.gravity[1]", "robot.min_leg_sin",
-                                      "robot.min_rod_sin", "simulation.diverge_error"}));
-  EXPECT_EQ(v[0].bound, "= the controller's own 0.25 (the robot's geometry)");
-  EXPECT_EQ(v[0].value, "0.3");
-  EXPECT_EQ(v[1].value, "1000000.0");
-  EXPECT_EQ(v[2].bound, ">= 0.05 (the controller's own: the singularity margins)");
-  EXPECT_EQ(v[4].bound, "<= 0.25 (the controller's own: the divergence bound)");
-  EXPECT_EQ(v[4].message,
+  // The engine's own bound on gravity (the schema's physical range) comes first, then every
+  // envelope violation, gravity's included.
+  EXPECT_EQ(fields(v), (std::vector<std::string>{"robot.gravity[1]", "robot.crank[0]",
+                                                 "robot.gravity[1]", "robot.min_leg_sin",
+                                                 "robot.min_rod_sin", "simulation.diverge_error"}));
+  ASSERT_EQ(v.size(), 6u);
+  EXPECT_EQ(v[0].bound, "each coordinate in [-1000, 1000] m/s^2");
+  EXPECT_EQ(v[0].value, "1000000.0");
+  EXPECT_EQ(v[1].bound, "= the controller's own 0.25 (the robot's geometry)");
+  EXPECT_EQ(v[1].value, "0.3");
+  EXPECT_EQ(v[2].value, "1000000.0");
+  EXPECT_EQ(v[2].bound, "= the controller's own 0.0 (the robot's gravity)");
+  EXPECT_EQ(v[3].bound, ">= 0.05 (the controller's own: the singularity margins)");
+  EXPECT_EQ(v[5].bound, "<= 0.25 (the controller's own: the divergence bound)");
+  EXPECT_EQ(v[5].message,
             "expected simulation.diverge_error at most 0.25, the controller's own (the divergence "
             "bound), got 10");
 }
