@@ -14,7 +14,7 @@ set(FIVEBAR_LINK_CODEC_SOURCES
   ${_link}/json_text.cpp ${_link}/json_object_reader.cpp ${_link}/controller_state.cpp
   ${_link}/message_codec.cpp ${_link}/session_messages.cpp ${_link}/params_messages.cpp
   ${_link}/control_messages.cpp ${_link}/role_messages.cpp ${_link}/telemetry_messages.cpp ${_link}/message.cpp
-  ${_link}/telemetry_gap.cpp)
+  ${_link}/telemetry_gap.cpp ${PROJECT_SOURCE_DIR}/core/common/canonical_json_text.cpp)
 # ServerSession and what it needs beyond the codec (the handshake's HMAC through OpenSSL).
 set(FIVEBAR_LINK_SESSION_SOURCES
   ${_link}/server_session.cpp ${_link}/error_budget.cpp ${_link}/heartbeat_negotiation.cpp
