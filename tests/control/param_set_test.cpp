@@ -317,7 +317,13 @@ TEST(ParamSet, SaveIsAtomic) {
   EXPECT_EQ(slurp(file), before);
 
   // 2. The temp file cannot be created (no file descriptor left, EMFILE; a permission would not
-  //    stop root): the old file is intact.
+  //    stop root): the old file is intact. Not under the sanitizers: UBSan's vptr check of the
+  //    thrown FileError tests memory through a pipe(2), which EMFILE refuses, and then reports a
+  //    false "invalid vptr" (the other failures, 1 and 3 here and EFBIG/ENOSPC in
+  //    tests/io/atomic_file_test.cpp, run under the sanitizers too).
+#if defined(__SANITIZE_ADDRESS__)
+  if (false)
+#endif
   {
     const int probe = ::open("/dev/null", O_RDONLY);
     ASSERT_GE(probe, 0);
