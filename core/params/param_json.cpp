@@ -219,8 +219,9 @@ void refuseUnknown(const json& j, const std::string& prefix,
     if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw ParamError(prefix + shortText(it.key()), "a known field (" + list + ")",
-                       "unknown field " + show(json(it.key())));
+      // An empty key is named as its JSON text, so that the field is never empty.
+      throw ParamError(prefix + (it.key().empty() ? std::string("\"\"") : shortText(it.key())),
+                       "a known field (" + list + ")", "unknown field " + show(json(it.key())));
     }
 }
 

@@ -682,8 +682,8 @@ T objectFromJson(const json& j, const std::string& field, const std::vector<Row<
     if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw ParamError(field + "." + shortText(it.key()), "a known field (" + list + ")",
-                       "unknown field " + show(json(it.key())));
+      throw ParamError(field + "." + (it.key().empty() ? std::string("\"\"") : shortText(it.key())),
+                       "a known field (" + list + ")", "unknown field " + show(json(it.key())));
     }
   return out;
 }

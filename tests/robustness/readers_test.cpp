@@ -203,3 +203,16 @@ TEST(RobustReaders, SyntaxErrorsNameTheFileLineAndColumn) {
 }
 
 }  // namespace
+
+namespace {
+
+// Found by params_json_fuzz: an empty key was refused with an empty field name.
+TEST(RobustReaders, AnEmptyKeyIsNamedAsItsJsonText) {
+  fivebar::robustness::Scratch s;
+  s.write("p.json", "{\"\": 1}");
+  const auto r = s.run(fivebar::robustness::Scratch::cli("run --params p.json"));
+  EXPECT_EQ(r.code, 2) << r.describe() << r.err;
+  EXPECT_NE(r.err.find("\"\": expected a known field"), std::string::npos) << r.err;
+}
+
+}  // namespace
