@@ -1,9 +1,5 @@
 #include "core/io/param_files.hpp"
 
-#include <cstdio>
-#include <fstream>
-#include <sstream>
-
 #include "core/common/error.hpp"
 #include "core/io/read_file.hpp"
 #include "core/params/param_json.hpp"
