@@ -1,13 +1,13 @@
 # The Qt-free core, one static library per folder. Each links only the layers below it:
 #
-#   common  <-  model  <-  params  <-  control  <-  analysis, sim  <-  io
+#   common  <-  model  <-  params  <-  control  <-  analysis, sim  <-  io  <-  tune
 #   common  <-  link
 #
 # common: errors, byte strings, hashing (SHA-256), hex, UTF-8, CRC-32, canonical JSON;  model: FIVEBAR (eq. 1-8);
 # params: the parameter set, its schema, validation, JSON, presets;  control: trajectories,
 # design and anti-windup (eq. 9-25);  analysis: frequency domain;  sim: plants, simulation,
-# traces, metrics;  io: files (parameter files, scenario files, traces, exports);  link: the
-# controller protocol (no sockets).
+# traces, metrics;  io: files (parameter files, scenario files, traces, exports);  tune: sweeps,
+# overload maps and the tuner (issue #18);  link: the controller protocol (no sockets).
 #
 # The layering is enforced by the compiler, not only by the link order: a library sees the
 # headers of its own folder and of the folders below it and no others. Each layer's headers are
@@ -48,11 +48,12 @@ fivebar_layer(io LINKS fivebar_sim fivebar_analysis DEPS yaml-cpp)
 # The c export's reference implementation, a C file, embedded into core/io/export_c.cpp.
 fivebar_embed_file(fivebar_io ${PROJECT_SOURCE_DIR}/resources/export/fivebar_aw_reference.c
   kFivebarAwReferenceC STRIP_THROUGH "the export starts on the next line")
+fivebar_layer(tune LINKS fivebar_io DEPS Threads::Threads)
 fivebar_layer(link LINKS fivebar_common DEPS nlohmann_json::nlohmann_json)
 
 # Everything above, for the programs, the studio and the tests.
 add_library(fivebar_core INTERFACE)
-target_link_libraries(fivebar_core INTERFACE fivebar_io fivebar_link)
+target_link_libraries(fivebar_core INTERFACE fivebar_tune fivebar_link)
 # The programs and tests above the core also include their own folders (app/, tests/, ui/)
 # from the repository root.
 target_include_directories(fivebar_core INTERFACE ${PROJECT_SOURCE_DIR})

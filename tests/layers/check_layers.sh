@@ -18,9 +18,10 @@ declare -A below=(
   [analysis]="analysis control params model common"
   [sim]="sim control params model common"
   [io]="io sim analysis control params model common"
+  [tune]="tune io sim analysis control params model common"
   [link]="link common"
 )
-layers=(common model params control analysis sim io link)
+layers=(common model params control analysis sim io tune link)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0 checked=0
