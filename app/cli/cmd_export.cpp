@@ -39,7 +39,9 @@ int doImport(const ImportOpts& o) {
   const bool toStdout = o.out.empty() || isStdoutName(o.out);
   AtomicFile out;
   if (!toStdout) out.open(o.out, {o.in});
-  const std::string text = readBoundedTextFile(o.in, "import file");
+  const std::string text = o.format == "yaml"
+                               ? readBoundedTextFile(o.in, "import file", kMaxYamlBytes)
+                               : readBoundedTextFile(o.in, "import file");
   ParamSet p;
   try {
     p = importParams(text, o.format);

@@ -76,6 +76,11 @@ std::string yamlFromTree(const nlohmann::json& tree, const std::string& header_c
 /// line (or "yaml line N").
 /// `lines` (if given) receives the line of every parameter path read, in the file's flattened
 /// ROS shape ("controller.Ts", "robot.masses.m[2]").
+/// A text longer than kMaxYamlBytes is refused before it is parsed: yaml-cpp's scanner holds
+/// every token of a flow collection before it hands out the first (about 100 bytes of memory
+/// and 1 us per byte of a long `[1, 1, ...]`), so the 16 MiB of the other readers would cost
+/// 1.6 GiB and 18 s; 2 MiB holds a ROS 2 file of some 50 000 segments.
 nlohmann::json treeFromYaml(const std::string& text, std::map<std::string, int>* lines = nullptr);
+inline constexpr std::size_t kMaxYamlBytes = 2u << 20;
 
 }  // namespace fivebar

@@ -33,6 +33,7 @@
 #include "core/common/utf8.hpp"
 #include "core/io/export.hpp"
 #include "core/io/export_detail.hpp"
+#include "core/io/read_file.hpp"
 #include "core/params/param_json.hpp"
 
 namespace fivebar {
@@ -296,6 +297,60 @@ void emitMap(const json& obj, int indent, const std::string& path, std::ostrings
 constexpr size_t kMaxDepth = 64;
 /// Longest scalar (key or value): the longest the export writes is a mass's name.
 constexpr size_t kMaxScalar = 4096;
+
+/// Flow collections ([...] and {...}) are refused deeper than kMaxDepth before yaml-cpp sees
+/// the text: its scanner tokenizes a whole flow collection before the first event reaches the
+/// handler, so 8 million '[' (16 MiB, the reader's bound) took minutes and gigabytes there.
+/// A lexical pass in constant memory that never under-counts: every '[' and '{' outside a
+/// comment opens one level, a ']' or '}' closes one only outside quoted scalars. A quote is
+/// taken as opening a quoted scalar wherever YAML allows one to start (after a blank, a line
+/// start, '[', '{', ',', ':' or '-'), so no real quoted scalar is missed; a quote that only
+/// looks like one (rock 'n roll) can only ignore closings, i.e. refuse a file that is not too
+/// deep, never accept one that is (a hand-written set would need 64 brackets after it).
+/// Returns the line and column (1-based) of the first bracket beyond the bound, or {0, 0}.
+std::pair<int, int> flowTooDeep(const std::string& text) {
+  size_t depth = 0;
+  int line = 1, col = 0;
+  char quote = 0;  // ' or " while inside a quoted scalar
+  bool comment = false;
+  char prev = '\n';
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    ++col;
+    if (c == '\n') {
+      ++line;
+      col = 0;
+      comment = false;
+      prev = c;
+      continue;
+    }
+    if (comment) continue;
+    if (c == '[' || c == '{') {
+      if (++depth > kMaxDepth) return {line, col};
+    } else if (quote == '"') {
+      if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n')
+        ++i, ++col;  // an escape: the next character is not the closing quote
+      else if (c == '"')
+        quote = 0;
+    } else if (quote == '\'') {
+      if (c == '\'' && i + 1 < text.size() && text[i + 1] == '\'')
+        ++i, ++col;  // '' inside a single-quoted scalar
+      else if (c == '\'')
+        quote = 0;
+    } else {
+      const bool start = prev == '\n' || prev == ' ' || prev == '\t' || prev == '[' ||
+                         prev == '{' || prev == ',' || prev == ':' || prev == '-';
+      if (c == '#' && (prev == '\n' || prev == ' ' || prev == '\t'))
+        comment = true;
+      else if ((c == '"' || c == '\'') && start)
+        quote = c;
+      else if ((c == ']' || c == '}') && depth > 0)
+        --depth;
+    }
+    prev = c;
+  }
+  return {0, 0};
+}
 
 std::string lineField(int no) {
   return "yaml line " + std::to_string(no);
@@ -580,6 +635,13 @@ std::string yamlFromTree(const json& tree, const std::string& header_comment) {
 }
 
 json treeFromYaml(const std::string& text, std::map<std::string, int>* lines) {
+  if (text.size() > kMaxYamlBytes)
+    throw ParamError("yaml", "at most " + byteBoundText(kMaxYamlBytes) + " of YAML",
+                     std::to_string(text.size()) + " bytes");
+  if (const auto [l, c] = flowTooDeep(text); l > 0)
+    throw ParamError("yaml line " + std::to_string(l) + ", column " + std::to_string(c),
+                     "a nesting of at most " + std::to_string(kMaxDepth) + " maps and sequences",
+                     "a deeper one");
   std::istringstream in(text);
   TreeBuilder b;
   try {

@@ -230,8 +230,10 @@ TEST(YamlImport, DeepNestingIsRefusedWithoutCrashing) {
   };
   const std::string scalars = "a scalar (a ROS 2 array holds scalars)";
   const size_t n = 100000;
-  refused(file("    a: " + std::string(n, '[') + "\n"), scalars);
-  refused(file("    a: " + std::string(n, '[') + std::string(n, ']') + "\n"), scalars);
+  // Flow collections deeper than 64 are refused by the lexical pass before yaml-cpp scans them.
+  refused(file("    a: " + std::string(n, '[') + "\n"));
+  refused(file("    a: " + std::string(n, '[') + std::string(n, ']') + "\n"));
+  refused(file("    a: [" + std::string(n, '[') + "\n"));
   std::string braces;
   for (size_t i = 0; i < n; ++i) braces += "{a: ";
   refused(file("    a: " + braces + "\n"));
@@ -252,8 +254,48 @@ TEST(YamlImport, DeepNestingIsRefusedWithoutCrashing) {
                ParamError);
 }
 
+TEST(YamlImport, DeepFlowIsRefusedBeforeYamlCppScansIt) {
+  // yaml-cpp tokenizes a whole flow collection before its first event: 8 million '[' (the
+  // reader's 16 MiB) took minutes and gigabytes there. The lexical pass refuses them at the
+  // 65th, naming line and column; closings inside quoted scalars do not hide openings.
+  const auto bound = [](const std::string& text) {
+    try {
+      treeFromYaml(text);
+    } catch (const ParamError& e) {
+      return std::string(e.field()) + " | " + e.bound();
+    }
+    return std::string("accepted");
+  };
+  const std::string head = "    a: ";
+  const size_t n = kMaxYamlBytes - file(head + "\n").size();
+  const std::string deep = bound(file(head + std::string(n, '[') + "\n"));
+  EXPECT_TRUE(contains(deep, "at most 64 maps and sequences")) << deep;
+  EXPECT_TRUE(contains(deep, "column " + std::to_string(head.size() + 65))) << deep;
+  std::string quoted, single, tagged;
+  for (int i = 0; i < 100; ++i) {
+    quoted += "[ \"]}\", ";
+    single += "['a]''}', ";
+    tagged += "[ !!str \"]\", ";
+  }
+  for (const std::string& t : {quoted, single, tagged}) {
+    const std::string why = bound(file(head + t + "1\n"));
+    EXPECT_TRUE(contains(why, "at most 64 maps and sequences")) << why.substr(0, 200);
+  }
+  // A longer text is refused unparsed.
+  const std::string longer = bound(file(head + std::string(n + 1, '[') + "\n"));
+  EXPECT_TRUE(contains(longer, "at most 2 MiB (2097152 bytes) of YAML")) << longer;
+  // Brackets in comments and quoted scalars, and many shallow collections, are no nesting.
+  std::string shallow = "    a: [";
+  for (int i = 0; i < 1000; ++i) shallow += "[1, 2], ";
+  shallow += "[3, 4]]\n";
+  EXPECT_FALSE(contains(bound(file(shallow)), "nesting")) << bound(file(shallow)).substr(0, 200);
+  const std::string comment =
+      "    # " + std::string(100, '[') + "\n    b: \"" + std::string(100, ']') + "\" # it's\n";
+  EXPECT_FALSE(contains(bound(file(comment)), "nesting")) << bound(file(comment));
+}
+
 TEST(YamlImport, AHugeValueIsNotEchoed) {
-  const std::string huge(10 << 20, 'x');
+  const std::string huge(1 << 20, 'x');
   const std::string big(100000, 'x');
   for (const std::string& v : {huge, "\"" + huge + "\"", "[" + big + "]"}) {
     const ParamError e = importError(file("    anti_windup:\n      mode: " + v + "\n"));

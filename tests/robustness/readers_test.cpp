@@ -72,11 +72,20 @@ TEST(RobustReaders, DeepYamlIsRefusedNamingTheDepth) {
   for (int i = 0; i < 200; ++i) block += std::string(4 + 2 * i, ' ') + "k:\n";
   block += std::string(4 + 2 * 200, ' ') + "k: 1\n";
   s.write("block.yaml", block);
-  // A sequence in a parameter's value is refused at once (a ROS 2 array holds scalars); maps
+  // 2 million '[' fill the YAML reader's 2 MiB: refused as quickly as the others (yaml-cpp's
+  // scanner takes seconds and gigabytes on a deep or long flow collection before its first
+  // event); a longer YAML file, such as 16 MiB of `[1, 1, ...`, is refused by its size unread.
+  s.write("huge.yaml", head + std::string((2u << 20) - head.size() - 1, '[') + "\n");
+  std::string wide = head + "[";
+  while (wide.size() < (16u << 20) - 8) wide += "1, ";
+  s.write("wide.yaml", wide + "1]\n");
+  expectRefused(s.run(Scratch::cli("import --format yaml --in wide.yaml"), bounded()),
+                {"wide.yaml", "at most 2 MiB (2097152 bytes)"});
+  // Flow collections are refused at the 65th level, before yaml-cpp scans them; block maps
   // nest up to the bound.
-  for (const char* f : {"seq.yaml", "open.yaml"})
+  for (const char* f : {"seq.yaml", "open.yaml", "huge.yaml"})
     expectRefused(s.run(Scratch::cli(std::string("import --in ") + f), bounded()),
-                  {f, "controller.D[0]", "a scalar"});
+                  {f, "yaml line 4, column 74", "a nesting of at most 64 maps and sequences"});
   for (const char* f : {"map.yaml", "block.yaml"})
     expectRefused(s.run(Scratch::cli(std::string("import --in ") + f), bounded()),
                   {f, "a nesting of at most 64 maps and sequences"});
@@ -90,11 +99,11 @@ TEST(RobustReaders, YamlAliasesAndHugeScalarsAreRefusedBriefly) {
               static_cast<char>(c - 1) + "]\n";
   s.write("laughs.yaml", laughs);
   expectRefused(s.run(Scratch::cli("import --in laughs.yaml"), bounded()), {"anchor"});
-  // A 10 MB value is refused without being echoed.
+  // A 1 MiB value (YAML files hold at most 2 MiB) is refused without being echoed.
   s.write("big.yaml",
           "fivebar_controller:\n  ros__parameters:\n    controller:\n      "
           "discretization: \"" +
-              std::string(10 << 20, 'x') + "\"\n");
+              std::string(1 << 20, 'x') + "\"\n");
   expectRefused(s.run(Scratch::cli("import --in big.yaml"), bounded()),
                 {"controller.discretization", "at most 4096 bytes"});
   s.write("bigkey.json", "{\"" + std::string(10 << 20, 'k') + "\": 1}");
@@ -143,8 +152,9 @@ TEST(RobustReaders, AFileOverSixteenMiBIsRefusedBeforeReading) {
   const RunResult r = s.run(Scratch::cli(kParams + "big.json"), l);
   expectRefused(r, {"big.json", "at most 16 MiB (16777216 bytes)", "17825794 bytes"});
   EXPECT_LT(r.peakRssKiB, 64 * 1024) << "refused before reading";
+  // YAML is bounded tighter (2 MiB, core/io/export.hpp kMaxYamlBytes), also before reading.
   s.write("big.yaml", std::string((17 << 20), '#'));
-  expectRefused(s.run(Scratch::cli("import --in big.yaml"), l), {"at most 16 MiB"});
+  expectRefused(s.run(Scratch::cli("import --in big.yaml"), l), {"at most 2 MiB (2097152 bytes)"});
 }
 
 TEST(RobustReaders, DuplicateKeysAreRefusedNamingTheKeyAndLine) {
