@@ -33,7 +33,14 @@ function(fivebar_controller_test name source labels)
     FIVEBAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FIVEBAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_dependencies(${name} fivebar-controller)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  # gtest_discover_tests (CMake 3.25) splits every property value at ";", so a list of labels
+  # would make "robustness" a property name: the labels are set by a script that ctest includes
+  # after the discovered tests.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_LIST ${name}_TESTS)
+  set(label_script ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  file(WRITE ${label_script}
+    "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${labels}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_script})
 endfunction()
 fivebar_controller_test(test_controller controller_test.cpp "app")
 fivebar_controller_test(test_controller_attack controller_attack_test.cpp "app;robustness")

@@ -427,12 +427,10 @@ TEST(Controller, InvalidUtf8IsAnsweredAndTheControllerLives) {
 }
 
 TEST(Controller, SlowUploadIsJudgedOffTheNetworkThreadWithinItsBudget) {
-  ControllerProcess proc(FIVEBAR_CONTROLLER, {});
-  LinkClient ctl, obs;
-  connectController(ctl, proc.port(), "uploader");
-  connect(obs, proc.port(), "observer");
   // 15000 short lines back and forth: a scenario whose validation took tens of seconds on the
-  // network thread before (it was quadratic), and blocked every session meanwhile.
+  // network thread before (it was quadratic), and blocked every session meanwhile. The set is
+  // built before the sessions open: on a loaded machine building it took the test's client over
+  // a second, without heartbeats, and the controller rightly dropped it (watchdog 500 ms).
   nlohmann::json set = toJson(ParamSet{});
   nlohmann::json segments = nlohmann::json::array();
   for (int i = 0; i < 15000; ++i) {
@@ -442,6 +440,10 @@ TEST(Controller, SlowUploadIsJudgedOffTheNetworkThreadWithinItsBudget) {
   set["scenario"] = {{"builtin", "custom"}, {"start", {0.10, 0.25}}, {"segments", segments}};
   const std::string sent = set.dump();  // compact: 15000 segments fit one frame
   ASSERT_LT(sent.size(), link::kMaxPayloadSize);
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {});
+  LinkClient ctl, obs;
+  connectController(ctl, proc.port(), "uploader");
+  connect(obs, proc.port(), "observer");
   const auto t0 = std::chrono::steady_clock::now();
   const std::uint32_t seq = ctl.send(link::SetParams{sent});
   // Meanwhile the observer is served at once, again and again, and the uploader (heartbeating
