@@ -4,6 +4,7 @@
 
 #include "app/cli/command.hpp"
 #include "core/common/error.hpp"
+#include "core/common/utf8.hpp"
 #include "core/io/atomic_file.hpp"
 #include "core/io/param_files.hpp"
 #include "core/params/param_json.hpp"
@@ -88,13 +89,13 @@ int main(int argc, char** argv) {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) return (*action)();
   } catch (const ParamError& e) {
-    std::cerr << "fivebar: bad input: " << e.what() << "\n";
+    std::cerr << "fivebar: bad input: " << toValidUtf8(e.what()) << "\n";
     return cli::kExitBadInput;
   } catch (const KinematicsError& e) {
-    std::cerr << "fivebar: bad input: " << e.what() << "\n";
+    std::cerr << "fivebar: bad input: " << toValidUtf8(e.what()) << "\n";
     return cli::kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "fivebar: failed: " << e.what() << "\n";
+    std::cerr << "fivebar: failed: " << toValidUtf8(e.what()) << "\n";
     return cli::kExitFailure;
   }
   return cli::kExitFailure;

@@ -19,11 +19,12 @@ void checkSampleCount(double Ts, double t_end, bool t_end_from_scenario) {
   const std::string endText =
       numberText(t_end) + " s" +
       (t_end_from_scenario ? " (simulation.t_end = 0: the scenario's)" : "");
-  throw ParamError("simulation.t_end",
-                   "simulation.t_end / controller.Ts <= " + numberText(kMaxRunSamples) +
-                       " samples (the run's sample-count limit)",
-                   endText + " / " + numberText(Ts) + " s = " + numberText(samples) + " samples",
-                   "a shorter simulation.t_end or a longer controller.Ts");
+  throw ParamError(
+      "simulation.t_end",
+      "simulation.t_end / controller.Ts <= " + numberText(kMaxRunSamples) +
+          " samples (the run's sample-count limit)",
+      endText + " / " + numberText(Ts) + " s = " + numberText(std::ceil(samples)) + " samples",
+      "a shorter simulation.t_end or a longer controller.Ts");
 }
 
 Simulation::Simulation(const ParamSet& p, std::optional<AwMode> mode,

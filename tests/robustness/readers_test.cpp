@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/common/utf8.hpp"
 #include "tests/robustness/robustness_support.hpp"
 
 namespace {
@@ -223,6 +224,15 @@ TEST(RobustReaders, AnEmptyKeyIsNamedAsItsJsonText) {
   const auto r = s.run(fivebar::robustness::Scratch::cli("run --params p.json"));
   EXPECT_EQ(r.code, 2) << r.describe() << r.err;
   EXPECT_NE(r.err.find("\"\": expected a known field"), std::string::npos) << r.err;
+}
+
+TEST(RobustReaders, AMessageQuotingBadBytesIsValidUtf8) {
+  // The JSON parser's message quotes the bytes it last read; stderr stays well-formed UTF-8.
+  Scratch s;
+  s.write("ff.json", "{\"a\": \xff\xfe}");
+  const RunResult r = s.run(Scratch::cli(kParams + "ff.json"), bounded());
+  expectRefused(r, {"ff.json", "line 1, column 7"});
+  EXPECT_TRUE(fivebar::isValidUtf8(r.err)) << r.err;
 }
 
 }  // namespace
