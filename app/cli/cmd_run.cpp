@@ -26,16 +26,6 @@ struct CompareOpts {
   std::string params, scenario, plant, json, normalize = "saturated", modes;
 };
 
-void applyScenario(ParamSet& p, const std::string& s) {
-  if (s.empty()) return;
-  if (const auto k = enumFromName<ScenarioKind>(s); k && *k != ScenarioKind::Custom) {
-    p.scenario.builtin = *k;
-    p.scenario.file.clear();
-  } else {
-    p.scenario.file = s;  // a scenario file
-  }
-}
-
 std::string cell(double v, const std::string& name) {
   std::ostringstream s;
   if (!std::isfinite(v)) return "not reached";

@@ -33,6 +33,18 @@ struct Registrar {
 /// The parameter set of --params (or the defaults when the path is empty).
 ParamSet loadParams(const std::string& path);
 
+/// --scenario: a built-in scenario by name (paper, mild, severe) or a scenario file (read when
+/// the set is inlined, withScenarioInlined). Empty: the set's own.
+inline void applyScenario(ParamSet& p, const std::string& s) {
+  if (s.empty()) return;
+  if (const auto k = enumFromName<ScenarioKind>(s); k && *k != ScenarioKind::Custom) {
+    p.scenario.builtin = *k;
+    p.scenario.file.clear();
+  } else {
+    p.scenario.file = s;  // a scenario file
+  }
+}
+
 /// The files a command reads: the --params file and the scenario file the set names. An output
 /// that is one of them is refused (AtomicFile's inputsToProtect), never overwritten.
 inline std::vector<std::string> inputsOf(const std::string& paramsPath, const ParamSet& p) {

@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/io/atomic_file.hpp"
 #include "core/params/param_set.hpp"
 #include "core/sim/metrics.hpp"
 
@@ -51,6 +52,9 @@ struct LimitCycleVerdict {
   bool limit_cycle = false;
   double w = std::numeric_limits<double>::quiet_NaN();         ///< rad/s
   double uhat_rel = std::numeric_limits<double>::quiet_NaN();  ///< u^/u_max
+  /// The closest approach of -L_v(jw) to the -1/N ray (analysis::Verdict::margin; 0 when they
+  /// intersect): how far the point is from a predicted limit cycle.
+  double margin = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// What one run of a point gives.
@@ -116,7 +120,13 @@ struct SweepResult {
   std::string definition_hash;           ///< sweepHash(spec) (shards must agree)
   int shard_k = 0, shard_n = 1;
   bool cancelled = false;  ///< stopped by the cancel callback; rows holds the points done
+  bool verdict = true;     ///< the verdict columns were computed (else empty)
+  SweepMetric metric = SweepMetric::Run;  ///< MaxOverload: the max_overload column
 };
+/// skipped_why keeps the first this many reasons (in grid order, "point 17: <reason>").
+inline constexpr std::size_t kMaxSkippedWhy = 5;
+/// The largest sweep file readSweepFile reads: kMaxSweepRuns rows of about 500 bytes.
+inline constexpr std::size_t kMaxSweepFileBytes = std::size_t{1} << 30;
 
 struct SweepCallbacks {
   /// After each finished run (any thread, serialized): runs done, runs in all.
@@ -145,5 +155,17 @@ SweepResult readSweepFile(const std::string& path);
 /// Joins shards of one sweep into one result, rows in grid order; refuses (ParamError) shards
 /// of different definitions, duplicate or missing shards.
 SweepResult mergeSweeps(const std::vector<SweepResult>& shards);
+
+/// The CSV's columns, in order: point (the grid index), the paths, mode, the metrics of
+/// `fivebar run --metrics` (d_max ... t_sat), samples, diverged, reason, t_diverged,
+/// limit_cycle, lc_w, lc_uhat_rel, lc_margin, and max_overload when r.metric is MaxOverload.
+std::vector<std::string> sweepColumns(const SweepResult& r);
+/// True when a sweep file of this name is JSON (it ends in ".json"); else it is CSV.
+bool isJsonSweepPath(const std::string& path);
+/// Writes r into an open AtomicFile (opened, and so checked, before the sweep ran) and commits
+/// it: JSON when its path ends in ".json" (sweepJson's content, one row a line), else CSV
+/// (sweepCsv's bytes). The rows are formatted one at a time into the file's buffer (the text is
+/// never held whole in memory).
+void writeSweepFile(AtomicFile& out, const SweepResult& r);
 
 }  // namespace fivebar::tune
