@@ -59,3 +59,17 @@ set_tests_properties(CoreLayering PROPERTIES LABELS "layers")
 # The code follows .clang-format (tests/format; scripts/format rewrites it).
 add_test(NAME Formatting COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(Formatting PROPERTIES LABELS "format")
+# The sweeps of issue #18 (core/tune/sweep.hpp and `fivebar sweep`): test_tune_sweep, from
+# tests/tune/sweep*.cpp (the tuner's tests in tests/tune are a binary of their own).
+file(GLOB _tune_sweep_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tune/sweep*.cpp)
+if(_tune_sweep_src AND TARGET fivebar)
+  add_executable(test_tune_sweep ${_tune_sweep_src})
+  target_link_libraries(test_tune_sweep PRIVATE fivebar_core GTest::gtest GTest::gtest_main
+    fivebar_warnings)
+  target_compile_definitions(test_tune_sweep PRIVATE
+    FIVEBAR_CLI="$<TARGET_FILE:fivebar>"
+    FIVEBAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FIVEBAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(test_tune_sweep fivebar)
+  gtest_discover_tests(test_tune_sweep DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "tune")
+endif()
