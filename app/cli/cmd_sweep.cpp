@@ -69,15 +69,18 @@ class ProgressBar {
   std::chrono::steady_clock::time_point last_{};
 };
 
+/// The summary goes to stdout, or to stderr when the sweep itself is written to stdout
+/// (--out -).
 void printSummary(const tune::SweepResult& r, const std::string& out) {
-  std::cout << "sweep " << r.definition_hash.substr(0, 16) << ": " << r.points << " points";
-  if (r.shard_n > 1) std::cout << " (shard " << r.shard_k << "/" << r.shard_n << ")";
+  std::ostream& os = isStdoutName(out) ? std::cerr : std::cout;
+  os << "sweep " << r.definition_hash.substr(0, 16) << ": " << r.points << " points";
+  if (r.shard_n > 1) os << " (shard " << r.shard_k << "/" << r.shard_n << ")";
   std::size_t diverged = 0;
   for (const tune::SweepRow& row : r.rows) diverged += row.result.metrics.diverged ? 1 : 0;
-  std::cout << ", " << r.rows.size() << " rows, " << diverged << " diverged, " << r.skipped
-            << " points left out (cross-field bounds)\n";
-  for (const std::string& w : r.skipped_why) std::cout << "  left out: " << w << "\n";
-  std::cout << "wrote " << out << "\n";
+  os << ", " << r.rows.size() << " rows, " << diverged << " diverged, " << r.skipped
+     << " points left out (cross-field bounds)\n";
+  for (const std::string& w : r.skipped_why) os << "  left out: " << w << "\n";
+  os << "wrote " << out << "\n";
 }
 
 int doSweep(const SweepOpts& o) {
