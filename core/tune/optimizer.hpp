@@ -36,8 +36,11 @@ struct Constraint {
   enum class Kind { MetricBound, NoLimitCycle, NoDivergence } kind = Kind::MetricBound;
   std::string metric;
   bool less = true;     ///< <= (true) or >= (false)
+  bool strict = false;  ///< < or > (rather than <= or >=)
   double bound = 0;
   std::string text;     ///< as given
+  /// True when the value satisfies the bound (NaN never does).
+  bool holds(double v) const;
 };
 Constraint parseConstraint(const std::string& expr, const std::string& option = "--constraint");
 
@@ -64,6 +67,12 @@ struct TuneEval {
   double objective = std::numeric_limits<double>::infinity();  ///< worst case over scenarios
   bool feasible = false;  ///< every constraint holds in every scenario, and the set is valid
   std::string why;        ///< the first violated constraint (scenario named), or the bound
+  long runs = 0;          ///< closed-loop runs this evaluation made (0: refused by a bound)
+  bool cancelled = false; ///< stopped by the cancel callback (the evaluation is not used)
+  /// Per scenario evaluated (in the spec's order; an infeasible set stops at the first
+  /// scenario that makes it so): the run's result and the objective there.
+  std::vector<PointResult> per_scenario;
+  std::vector<double> scenario_objective;
 };
 
 struct TuneResult {
@@ -74,6 +83,15 @@ struct TuneResult {
   long runs = 0;             ///< closed-loop runs made (points x scenarios)
   bool cancelled = false;
   std::vector<TuneEval> history;  ///< every evaluation, in order
+  std::vector<std::pair<double, double>> box;  ///< the search box used, per field
+  std::vector<bool> log_axis;                  ///< per field: searched in log coordinates
+  int grid_per_axis = 0;                       ///< the grid used
+  long grid_runs = 0;                          ///< runs of the start set and the grid
+  /// Per field: true when no line of the grid along that field changed the objective (a flat
+  /// direction, as T1 on the path: eq. 14). Such a field is put back to its start value when
+  /// that keeps the optimum feasible and no worse.
+  std::vector<bool> flat;
+  long budget = 0;  ///< the run budget used
 };
 
 struct TuneCallbacks {
@@ -81,9 +99,67 @@ struct TuneCallbacks {
   std::function<bool()> cancel{};
 };
 
-/// The objective and feasibility of the base set with the fields set to x.
+/// The objective and feasibility of the base set with the fields set to x. Throws ParamError
+/// for a bad spec (an unknown or non-numeric path, no field, a bad scenario); a set that a
+/// bound refuses (T2 >= T1), a diverged run, an objective metric not reached (cycle_time NaN)
+/// or a violated constraint is infeasible (objective +inf), not an error.
 TuneEval evaluateTune(const TuneSpec& s, const std::vector<double>& x);
-/// Runs the grid and the refinement (threads <= 0: all cores for the grid).
+/// Runs the grid and the refinement (threads <= 0: all cores for the grid and the restarts).
+/// Throws ParamError for a bad spec (as evaluateTune; a box outside the schema bounds; a
+/// budget smaller than the grid).
 TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb = {}, int threads = 0);
+
+// ---- The search itself, on any function (the seam runTune uses; tests drive it directly) ----
+
+inline constexpr int kMaxTuneFields = 6;
+inline constexpr long kMaxGridPoints = 20000;
+inline constexpr long kMaxTuneRuns = 1000000;
+
+/// One axis of the search box: x in [lo, hi], searched in the unit coordinate
+/// u = ln(x/lo)/ln(hi/lo) (log, lo > 0) or u = (x - lo)/(hi - lo).
+struct SearchAxis {
+  double lo = 0, hi = 1;
+  bool log = false;
+  double toX(double u) const;
+  double toU(double x) const;
+};
+
+/// The function searched: the evaluation of a point x, polling `cancel`; its `runs` is its
+/// cost (counted against the budget). Must be deterministic and thread-safe.
+using SearchFunction =
+    std::function<TuneEval(const std::vector<double>& x, const std::function<bool()>& cancel)>;
+
+struct SearchOptions {
+  int grid_per_axis = 0;  ///< 0: defaultGridPerAxis(number of axes)
+  int refine_starts = 3;  ///< Nelder-Mead runs from the best few grid points
+  /// The cost the refinement may spend (runs; the grid is always complete). 0: 30 (n + 1)
+  /// evaluations per start at `cost_per_eval` each.
+  long refine_budget = 0;
+  long cost_per_eval = 1;  ///< for the default budget (runTune: the number of scenarios)
+  double xtol = 1e-3;      ///< the simplex is converged below this size (unit coordinates)
+  int threads = 0;         ///< <= 0: all cores
+  std::optional<std::vector<double>> x0;  ///< evaluated first (the start set), when given
+  std::function<bool()> cancel{};
+  std::function<void(long cost_done, long cost_budget, const TuneEval& best)> progress{};
+};
+
+struct SearchResult {
+  TuneEval best;       ///< the best feasible evaluation (first of equals); infeasible if none
+  TuneEval best_grid;  ///< the best grid point
+  std::optional<TuneEval> start;  ///< x0's evaluation
+  std::vector<TuneEval> history;  ///< x0, the grid in order, then each start's steps in order
+  std::vector<bool> flat;         ///< per axis: no grid line along it changed the objective
+  int grid_per_axis = 0;
+  long grid_cost = 0, cost = 0, budget = 0;
+  bool cancelled = false;
+};
+
+/// The grid points per axis when not given: 21, 9, 5, 4, 3, 3 for 1..6 axes.
+int defaultGridPerAxis(std::size_t axes);
+/// The coarse grid, then Nelder-Mead (in unit coordinates) from the best few grid points,
+/// deterministic whatever the threads (docs/tuning-optimizer.md). Points outside the box are
+/// infeasible and cost nothing. Throws ParamError ("grid") for a grid beyond kMaxGridPoints.
+SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& f,
+                      const SearchOptions& o = {});
 
 }  // namespace fivebar::tune
