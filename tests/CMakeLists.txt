@@ -35,6 +35,19 @@ if(NOT FIVEBAR_CORE_ONLY AND TARGET fivebar-controller AND TARGET fivebar-studio
   gtest_discover_tests(test_studio_link DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS "ui" ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 endif()
+# The tuner of issue #18 (core/tune/optimizer.hpp and `fivebar tune`): a binary of its own,
+# label tune.
+if(TARGET fivebar AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tune/optimizer_test.cpp)
+  add_executable(test_tune_optimizer ${CMAKE_CURRENT_SOURCE_DIR}/tune/optimizer_test.cpp)
+  target_link_libraries(test_tune_optimizer PRIVATE fivebar_core GTest::gtest GTest::gtest_main
+    fivebar_warnings)
+  target_compile_definitions(test_tune_optimizer PRIVATE
+    FIVEBAR_CLI="$<TARGET_FILE:fivebar>"
+    FIVEBAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FIVEBAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(test_tune_optimizer fivebar)
+  gtest_discover_tests(test_tune_optimizer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "tune")
+endif()
 # Tests that run the installed programs (CLI, controller) live in tests/app.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
   add_subdirectory(app)

@@ -62,7 +62,8 @@ std::string pointText(const std::vector<std::string>& over, const std::vector<do
   std::string out;
   for (std::size_t i = 0; i < over.size() && i < x.size(); ++i) {
     const std::string u = unitOf(over[i]);
-    out += (out.empty() ? "" : ", ") + over[i] + " = " + numberText(x[i]) + (u.empty() ? "" : " " + u);
+    out +=
+        (out.empty() ? "" : ", ") + over[i] + " = " + numberText(x[i]) + (u.empty() ? "" : " " + u);
   }
   return out;
 }
@@ -122,8 +123,7 @@ int doTune(const TuneOpts& o) {
                                : "";
   std::string scen;
   for (const std::string& n : s.scenario_names) scen += (scen.empty() ? "" : ", ") + n;
-  if (scen.empty())
-    scen = p.scenario.file.empty() ? name(p.scenario.builtin) : p.scenario.file;
+  if (scen.empty()) scen = p.scenario.file.empty() ? name(p.scenario.builtin) : p.scenario.file;
   std::cout << "fivebar tune: mode " << s.mode << ", plant " << (s.plant ? *s.plant : p.plant.type)
             << ", objective " << s.objective.text() << " (worst case over " << scen << ")";
   for (const tune::Constraint& c : s.constraints) std::cout << ", " << c.text;
@@ -146,14 +146,15 @@ int doTune(const TuneOpts& o) {
   std::cout << "optimum:\n";
   for (std::size_t i = 0; i < s.over.size(); ++i) {
     const std::string u = unitOf(s.over[i]);
-    std::cout << "  " << s.over[i] << " = " << numberText(r.optimum.x[i]) << (u.empty() ? "" : " " + u)
-              << "\n";
+    std::cout << "  " << s.over[i] << " = " << numberText(r.optimum.x[i])
+              << (u.empty() ? "" : " " + u) << "\n";
   }
   std::cout << "objective at the optimum:         " << objectiveText(r.optimum, unit) << "\n";
   std::cout << "metrics at the optimum (SI units):\n  " << std::left << std::setw(16) << "scenario";
   for (const std::string& m : metricNames())
     std::cout << std::setw(14) << (m + "[" + siUnit(m) + "]");
-  std::cout << std::setw(14) << "objective" << "\n";
+  std::cout << std::setw(14) << "objective"
+            << "\n";
   for (std::size_t k = 0; k < r.optimum.per_scenario.size(); ++k) {
     const std::string sn = k < s.scenario_names.size() ? s.scenario_names[k] : scen;
     std::cout << "  " << std::setw(16) << sn;
@@ -211,7 +212,8 @@ const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>
   t->add_option("--max-runs", to.max_runs,
                 "the budget of closed-loop runs (default: the grid, plus 30 (n + 1) points per "
                 "refinement start, times the scenarios)");
-  t->add_option("--grid", to.grid, "grid points per field (default 21, 9, 5, 4, 3, 3 for 1..6 fields)");
+  t->add_option("--grid", to.grid,
+                "grid points per field (default 21, 9, 5, 4, 3, 3 for 1..6 fields)");
   t->add_flag("--quiet", to.quiet, "no progress on stderr");
   actions.emplace_back(t, &tuneAction);
 });

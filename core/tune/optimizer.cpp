@@ -37,7 +37,9 @@ bool isMetric(const std::string& n) {
   return std::find(m.begin(), m.end(), n) != m.end();
 }
 
-std::string quotedText(const std::string& s) { return "\"" + shortText(s) + "\""; }
+std::string quotedText(const std::string& s) {
+  return "\"" + shortText(s) + "\"";
+}
 
 void checkLength(const std::string& expr, const std::string& option) {
   if (expr.size() > kMaxExprChars)
@@ -45,10 +47,24 @@ void checkLength(const std::string& expr, const std::string& option) {
                      std::to_string(expr.size()) + " characters");
 }
 
-std::string withoutSpaces(const std::string& s) {
+bool wordChar(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.';
+}
+
+/// s without its spaces; a space inside a name or a number ("d_max<=1 2") is refused.
+std::string withoutSpaces(const std::string& s, const std::string& option) {
   std::string out;
-  for (char c : s)
-    if (!std::isspace(static_cast<unsigned char>(c))) out += c;
+  bool gap = false;
+  for (char c : s) {
+    if (std::isspace(static_cast<unsigned char>(c))) {
+      gap = !out.empty();
+      continue;
+    }
+    if (gap && wordChar(c) && wordChar(out.back()))
+      throw ParamError(option, "no space inside a name or a number", quotedText(s));
+    gap = false;
+    out += c;
+  }
   return out;
 }
 
@@ -67,8 +83,7 @@ std::optional<double> numberAt(const std::string& s, std::size_t& pos) {
 /// An identifier at s[pos...] ([A-Za-z_][A-Za-z0-9_]*); advances pos.
 std::string identifierAt(const std::string& s, std::size_t& pos) {
   const std::size_t b = pos;
-  while (pos < s.size() &&
-         (std::isalnum(static_cast<unsigned char>(s[pos])) || s[pos] == '_'))
+  while (pos < s.size() && (std::isalnum(static_cast<unsigned char>(s[pos])) || s[pos] == '_'))
     ++pos;
   return s.substr(b, pos - b);
 }
@@ -85,9 +100,9 @@ bool better(const TuneEval& a, const TuneEval& b) {
 /// exception is rethrown after every thread joined.
 void parallelFor(std::size_t n, int threads, const std::function<void(std::size_t)>& fn) {
   const int t = std::max(
-      1, std::min<int>(threads > 0 ? threads
-                                   : static_cast<int>(std::thread::hardware_concurrency()),
-                       static_cast<int>(n)));
+      1,
+      std::min<int>(threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()),
+                    static_cast<int>(n)));
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;
   std::mutex errorMutex;
@@ -187,7 +202,8 @@ class NelderMead {
     }
     if (stop_) return bestOf(s);
     for (;;) {
-      std::stable_sort(s.begin(), s.end(), [](const Vertex& a, const Vertex& b) { return a.f < b.f; });
+      std::stable_sort(s.begin(), s.end(),
+                       [](const Vertex& a, const Vertex& b) { return a.f < b.f; });
       double size = 0;
       for (std::size_t k = 1; k <= n; ++k)
         for (std::size_t i = 0; i < n; ++i) size = std::max(size, std::abs(s[k].u[i] - s[0].u[i]));
@@ -258,7 +274,9 @@ std::vector<int> digitsOf(std::size_t idx, std::size_t n, int g) {
   return d;
 }
 
-double unitOfDigit(int d, int g) { return g == 1 ? 0.5 : static_cast<double>(d) / (g - 1); }
+double unitOfDigit(int d, int g) {
+  return g == 1 ? 0.5 : static_cast<double>(d) / (g - 1);
+}
 
 /// Per axis: some grid line along it has two feasible points, and no line's feasible
 /// objectives differ (relative 1e-12).
@@ -303,7 +321,8 @@ std::vector<std::size_t> refineStarts(const std::vector<TuneEval>& grid, std::si
       for (int step : {-1, 1}) {
         const int da = d[a] + step;
         if (da < 0 || da >= g) continue;
-        const std::size_t j = static_cast<std::size_t>(static_cast<long>(idx) + step * static_cast<long>(stride));
+        const std::size_t j =
+            static_cast<std::size_t>(static_cast<long>(idx) + step * static_cast<long>(stride));
         if (better(grid[j], grid[idx])) local = false;
       }
       stride *= static_cast<std::size_t>(g);
@@ -341,7 +360,8 @@ Prepared prepare(const TuneSpec& s) {
       throw ParamError("--over", "each field once", quotedText(path) + " twice");
     const FieldSpec* spec = findFieldSpec(path);
     if (!spec)
-      throw ParamError("--over", "a field of the schema (fivebar params --schema)", quotedText(path));
+      throw ParamError("--over", "a field of the schema (fivebar params --schema)",
+                       quotedText(path));
     if (!spec->isNumeric())
       throw ParamError("--over", "a number field or a pair element", quotedText(path),
                        std::string(typeName(spec->type)) + " field");
@@ -358,8 +378,7 @@ Prepared prepare(const TuneSpec& s) {
   Prepared p;
   if (s.scenarios.empty()) {
     p.scenarios = {withScenarioInlined(s.base).scenario};
-    p.names = {s.base.scenario.file.empty() ? name(s.base.scenario.builtin)
-                                            : s.base.scenario.file};
+    p.names = {s.base.scenario.file.empty() ? name(s.base.scenario.builtin) : s.base.scenario.file};
   } else {
     p.scenarios = s.scenarios;
     for (std::size_t i = 0; i < s.scenarios.size(); ++i)
@@ -504,9 +523,9 @@ std::string Objective::text() const {
 
 Objective parseObjective(const std::string& expr, const std::string& option) {
   checkLength(expr, option);
-  const std::string s = withoutSpaces(expr);
-  const std::string form = "a metric (" + metricList() +
-                           ") or a weighted sum such as 0.7*cycle_time+300*d_max";
+  const std::string s = withoutSpaces(expr, option);
+  const std::string form =
+      "a metric (" + metricList() + ") or a weighted sum such as 0.7*cycle_time+300*d_max";
   if (s.empty()) throw ParamError(option, form, "\"\"");
   Objective o;
   std::size_t pos = 0;
@@ -555,9 +574,8 @@ bool Constraint::holds(double v) const {
 
 Constraint parseConstraint(const std::string& expr, const std::string& option) {
   checkLength(expr, option);
-  const std::string form =
-      "METRIC<=VALUE, METRIC>=VALUE (a metric of " + metricList() +
-      "), no_limit_cycle or no_divergence";
+  const std::string form = "METRIC<=VALUE, METRIC>=VALUE (a metric of " + metricList() +
+                           "), no_limit_cycle or no_divergence";
   Constraint c;
   c.text = expr;
   std::string key;
@@ -578,7 +596,7 @@ Constraint parseConstraint(const std::string& expr, const std::string& option) {
     c.kind = Constraint::Kind::NoDivergence;
     return c;
   }
-  const std::string s = withoutSpaces(expr);
+  const std::string s = withoutSpaces(expr, option);
   const std::size_t op = s.find_first_of("<>");
   if (op == std::string::npos || op == 0) throw ParamError(option, form, quotedText(expr));
   c.metric = s.substr(0, op);
@@ -588,7 +606,8 @@ Constraint parseConstraint(const std::string& expr, const std::string& option) {
     ++pos;
   else
     c.strict = true;
-  if (!isMetric(c.metric)) throw ParamError(option, "a metric of " + metricList(), quotedText(c.metric));
+  if (!isMetric(c.metric))
+    throw ParamError(option, "a metric of " + metricList(), quotedText(c.metric));
   std::size_t numPos = pos;
   double sign = 1;
   if (numPos < s.size() && (s[numPos] == '-' || s[numPos] == '+')) {
@@ -639,10 +658,9 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
   if (o.refine_starts < 0 || o.refine_starts > 20)
     throw ParamError("refine_starts", "in [0, 20]", std::to_string(o.refine_starts));
   const long perEval = std::max<long>(1, o.cost_per_eval);
-  const long refineBudget =
-      o.refine_budget > 0 ? o.refine_budget
-                          : static_cast<long>(o.refine_starts) * 30 * static_cast<long>(n + 1) *
-                                perEval;
+  const long refineBudget = o.refine_budget > 0 ? o.refine_budget
+                                                : static_cast<long>(o.refine_starts) * 30 *
+                                                      static_cast<long>(n + 1) * perEval;
 
   SearchResult res;
   res.grid_per_axis = g;
@@ -785,9 +803,10 @@ TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb, int threads) {
   o.x0 = x0;
   o.cancel = cb.cancel;
   const int g = s.grid_per_axis > 0 ? s.grid_per_axis : defaultGridPerAxis(n);
-  if (g < 1 || g > 1000) throw ParamError("grid", "in [1, 1000] points per axis", std::to_string(g));
-  const double gridRuns = (std::pow(static_cast<double>(g), static_cast<double>(n)) + 1) *
-                          static_cast<double>(nscen);
+  if (g < 1 || g > 1000)
+    throw ParamError("grid", "in [1, 1000] points per axis", std::to_string(g));
+  const double gridRuns =
+      (std::pow(static_cast<double>(g), static_cast<double>(n)) + 1) * static_cast<double>(nscen);
   if (s.max_runs < 0 || s.max_runs > kMaxTuneRuns)
     throw ParamError("--max-runs", "in [0, " + std::to_string(kMaxTuneRuns) + "] (0: default)",
                      std::to_string(s.max_runs));

@@ -38,24 +38,24 @@ struct Constraint {
   bool less = true;     ///< <= (true) or >= (false)
   bool strict = false;  ///< < or > (rather than <= or >=)
   double bound = 0;
-  std::string text;     ///< as given
+  std::string text;  ///< as given
   /// True when the value satisfies the bound (NaN never does).
   bool holds(double v) const;
 };
 Constraint parseConstraint(const std::string& expr, const std::string& option = "--constraint");
 
 struct TuneSpec {
-  ParamSet base;                     ///< the start set (scenario as given)
+  ParamSet base;  ///< the start set (scenario as given)
   AwMode mode = AwMode::Awca;
   std::optional<PlantType> plant;
-  std::vector<std::string> over;     ///< the fields tuned (Number fields or pair elements)
+  std::vector<std::string> over;  ///< the fields tuned (Number fields or pair elements)
   Objective objective;
-  std::vector<ScenarioParams> scenarios;  ///< empty: the base set's scenario; each inlined
-  std::vector<std::string> scenario_names; ///< for the report
+  std::vector<ScenarioParams> scenarios;    ///< empty: the base set's scenario; each inlined
+  std::vector<std::string> scenario_names;  ///< for the report
   std::vector<Constraint> constraints;
-  int grid_per_axis = 0;   ///< 0: chosen from the number of fields (docs/tuning.md)
-  int refine_starts = 3;   ///< the best few grid points refined
-  int max_runs = 0;        ///< 0: a default budget
+  int grid_per_axis = 0;  ///< 0: chosen from the number of fields (docs/tuning.md)
+  int refine_starts = 3;  ///< the best few grid points refined
+  int max_runs = 0;       ///< 0: a default budget
   /// Search box per field: [lo, hi]; empty: from the schema bounds (clipped to a finite,
   /// documented range where the schema is open-ended).
   std::vector<std::pair<double, double>> box;
@@ -63,12 +63,12 @@ struct TuneSpec {
 
 /// One evaluated set (a grid point or a refinement step).
 struct TuneEval {
-  std::vector<double> x;  ///< the fields' values
+  std::vector<double> x;                                       ///< the fields' values
   double objective = std::numeric_limits<double>::infinity();  ///< worst case over scenarios
-  bool feasible = false;  ///< every constraint holds in every scenario, and the set is valid
-  std::string why;        ///< the first violated constraint (scenario named), or the bound
-  long runs = 0;          ///< closed-loop runs this evaluation made (0: refused by a bound)
-  bool cancelled = false; ///< stopped by the cancel callback (the evaluation is not used)
+  bool feasible = false;   ///< every constraint holds in every scenario, and the set is valid
+  std::string why;         ///< the first violated constraint (scenario named), or the bound
+  long runs = 0;           ///< closed-loop runs this evaluation made (0: refused by a bound)
+  bool cancelled = false;  ///< stopped by the cancel callback (the evaluation is not used)
   /// Per scenario evaluated (in the spec's order; an infeasible set stops at the first
   /// scenario that makes it so): the run's result and the objective there.
   std::vector<PointResult> per_scenario;
@@ -76,13 +76,13 @@ struct TuneEval {
 };
 
 struct TuneResult {
-  ParamSet best;             ///< a complete set: base with the fields at the optimum
+  ParamSet best;  ///< a complete set: base with the fields at the optimum
   TuneEval optimum;
-  TuneEval start;            ///< the base set's own values
-  TuneEval best_grid;        ///< the best point of the coarse grid
-  long runs = 0;             ///< closed-loop runs made (points x scenarios)
+  TuneEval start;      ///< the base set's own values
+  TuneEval best_grid;  ///< the best point of the coarse grid
+  long runs = 0;       ///< closed-loop runs made (points x scenarios)
   bool cancelled = false;
-  std::vector<TuneEval> history;  ///< every evaluation, in order
+  std::vector<TuneEval> history;               ///< every evaluation, in order
   std::vector<std::pair<double, double>> box;  ///< the search box used, per field
   std::vector<bool> log_axis;                  ///< per field: searched in log coordinates
   int grid_per_axis = 0;                       ///< the grid used
