@@ -1,4 +1,6 @@
 // fivebar tune: the optimizer of core/tune/optimizer.hpp on the command line (issue #18).
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -19,7 +21,7 @@ constexpr std::size_t kMaxScenarios = 32;
 
 struct TuneOpts {
   std::string params, mode, over, objective, scenarios, out, plant;
-  std::vector<std::string> constraints;
+  std::vector<std::string> constraints, boxes;
   bool quiet = false;
   long max_runs = 0;
   int grid = 0;
@@ -42,6 +44,38 @@ std::vector<std::string> splitList(const std::string& list, const std::string& o
     start = comma + 1;
   }
   return items;
+}
+
+/// A finite number, the whole of text; else ParamError naming the option.
+double numberOption(const std::string& text, const std::string& option, const std::string& item) {
+  double v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v))
+    throw ParamError(option, "PATH=LO:HI with finite numbers", "\"" + shortText(item) + "\"");
+  return v;
+}
+
+/// --box PATH=LO:HI for fields of --over; the others keep the default box.
+void applyBoxes(tune::TuneSpec& s, const std::vector<std::string>& boxes) {
+  if (boxes.empty()) return;
+  std::vector<std::pair<double, double>> box;
+  for (std::size_t i = 0; i < s.over.size(); ++i) {
+    const tune::SearchAxis a = tune::searchAxis(s, i);
+    box.emplace_back(a.lo, a.hi);
+  }
+  for (const std::string& b : boxes) {
+    const std::size_t eq = b.find('='), colon = b.find(':', eq == std::string::npos ? 0 : eq);
+    if (eq == std::string::npos || colon == std::string::npos)
+      throw ParamError("--box", "PATH=LO:HI", "\"" + shortText(b) + "\"");
+    const std::string path = b.substr(0, eq);
+    const auto it = std::find(s.over.begin(), s.over.end(), path);
+    if (it == s.over.end())
+      throw ParamError("--box", "a field of --over", "\"" + shortText(path) + "\"");
+    box[static_cast<std::size_t>(it - s.over.begin())] = {
+        numberOption(b.substr(eq + 1, colon - eq - 1), "--box", b),
+        numberOption(b.substr(colon + 1), "--box", b)};
+  }
+  s.box = box;
 }
 
 /// The SI unit of a metric (the optimizer's objective and constraints are in SI units).
@@ -100,6 +134,7 @@ int doTune(const TuneOpts& o) {
     }
   }
   s.base = p;
+  applyBoxes(s, o.boxes);
   // The output is checked (and its temporary created) before the runs.
   AtomicFile outFile;
   outFile.open(o.out, inputs);
@@ -152,8 +187,8 @@ int doTune(const TuneOpts& o) {
   std::cout << "objective at the optimum:         " << objectiveText(r.optimum, unit) << "\n";
   std::cout << "metrics at the optimum (SI units):\n  " << std::left << std::setw(16) << "scenario";
   for (const std::string& m : metricNames())
-    std::cout << std::setw(14) << (m + "[" + siUnit(m) + "]");
-  std::cout << std::setw(14) << "objective"
+    std::cout << std::setw(18) << (m + "[" + siUnit(m) + "]");
+  std::cout << std::setw(18) << "objective"
             << "\n";
   for (std::size_t k = 0; k < r.optimum.per_scenario.size(); ++k) {
     const std::string sn = k < s.scenario_names.size() ? s.scenario_names[k] : scen;
@@ -161,11 +196,11 @@ int doTune(const TuneOpts& o) {
     for (const std::string& m : metricNames()) {
       std::ostringstream c;
       c << std::setprecision(6) << metricValue(r.optimum.per_scenario[k].metrics, m);
-      std::cout << std::setw(14) << c.str();
+      std::cout << std::setw(18) << c.str();
     }
     std::ostringstream c;
     c << std::setprecision(6) << r.optimum.scenario_objective[k];
-    std::cout << std::setw(14) << c.str() << "\n";
+    std::cout << std::setw(18) << c.str() << "\n";
   }
   std::cout << std::right;
   for (std::size_t i = 0; i < r.flat.size(); ++i) {
@@ -214,6 +249,9 @@ const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>
                 "refinement start, times the scenarios)");
   t->add_option("--grid", to.grid,
                 "grid points per field (default 21, 9, 5, 4, 3, 3 for 1..6 fields)");
+  t->add_option("--box", to.boxes,
+                "PATH=LO:HI: the search interval of a field of --over (default: the schema "
+                "bounds, or two decades around the start value; docs/tuning.md); repeatable");
   t->add_flag("--quiet", to.quiet, "no progress on stderr");
   actions.emplace_back(t, &tuneAction);
 });

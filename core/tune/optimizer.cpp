@@ -457,53 +457,6 @@ TuneEval evalPoint(const TuneSpec& s, const Prepared& prep, const std::vector<do
   return e;
 }
 
-/// The search box of one field (docs/tuning-optimizer.md, "The search box").
-SearchAxis boxOf(const TuneSpec& s, std::size_t i) {
-  const std::string& path = s.over[i];
-  const FieldSpec* spec = findFieldSpec(path);
-  const double x0 = getNumber(s.base, path);
-  const auto tuned = [&](const std::string& p) {
-    return std::find(s.over.begin(), s.over.end(), p) != s.over.end();
-  };
-  if (!s.box.empty()) {
-    if (s.box.size() != s.over.size())
-      throw ParamError("box", "one [lo, hi] per field (" + std::to_string(s.over.size()) + ")",
-                       std::to_string(s.box.size()));
-    const auto [lo, hi] = s.box[i];
-    if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
-      throw ParamError("box of " + path, "finite lo < hi", numberText(lo) + ", " + numberText(hi));
-    if (lo < spec->lo || hi > spec->hi)
-      throw ParamError("box of " + path, spec->boundText() + " (the schema's bounds)",
-                       "[" + numberText(lo) + ", " + numberText(hi) + "]");
-    return {lo, hi, lo > 0};
-  }
-  double lo = spec->lo, hi = spec->hi;
-  // A cross bound against a field not tuned is a fixed bound here (T2 < T1 with T1 fixed).
-  for (const CrossBound& c : spec->cross)
-    if (!tuned(c.other)) hi = std::min(hi, getNumber(s.base, c.other));
-  for (const FieldSpec* other : schemaFields())
-    for (const CrossBound& c : other->cross)
-      if (c.other == path && !tuned(other->path) && other->isNumeric() &&
-          other->path.find('[') == std::string::npos)
-        lo = std::max(lo, getNumber(s.base, other->path));
-  constexpr double kDecades = 1e4, kAround = 100;
-  SearchAxis a;
-  if (lo > 0 && std::isfinite(hi) && hi / lo <= kDecades) {
-    a = {lo, hi, true};
-  } else if (x0 > 0 && lo >= 0) {
-    a = {std::max(lo, x0 / kAround), std::min(hi, x0 * kAround), true};
-  } else {
-    const double w = x0 != 0 ? 10 * std::abs(x0) : 1.0;
-    a = {std::isfinite(lo) && hi - lo <= 2 * w ? lo : std::max(lo, x0 - w),
-         std::isfinite(hi) && hi - lo <= 2 * w ? hi : std::min(hi, x0 + w), false};
-  }
-  if (!(a.lo < a.hi) || !std::isfinite(a.lo) || !std::isfinite(a.hi))
-    throw ParamError("box of " + path, "a search interval of positive width",
-                     "[" + numberText(a.lo) + ", " + numberText(a.hi) + "]",
-                     "bounded by the fields not tuned");
-  return a;
-}
-
 }  // namespace
 
 // ---- objectives and constraints ----
@@ -769,6 +722,57 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
 
 // ---- the tuner ----
 
+SearchAxis searchAxis(const TuneSpec& s, std::size_t i) {
+  if (i >= s.over.size())
+    throw ParamError("--over", "a field index below " + std::to_string(s.over.size()),
+                     std::to_string(i));
+  const std::string& path = s.over[i];
+  const FieldSpec* spec = findFieldSpec(path);
+  if (!spec || !spec->isNumeric())
+    throw ParamError("--over", "a number field or a pair element", quotedText(path));
+  const double x0 = getNumber(s.base, path);
+  const auto tuned = [&](const std::string& p) {
+    return std::find(s.over.begin(), s.over.end(), p) != s.over.end();
+  };
+  if (!s.box.empty()) {
+    if (s.box.size() != s.over.size())
+      throw ParamError("box", "one [lo, hi] per field (" + std::to_string(s.over.size()) + ")",
+                       std::to_string(s.box.size()));
+    const auto [lo, hi] = s.box[i];
+    if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
+      throw ParamError("box of " + path, "finite lo < hi", numberText(lo) + ", " + numberText(hi));
+    if (lo < spec->lo || hi > spec->hi)
+      throw ParamError("box of " + path, spec->boundText() + " (the schema's bounds)",
+                       "[" + numberText(lo) + ", " + numberText(hi) + "]");
+    return {lo, hi, lo > 0};
+  }
+  double lo = spec->lo, hi = spec->hi;
+  // A cross bound against a field not tuned is a fixed bound here (T2 < T1 with T1 fixed).
+  for (const CrossBound& c : spec->cross)
+    if (!tuned(c.other)) hi = std::min(hi, getNumber(s.base, c.other));
+  for (const FieldSpec* other : schemaFields())
+    for (const CrossBound& c : other->cross)
+      if (c.other == path && !tuned(other->path) && other->isNumeric() &&
+          other->path.find('[') == std::string::npos)
+        lo = std::max(lo, getNumber(s.base, other->path));
+  constexpr double kDecades = 1e4, kAround = 100;
+  SearchAxis a;
+  if (lo > 0 && std::isfinite(hi) && hi / lo <= kDecades) {
+    a = {lo, hi, true};
+  } else if (x0 > 0 && lo >= 0) {
+    a = {std::max(lo, x0 / kAround), std::min(hi, x0 * kAround), true};
+  } else {
+    const double w = x0 != 0 ? 10 * std::abs(x0) : 1.0;
+    a = {std::isfinite(lo) && hi - lo <= 2 * w ? lo : std::max(lo, x0 - w),
+         std::isfinite(hi) && hi - lo <= 2 * w ? hi : std::min(hi, x0 + w), false};
+  }
+  if (!(a.lo < a.hi) || !std::isfinite(a.lo) || !std::isfinite(a.hi))
+    throw ParamError("box of " + path, "a search interval of positive width",
+                     "[" + numberText(a.lo) + ", " + numberText(a.hi) + "]",
+                     "bounded by the fields not tuned");
+  return a;
+}
+
 TuneEval evaluateTune(const TuneSpec& s, const std::vector<double>& x) {
   const Prepared prep = prepare(s);
   return evalPoint(s, prep, x, {});
@@ -792,7 +796,7 @@ TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb, int threads) {
   std::vector<SearchAxis> box;
   std::vector<double> x0;
   for (std::size_t i = 0; i < n; ++i) {
-    box.push_back(boxOf(s, i));
+    box.push_back(searchAxis(s, i));
     x0.push_back(getNumber(s.base, s.over[i]));
   }
   SearchOptions o;

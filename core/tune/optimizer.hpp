@@ -124,6 +124,12 @@ struct SearchAxis {
   double toU(double x) const;
 };
 
+/// The search box of field i: s.box[i] when s.box is given (checked against the schema's
+/// bounds), else the default of docs/tuning-optimizer.md: the schema bounds when finite, > 0
+/// and at most four decades wide, else two decades either side of the start value, clipped to
+/// the bounds (a cross bound against a field not tuned, T2 < T1, is a bound here).
+SearchAxis searchAxis(const TuneSpec& s, std::size_t i);
+
 /// The function searched: the evaluation of a point x, polling `cancel`; its `runs` is its
 /// cost (counted against the budget). Must be deterministic and thread-safe.
 using SearchFunction =
