@@ -416,6 +416,12 @@ TEST(TuneCli, RefusesAnUnknownPathAMetricAndAConstraintWithExit2) {
   r = s.run(common + "--over anti_windup.T2 --objective cycle_time --max-runs 3");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--max-runs"), std::string::npos) << r.out;
+  r = s.run(common + "--over anti_windup.T2 --objective cycle_time --box anti_windup.T1=0.01:0.1");
+  EXPECT_EQ(r.code, 2) << r.out;  // a box of a field not tuned
+  EXPECT_NE(r.out.find("--box"), std::string::npos) << r.out;
+  r = s.run(common + "--over anti_windup.T1 --objective cycle_time --box anti_windup.T1=0.01:20");
+  EXPECT_EQ(r.code, 2) << r.out;  // beyond the schema's bound (T1 <= 10 s)
+  EXPECT_NE(r.out.find("anti_windup.T1"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(s / "t.json"));
 }
 
