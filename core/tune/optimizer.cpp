@@ -611,9 +611,9 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
   if (o.refine_starts < 0 || o.refine_starts > 20)
     throw ParamError("refine_starts", "in [0, 20]", std::to_string(o.refine_starts));
   const long perEval = std::max<long>(1, o.cost_per_eval);
-  const long refineBudget = o.refine_budget > 0 ? o.refine_budget
-                                                : static_cast<long>(o.refine_starts) * 30 *
-                                                      static_cast<long>(n + 1) * perEval;
+  const long refineBudget = o.refine_budget >= 0 ? o.refine_budget
+                                                 : static_cast<long>(o.refine_starts) * 30 *
+                                                       static_cast<long>(n + 1) * perEval;
 
   SearchResult res;
   res.grid_per_axis = g;
@@ -823,7 +823,7 @@ TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb, int threads) {
                            "^" + std::to_string(n) + " grid and one more point, times " +
                            std::to_string(nscen) + " scenarios)",
                        std::to_string(s.max_runs));
-    o.refine_budget = std::max<long>(1, s.max_runs - static_cast<long>(need));
+    o.refine_budget = s.max_runs - static_cast<long>(need);
   }
   if (cb.progress)
     o.progress = [&cb, nscen](long done, long budget, const TuneEval& best) {

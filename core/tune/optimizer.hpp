@@ -138,9 +138,9 @@ using SearchFunction =
 struct SearchOptions {
   int grid_per_axis = 0;  ///< 0: defaultGridPerAxis(number of axes)
   int refine_starts = 3;  ///< Nelder-Mead runs from the best few grid points
-  /// The cost the refinement may spend (runs; the grid is always complete). 0: 30 (n + 1)
-  /// evaluations per start at `cost_per_eval` each.
-  long refine_budget = 0;
+  /// The cost the refinement may spend (runs; the grid is always complete). < 0: 30 (n + 1)
+  /// evaluations per start at `cost_per_eval` each; 0: no refinement.
+  long refine_budget = -1;
   long cost_per_eval = 1;  ///< for the default budget (runTune: the number of scenarios)
   double xtol = 1e-3;      ///< the simplex is converged below this size (unit coordinates)
   int threads = 0;         ///< <= 0: all cores
