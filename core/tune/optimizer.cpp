@@ -866,11 +866,12 @@ TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb, int threads) {
         r.runs += e.runs;
         if (e.feasible && e.objective <= r.optimum.objective) r.optimum = e;
         r.history.push_back(std::move(e));
+        if (cb.progress) cb.progress(r.runs, r.budget, r.optimum);
       }
     }
   }
-  r.best = s.base;
-  if (r.optimum.x.size() == n)
+  r.best = s.base;  // no feasible point: the start set, unchanged
+  if (r.optimum.feasible && r.optimum.x.size() == n)
     for (std::size_t i = 0; i < n; ++i) setNumber(r.best, s.over[i], r.optimum.x[i]);
   return r;
 }

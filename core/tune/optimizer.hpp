@@ -76,7 +76,7 @@ struct TuneEval {
 };
 
 struct TuneResult {
-  ParamSet best;  ///< a complete set: base with the fields at the optimum
+  ParamSet best;  ///< a complete set: base with the fields at the optimum (base if infeasible)
   TuneEval optimum;
   TuneEval start;      ///< the base set's own values
   TuneEval best_grid;  ///< the best point of the coarse grid

@@ -349,6 +349,36 @@ TEST(TuneSevere, TheWorstCaseOverScenariosIsMinimized) {
   }
 }
 
+TEST(TuneSevere, ProgressIsReportedAndCancelStopsTheTuning) {
+  TuneSpec s = severeSpec();
+  s.grid_per_axis = 4;
+  s.max_runs = 50;
+  long calls = 0, lastDone = 0, budget = 0;
+  TuneCallbacks cb;
+  cb.progress = [&](long done, long b, const TuneEval&) {
+    ++calls;
+    EXPECT_GE(done, lastDone);
+    lastDone = done;
+    budget = b;
+  };
+  std::atomic<bool> stop{false};
+  cb.cancel = [&] { return stop.load(); };
+  const TuneResult full = runTune(s, cb, 1);
+  EXPECT_FALSE(full.cancelled);
+  EXPECT_GT(calls, 10);
+  EXPECT_EQ(lastDone, full.runs);
+  EXPECT_EQ(budget, full.budget);
+  EXPECT_LE(full.runs, full.budget);
+  // Cancelled after a few runs: stopped early, the points done kept.
+  cb.progress = [&](long done, long, const TuneEval&) {
+    if (done >= 5) stop = true;
+  };
+  const TuneResult part = runTune(s, cb, 1);
+  EXPECT_TRUE(part.cancelled);
+  EXPECT_LE(part.runs, 6);
+  EXPECT_FALSE(part.history.empty());
+}
+
 // ---- fivebar tune ----
 
 struct CliResult {
