@@ -600,13 +600,13 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
                      std::to_string(n));
   for (const SearchAxis& a : box)
     if (!(std::isfinite(a.lo) && std::isfinite(a.hi) && a.lo < a.hi && (!a.log || a.lo > 0)))
-      throw ParamError("box", "finite lo < hi (lo > 0 in log coordinates)",
+      throw ParamError("--box", "finite lo < hi (lo > 0 in log coordinates)",
                        "[" + numberText(a.lo) + ", " + numberText(a.hi) + "]");
   const int g = o.grid_per_axis > 0 ? o.grid_per_axis : defaultGridPerAxis(n);
   double points = 1;
   for (std::size_t i = 0; i < n; ++i) points *= g;
   if (points > static_cast<double>(kMaxGridPoints))
-    throw ParamError("grid", "at most " + std::to_string(kMaxGridPoints) + " points",
+    throw ParamError("--grid", "at most " + std::to_string(kMaxGridPoints) + " points",
                      numberText(points) + " (" + std::to_string(g) + " per axis)");
   if (o.refine_starts < 0 || o.refine_starts > 20)
     throw ParamError("refine_starts", "in [0, 20]", std::to_string(o.refine_starts));
@@ -736,13 +736,13 @@ SearchAxis searchAxis(const TuneSpec& s, std::size_t i) {
   };
   if (!s.box.empty()) {
     if (s.box.size() != s.over.size())
-      throw ParamError("box", "one [lo, hi] per field (" + std::to_string(s.over.size()) + ")",
+      throw ParamError("--box", "one [lo, hi] per field (" + std::to_string(s.over.size()) + ")",
                        std::to_string(s.box.size()));
     const auto [lo, hi] = s.box[i];
     if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
-      throw ParamError("box of " + path, "finite lo < hi", numberText(lo) + ", " + numberText(hi));
+      throw ParamError("--box " + path, "finite lo < hi", numberText(lo) + ", " + numberText(hi));
     if (lo < spec->lo || hi > spec->hi)
-      throw ParamError("box of " + path, spec->boundText() + " (the schema's bounds)",
+      throw ParamError("--box " + path, spec->boundText() + " (the schema's bounds)",
                        "[" + numberText(lo) + ", " + numberText(hi) + "]");
     return {lo, hi, lo > 0};
   }
@@ -767,7 +767,7 @@ SearchAxis searchAxis(const TuneSpec& s, std::size_t i) {
          std::isfinite(hi) && hi - lo <= 2 * w ? hi : std::min(hi, x0 + w), false};
   }
   if (!(a.lo < a.hi) || !std::isfinite(a.lo) || !std::isfinite(a.hi))
-    throw ParamError("box of " + path, "a search interval of positive width",
+    throw ParamError("--box " + path, "a search interval of positive width",
                      "[" + numberText(a.lo) + ", " + numberText(a.hi) + "]",
                      "bounded by the fields not tuned");
   return a;
@@ -807,10 +807,15 @@ TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb, int threads) {
   o.x0 = x0;
   o.cancel = cb.cancel;
   const int g = s.grid_per_axis > 0 ? s.grid_per_axis : defaultGridPerAxis(n);
-  if (g < 1 || g > 1000)
-    throw ParamError("grid", "in [1, 1000] points per axis", std::to_string(g));
+  if (s.grid_per_axis < 0 || g < 1 || g > 1000)
+    throw ParamError("--grid", "in [1, 1000] points per axis (0: default)",
+                     std::to_string(s.grid_per_axis));
   const double gridRuns =
       (std::pow(static_cast<double>(g), static_cast<double>(n)) + 1) * static_cast<double>(nscen);
+  if (gridRuns > static_cast<double>(kMaxTuneRuns))
+    throw ParamError("--grid",
+                     "at most " + std::to_string(kMaxTuneRuns) + " runs (grid points x scenarios)",
+                     numberText(gridRuns));
   if (s.max_runs < 0 || s.max_runs > kMaxTuneRuns)
     throw ParamError("--max-runs", "in [0, " + std::to_string(kMaxTuneRuns) + "] (0: default)",
                      std::to_string(s.max_runs));
