@@ -88,6 +88,18 @@ std::string identifierAt(const std::string& s, std::size_t& pos) {
   return s.substr(b, pos - b);
 }
 
+/// e without its per-scenario results (a history entry: memory bounded whatever the budget).
+TuneEval light(const TuneEval& e) {
+  TuneEval l;
+  l.x = e.x;
+  l.objective = e.objective;
+  l.feasible = e.feasible;
+  l.why = e.why;
+  l.runs = e.runs;
+  l.scenario_objective = e.scenario_objective;
+  return l;
+}
+
 double merit(const TuneEval& e) {
   return e.feasible ? e.objective : std::numeric_limits<double>::infinity();
 }
@@ -154,6 +166,8 @@ class NelderMead {
     return std::move(history_);
   }
   bool cancelled() const { return cancelled_; }
+  /// The first best evaluation made (with its per-scenario results), if any.
+  const std::optional<TuneEval>& best() const { return best_; }
 
  private:
   /// The merit at u: +inf outside the box (no evaluation) or when the budget is spent.
@@ -180,7 +194,8 @@ class NelderMead {
     }
     const double m = merit(e);
     if (onEval_) onEval_(e);
-    history_.push_back(std::move(e));
+    history_.push_back(light(e));
+    if (!best_ || better(e, *best_)) best_ = std::move(e);
     return m;
   }
 
@@ -260,6 +275,7 @@ class NelderMead {
   long budget_;
   std::function<void(const TuneEval&)> onEval_;
   std::vector<TuneEval> history_;
+  std::optional<TuneEval> best_;
   long spent_ = 0, evals_ = 0;
   bool stop_ = false, cancelled_ = false;
 };
@@ -639,14 +655,15 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
       return res;
     }
     onEval(e);
-    res.start = e;
-    res.history.push_back(std::move(e));
+    res.history.push_back(light(e));
+    res.start = std::move(e);
   }
 
   // The grid (unit coordinates k / (g - 1)), on the thread pool; results in grid order.
   const auto gridSize = static_cast<std::size_t>(points);
   std::vector<TuneEval> grid(gridSize);
   std::vector<char> done(gridSize, 0);
+  std::optional<std::size_t> bestIdx;  // the first best grid point, kept whole
   parallelFor(gridSize, o.threads, [&](std::size_t idx) {
     if (cancelled()) return;
     const std::vector<int> d = digitsOf(idx, n, g);
@@ -655,20 +672,24 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
     TuneEval e = f(x, o.cancel);
     if (e.cancelled) return;
     onEval(e);
-    grid[idx] = std::move(e);
+    grid[idx] = light(e);
     done[idx] = 1;
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (!bestIdx || better(e, res.best_grid) || (!better(res.best_grid, e) && idx < *bestIdx)) {
+      res.best_grid = std::move(e);
+      bestIdx = idx;
+    }
   });
-  bool haveGrid = false;
   for (std::size_t idx = 0; idx < gridSize; ++idx) {
     if (!done[idx]) {
       res.cancelled = true;
       continue;
     }
     res.grid_cost += grid[idx].runs;
-    if (!haveGrid || better(grid[idx], res.best_grid)) res.best_grid = grid[idx];
-    haveGrid = true;
     res.history.push_back(grid[idx]);
   }
+  res.best = res.best_grid;
+  if (res.start && better(*res.start, res.best)) res.best = *res.start;
   if (res.start) res.grid_cost += res.start->runs;
   res.cost = res.grid_cost;
   if (!res.cancelled) {
@@ -700,11 +721,13 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
     const double h = g > 1 ? 1.0 / (g - 1) : 0.25;
     std::vector<std::vector<TuneEval>> hist(starts.size());
     std::vector<char> stopped(starts.size(), 0);
+    std::vector<std::optional<TuneEval>> bests(starts.size());
     const long share = starts.empty() ? 0 : refineBudget / static_cast<long>(starts.size());
     parallelFor(starts.size(), o.threads, [&](std::size_t k) {
       NelderMead nm(box, f, o, share, onEval);
       hist[k] = nm.run(starts[k].u, starts[k].f, h);
       stopped[k] = nm.cancelled();
+      bests[k] = nm.best();
     });
     for (std::size_t k = 0; k < starts.size(); ++k) {
       res.cancelled = res.cancelled || stopped[k];
@@ -712,11 +735,9 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
         res.cost += e.runs;
         res.history.push_back(std::move(e));
       }
+      if (bests[k] && better(*bests[k], res.best)) res.best = std::move(*bests[k]);
     }
   }
-  res.best = res.best_grid;
-  for (const TuneEval& e : res.history)
-    if (better(e, res.best)) res.best = e;
   return res;
 }
 
@@ -869,8 +890,8 @@ TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb, int threads) {
       TuneEval e = evalPoint(s, prep, back, cb.cancel);
       if (!e.cancelled) {
         r.runs += e.runs;
-        if (e.feasible && e.objective <= r.optimum.objective) r.optimum = e;
-        r.history.push_back(std::move(e));
+        r.history.push_back(light(e));
+        if (e.feasible && e.objective <= r.optimum.objective) r.optimum = std::move(e);
         if (cb.progress) cb.progress(r.runs, r.budget, r.optimum);
       }
     }

@@ -82,7 +82,9 @@ struct TuneResult {
   TuneEval best_grid;  ///< the best point of the coarse grid
   long runs = 0;       ///< closed-loop runs made (points x scenarios)
   bool cancelled = false;
-  std::vector<TuneEval> history;               ///< every evaluation, in order
+  /// Every evaluation, in order, without its per_scenario results (optimum, start and
+  /// best_grid keep theirs): the memory stays bounded whatever the budget.
+  std::vector<TuneEval> history;
   std::vector<std::pair<double, double>> box;  ///< the search box used, per field
   std::vector<bool> log_axis;                  ///< per field: searched in log coordinates
   int grid_per_axis = 0;                       ///< the grid used
@@ -113,7 +115,7 @@ TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb = {}, int threads 
 
 inline constexpr int kMaxTuneFields = 6;
 inline constexpr long kMaxGridPoints = 20000;
-inline constexpr long kMaxTuneRuns = 1000000;
+inline constexpr long kMaxTuneRuns = 100000;  ///< about an hour on two cores
 
 /// One axis of the search box: x in [lo, hi], searched in the unit coordinate
 /// u = ln(x/lo)/ln(hi/lo) (log, lo > 0) or u = (x - lo)/(hi - lo).
@@ -153,8 +155,9 @@ struct SearchResult {
   TuneEval best;       ///< the best feasible evaluation (first of equals); infeasible if none
   TuneEval best_grid;  ///< the best grid point
   std::optional<TuneEval> start;  ///< x0's evaluation
-  std::vector<TuneEval> history;  ///< x0, the grid in order, then each start's steps in order
-  std::vector<bool> flat;         ///< per axis: no grid line along it changed the objective
+  /// x0, the grid in order, then each start's steps in order (without per_scenario)
+  std::vector<TuneEval> history;
+  std::vector<bool> flat;  ///< per axis: no grid line along it changed the objective
   int grid_per_axis = 0;
   long grid_cost = 0, cost = 0, budget = 0;
   bool cancelled = false;
