@@ -89,15 +89,9 @@ std::string identifierAt(const std::string& s, std::size_t& pos) {
 }
 
 /// e without its per-scenario results (a history entry: memory bounded whatever the budget).
-TuneEval light(const TuneEval& e) {
-  TuneEval l;
-  l.x = e.x;
-  l.objective = e.objective;
-  l.feasible = e.feasible;
-  l.why = e.why;
-  l.runs = e.runs;
-  l.scenario_objective = e.scenario_objective;
-  return l;
+TuneEval light(TuneEval e) {
+  e.per_scenario = {};
+  return e;
 }
 
 double merit(const TuneEval& e) {

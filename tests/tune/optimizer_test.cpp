@@ -5,8 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -24,6 +22,7 @@
 #include "core/params/schema.hpp"
 #include "core/sim/simulator.hpp"
 #include "core/tune/optimizer.hpp"
+#include "tests/robustness/robustness_support.hpp"
 
 namespace {
 
@@ -381,38 +380,17 @@ TEST(TuneSevere, ProgressIsReportedAndCancelStopsTheTuning) {
 
 // ---- fivebar tune ----
 
+using robustness::Scratch;
+
+/// `fivebar ARGS` in the scratch directory, bounded in time and memory; stdout and stderr.
 struct CliResult {
   int code = -1;
   std::string out;
 };
-
-class Scratch {
- public:
-  Scratch() {
-    std::string tmpl = (fs::temp_directory_path() / "fivebar-tune-XXXXXX").string();
-    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-    dir_ = tmpl;
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path operator/(const std::string& name) const { return dir_ / name; }
-  CliResult run(const std::string& args) const {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" FIVEBAR_CLI "' " + args + " 2>&1";
-    CliResult r;
-    FILE* p = ::popen(cmd.c_str(), "r");
-    if (!p) return r;
-    char buf[4096];
-    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-    const int status = ::pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-  }
-
- private:
-  fs::path dir_;
-};
+CliResult runCli(const Scratch& s, const std::string& args) {
+  const robustness::RunResult r = s.run(Scratch::cli(args));
+  return {r.code, r.out + r.err};
+}
 
 /// The value printed as "  PATH = VALUE UNIT" after "optimum:".
 double printedOptimum(const std::string& out, const std::string& path) {
@@ -427,29 +405,31 @@ TEST(TuneCli, RefusesAnUnknownPathAMetricAndAConstraintWithExit2) {
   Scratch s;
   writeParamsFile((s / "p.json").string(), severeSet());
   const std::string common = "tune --params p.json --mode awca --out t.json ";
-  CliResult r = s.run(common + "--over anti_windup.T1,anti_windup.T9 --objective cycle_time");
+  CliResult r = runCli(s, common + "--over anti_windup.T1,anti_windup.T9 --objective cycle_time");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("anti_windup.T9"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("--over"), std::string::npos) << r.out;
-  r = s.run(common + "--over anti_windup.mode --objective cycle_time");
+  r = runCli(s, common + "--over anti_windup.mode --objective cycle_time");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("anti_windup.mode"), std::string::npos) << r.out;
-  r = s.run(common + "--over anti_windup.T2 --objective 'cycle_time+2*d_maxx'");
+  r = runCli(s, common + "--over anti_windup.T2 --objective 'cycle_time+2*d_maxx'");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("d_maxx"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("cycle_time, t_sat"), std::string::npos) << r.out;  // the names listed
-  r = s.run(common + "--over anti_windup.T2 --objective cycle_time --constraint 'd_max<=big'");
+  r = runCli(s, common + "--over anti_windup.T2 --objective cycle_time --constraint 'd_max<=big'");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--constraint"), std::string::npos) << r.out;
-  r = s.run(common + "--over anti_windup.T2 --objective cycle_time --scenarios paper,,severe");
+  r = runCli(s, common + "--over anti_windup.T2 --objective cycle_time --scenarios paper,,severe");
   EXPECT_EQ(r.code, 2) << r.out;
-  r = s.run(common + "--over anti_windup.T2 --objective cycle_time --max-runs 3");
+  r = runCli(s, common + "--over anti_windup.T2 --objective cycle_time --max-runs 3");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("--max-runs"), std::string::npos) << r.out;
-  r = s.run(common + "--over anti_windup.T2 --objective cycle_time --box anti_windup.T1=0.01:0.1");
+  r = runCli(s,
+             common + "--over anti_windup.T2 --objective cycle_time --box anti_windup.T1=0.01:0.1");
   EXPECT_EQ(r.code, 2) << r.out;  // a box of a field not tuned
   EXPECT_NE(r.out.find("--box"), std::string::npos) << r.out;
-  r = s.run(common + "--over anti_windup.T1 --objective cycle_time --box anti_windup.T1=0.01:20");
+  r = runCli(s,
+             common + "--over anti_windup.T1 --objective cycle_time --box anti_windup.T1=0.01:20");
   EXPECT_EQ(r.code, 2) << r.out;  // beyond the schema's bound (T1 <= 10 s)
   EXPECT_NE(r.out.find("anti_windup.T1"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(s / "t.json"));
@@ -459,10 +439,11 @@ TEST(TuneCli, WritesTheTunedSetThatReadsBackAsTheReportedOptimum) {
   Scratch s;
   const ParamSet base = severeSet();
   writeParamsFile((s / "p.json").string(), base);
-  const CliResult r = s.run(
-      "tune --params p.json --mode awca --over anti_windup.T1,anti_windup.T2 "
-      "--objective cycle_time --scenarios severe --grid 5 --max-runs 60 --quiet "
-      "--out t.json");
+  const CliResult r =
+      runCli(s,
+             "tune --params p.json --mode awca --over anti_windup.T1,anti_windup.T2 "
+             "--objective cycle_time --scenarios severe --grid 5 --max-runs 60 --quiet "
+             "--out t.json");
   ASSERT_EQ(r.code, 0) << r.out;
   for (const char* want : {"objective at the start set", "objective at the optimum",
                            "runs: ", "flat direction: anti_windup.T1", "severe"})
@@ -476,9 +457,10 @@ TEST(TuneCli, WritesTheTunedSetThatReadsBackAsTheReportedOptimum) {
   back.anti_windup.T2 = base.anti_windup.T2;
   EXPECT_EQ(toJson(back), toJson(base));
   // An output that is an input is refused, and the input is kept.
-  const CliResult again = s.run(
-      "tune --params p.json --mode awca --over anti_windup.T2 --objective cycle_time "
-      "--quiet --out p.json");
+  const CliResult again =
+      runCli(s,
+             "tune --params p.json --mode awca --over anti_windup.T2 --objective cycle_time "
+             "--quiet --out p.json");
   EXPECT_NE(again.code, 0) << again.out;
   EXPECT_EQ(toJson(readParamsFile((s / "p.json").string())), toJson(base));
 }
