@@ -166,7 +166,7 @@ struct SearchResult {
 /// The grid points per axis when not given: 21, 9, 5, 4, 3, 3 for 1..6 axes.
 int defaultGridPerAxis(std::size_t axes);
 /// The coarse grid, then Nelder-Mead (in unit coordinates) from the best few grid points,
-/// deterministic whatever the threads (docs/tuning-optimizer.md). Points outside the box are
+/// deterministic whatever the threads (docs/tuning.md, "The tuner"). Points outside the box are
 /// infeasible and cost nothing. Throws ParamError ("grid") for a grid beyond kMaxGridPoints.
 SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& f,
                       const SearchOptions& o = {});
