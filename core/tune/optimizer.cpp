@@ -1,6 +1,6 @@
 // The tuner (core/tune/optimizer.hpp): objectives, constraints, the evaluation of a set over
 // the scenarios, and the search (a log-space grid, then Nelder-Mead restarts from the best few
-// grid points). docs/tuning-optimizer.md gives the method and its guarantees.
+// grid points). docs/tuning.md ("The tuner") gives the method and its guarantees.
 #include "core/tune/optimizer.hpp"
 
 #include <algorithm>

@@ -127,7 +127,7 @@ struct SearchAxis {
 };
 
 /// The search box of field i: s.box[i] when s.box is given (checked against the schema's
-/// bounds), else the default of docs/tuning-optimizer.md: the schema bounds when finite, > 0
+/// bounds), else the default of docs/tuning.md ("The tuner"): the schema bounds when finite, > 0
 /// and at most four decades wide, else two decades either side of the start value, clipped to
 /// the bounds (a cross bound against a field not tuned, T2 < T1, is a bound here).
 SearchAxis searchAxis(const TuneSpec& s, std::size_t i);
