@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """A 1-D sweep of `fivebar sweep` (CSV) as an SVG line plot, one panel per column, with the
-diverged points shaded and each panel's minimum marked. Standard library only (no matplotlib).
+diverged points shaded and each panel's best point marked (the minimum; the maximum of max_overload). Standard library only (no matplotlib).
 
   scripts/plot/sweep_svg.py SWEEP.csv --x anti_windup.T2 --x-scale 1e3 --x-label "T2 [ms]" \
       --panel "cycle_time:1:cycle time [s]" --panel "area:1e6:distortion area [mm^2]" \
@@ -114,10 +114,13 @@ def main():
         for x, v in zip(xs, vals):
             if v is not None:
                 svg.append('<circle cx="%.1f" cy="%.1f" r="2.2" fill="#1f5fa8"/>' % (sx(x), sy(v)))
-        im = min((i for i, v in enumerate(vals) if v is not None), key=lambda i: vals[i])
+        # The best point: the smallest value, except for max_overload (larger is better).
+        best = max if col == "max_overload" else min
+        im = best((i for i, v in enumerate(vals) if v is not None), key=lambda i: vals[i])
         svg.append('<circle cx="%.1f" cy="%.1f" r="5" fill="none" stroke="#e08000" stroke-width="2"/>' % (sx(xs[im]), sy(vals[im])))
-        svg.append('<text x="%.1f" y="%.1f" fill="#b06000">min %s at %s</text>'
-                   % (min(sx(xs[im]) + 8, W - right - 150), sy(vals[im]) - 8, fmt(vals[im]), fmt(xs[im])))
+        # The label above the panel's frame, right-aligned (never over the curve).
+        svg.append('<text x="%d" y="%d" fill="#b06000" text-anchor="end">%s %s at %s</text>'
+                   % (W - right, y_top - 5, "max" if best is max else "min", fmt(vals[im]), fmt(xs[im])))
     svg.append('<text x="%d" y="%d" text-anchor="middle">%s</text>'
                % ((left + W - right) // 2, H - 2, html.escape(a.x_label or a.x)))
     svg.append("</svg>")
