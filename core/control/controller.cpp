@@ -26,17 +26,30 @@ void Controller::reset() {
   vloop_->reset();
 }
 
-Vec2 Controller::linearize(const Kinematics& k, const Vec2& qd, const Vec2& v) const {
+Controller::Terms Controller::terms(const Kinematics& k, const Vec2& qd) const {
+  Terms t;
+  t.aE = model_.accelerationBias(k, qd);
+  t.M = model_.massMatrix(k);
+  t.Cqd = model_.coriolisVector(k, qd, t.aE);
+  t.eta = model_.gravityVector(k);
+  return t;
+}
+
+Vec2 Controller::linearize(const Kinematics& k, const Terms& t, const Vec2& v) {
   // eq. (9): tau = G^-1 M^_x v + G^-1 xi_x, xi_x = C^_x xdot + eta^_x. With eq. (8b),
   // G^-1 M_x = M_q J^-1 and G^-1 C_x xdot = C_q qd - M_q J^-1 Jdot qd, so
   // tau = M_q J^-1 (v - Jdot qd) + C_q qd + eta_q.
-  const Vec2 qdd = k.Jinv * (v - model_.accelerationBias(k, qd));
-  return model_.massMatrix(k) * qdd + model_.coriolisVector(k, qd) + model_.gravityVector(k);
+  const Vec2 qdd = k.Jinv * (v - t.aE);
+  return t.M * qdd + t.Cqd + t.eta;
 }
 
-Vec2 Controller::torqueBound(const Kinematics& k, const Vec2& qd, const Vec2& w) const {
-  const Mat2 A = model_.massMatrix(k) * k.Jinv;  // tau = A u + b
-  const Vec2 b = linearize(k, qd, Vec2::Zero());
+Vec2 Controller::linearize(const Kinematics& k, const Vec2& qd, const Vec2& v) const {
+  return linearize(k, terms(k, qd), v);
+}
+
+Vec2 Controller::torqueBound(const Kinematics& k, const Terms& t, const Vec2& w) const {
+  const Mat2 A = t.M * k.Jinv;  // tau = A u + b
+  const Vec2 b = linearize(k, t, Vec2::Zero());
   const auto& tmax = model_.params().tau_max;
   double s = 1e300;
   for (int j = 0; j < 2; ++j) {
@@ -47,6 +60,10 @@ Vec2 Controller::torqueBound(const Kinematics& k, const Vec2& qd, const Vec2& w)
   return s * w;
 }
 
+Vec2 Controller::torqueBound(const Kinematics& k, const Vec2& qd, const Vec2& w) const {
+  return torqueBound(k, terms(k, qd), w);
+}
+
 ControllerOutput Controller::step(const Reference& ref, const Vec2& q, const Vec2& qd) {
   ControllerOutput o;
   if (!model_.kinematics(q, o.kin)) {
@@ -55,7 +72,8 @@ ControllerOutput Controller::step(const Reference& ref, const Vec2& q, const Vec
   }
   o.x = o.kin.E;
   o.xd = o.kin.J * qd;
-  return finish(ref, o, qd);
+  finish(ref, o, qd);
+  return o;  // NRVO: o is built in the caller's object
 }
 
 ControllerOutput Controller::step(const Reference& ref, const Vec2& q, const Vec2& qd,
@@ -65,7 +83,8 @@ ControllerOutput Controller::step(const Reference& ref, const Vec2& q, const Vec
   o.kin = atQ;
   o.x = o.kin.E;
   o.xd = o.kin.J * qd;
-  return finish(ref, o, qd);
+  finish(ref, o, qd);
+  return o;  // NRVO: o is built in the caller's object
 }
 
 ControllerOutput Controller::stepCartesian(const Reference& ref, const Vec2& x, const Vec2& xd,
@@ -77,10 +96,11 @@ ControllerOutput Controller::stepCartesian(const Reference& ref, const Vec2& x, 
   }
   o.x = x;
   o.xd = xd;
-  return finish(ref, o, qd);
+  finish(ref, o, qd);
+  return o;  // NRVO: o is built in the caller's object
 }
 
-ControllerOutput Controller::finish(const Reference& ref, ControllerOutput& o, const Vec2& qd) {
+void Controller::finish(const Reference& ref, ControllerOutput& o, const Vec2& qd) {
   // Position loop (eq. 11): xdot_cmd = xdot_ref + K_pos (x_ref - x).
   VelocityLoopInput in;
   for (int i = 0; i < 2; ++i) {
@@ -89,16 +109,17 @@ ControllerOutput Controller::finish(const Reference& ref, ControllerOutput& o, c
   }
   in.a_ff = aff_ ? ref.xdd : Vec2::Zero();
   in.xd_ref = ref.xd;
-  in.u_max = torqueMode_ ? torqueBound(o.kin, qd, umaxStatic_) : umaxStatic_;
+  // The model's terms at (q, qd), once for eq. (24) and eq. (9).
+  const Terms t = terms(o.kin, qd);
+  in.u_max = torqueMode_ ? torqueBound(o.kin, t, umaxStatic_) : umaxStatic_;
   const VelocityLoopOutput vo = vloop_->step(in);
   o.u = vo.u;
   o.v = vo.v;
   o.k = vo.k;
   o.gamma = vo.gamma;
   o.u_max = in.u_max;
-  o.tau = linearize(o.kin, qd, o.v);  // eq. (9) with the saturated v
+  o.tau = linearize(o.kin, t, o.v);  // eq. (9) with the saturated v
   o.ok = std::isfinite(o.tau.sum()) && std::isfinite(o.u.sum());
-  return o;
 }
 
 }  // namespace fivebar

@@ -59,7 +59,17 @@ class Controller {
   Vec2 linearize(const Kinematics& k, const Vec2& qd, const Vec2& v) const;
 
  private:
-  ControllerOutput finish(const Reference& ref, ControllerOutput& o, const Vec2& qd);
+  /// The model's terms at one state (k, qd) that eq. (9) and eq. (24) share.
+  struct Terms {
+    Vec2 aE;   ///< Jdot qd (FiveBar::accelerationBias)
+    Mat2 M;    ///< M_q
+    Vec2 Cqd;  ///< C_q qd
+    Vec2 eta;  ///< eta_q
+  };
+  Terms terms(const Kinematics& k, const Vec2& qd) const;
+  static Vec2 linearize(const Kinematics& k, const Terms& t, const Vec2& v);
+  Vec2 torqueBound(const Kinematics& k, const Terms& t, const Vec2& w) const;
+  void finish(const Reference& ref, ControllerOutput& o, const Vec2& qd);
   AwMode mode_;
   FiveBar model_;  ///< the controller's model M^ (nominal)
   AxisDesign design_;

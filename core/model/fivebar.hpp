@@ -106,6 +106,9 @@ class FiveBar {
   Mat2 coriolisMatrix(const Kinematics& k, const Vec2& qd) const;
   /// C_q qdot by the fast point-mass form sum_j m_j J_j^T Jdot_j qdot (equal to eq. 6 times qdot).
   Vec2 coriolisVector(const Kinematics& k, const Vec2& qd) const;
+  /// The same with aE = accelerationBias(k, qd) already computed (the controller's eq. 9 needs
+  /// it too): bit for bit the two-argument form.
+  Vec2 coriolisVector(const Kinematics& k, const Vec2& qd, const Vec2& aE) const;
   /// eta_q = dV/dq for the configured gravity vector (eq. 4, 5b): V = -sum_j m_j g . p_j.
   Vec2 gravityVector(const Kinematics& k) const;
   /// Kinetic energy 1/2 qdot^T M_q qdot (eq. 4) and potential energy V (eq. 4).
@@ -129,6 +132,9 @@ class FiveBar {
   // sum m (1-s)^2 (rod), b_i = sum m s (1-s) (rod); c = sum m s^2 (rods) + sum m (E).
   std::array<double, 2> a_{}, b_{}, gl_{};
   double c_ = 0, gE_ = 0;
+  std::array<double, 2> irod_{};  ///< 1 / l2_i
 };
 
 }  // namespace fivebar
+
+#include "core/model/fivebar_inline.hpp"  // IWYU pragma: export

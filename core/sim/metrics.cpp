@@ -54,12 +54,25 @@ void MetricsAccumulator::add(const Trace::Row& r) {
 }
 
 void MetricsAccumulator::add(const Trace::Row& r, const PathProjection& pp) {
-  const int part = static_cast<int>(r[kPart]);
-  const double t = r[kT];
+  add(Sample{.t = r[kT],
+             .part = static_cast<int>(r[kPart]),
+             .x = Vec2(r[kX], r[kY]),
+             .xd = Vec2(r[kVx], r[kVy]),
+             .xd_ref = Vec2(r[kVxRef], r[kVyRef]),
+             .u = Vec2(r[kUx], r[kUy]),
+             .v = Vec2(r[kVxSat], r[kVySat]),
+             .u_max = Vec2(r[kUmaxX], r[kUmaxY])},
+      pp);
+}
+
+void MetricsAccumulator::add(const Sample& s, const PathProjection& pp) {
+  const int part = s.part;
+  const double t = s.t;
   if (rows_ == 1) Ts_ = t - t0_;
   // The previous row's saturation is held until this row (dtFwd of the pass over a trace).
   if (rows_ > 0 && prevSaturated_) m_.t_sat += t - tPrev_;
-  const Vec2 x(r[kX], r[kY]), xd(r[kVx], r[kVy]);
+  const Vec2& x = s.x;
+  const Vec2& xd = s.xd;
   PartMetrics& pm = m_.parts[part];
   pm.d_max = std::max(pm.d_max, pp.dist);
   pm.d_lat_max = std::max(pm.d_lat_max, pp.dist_extended);
@@ -71,10 +84,10 @@ void MetricsAccumulator::add(const Trace::Row& r, const PathProjection& pp) {
   if (part == prevPart_) partAreaSigned_[part] += 0.5 * (integrand + prevIntegrand_) * (t - tPrev_);
   prevIntegrand_ = integrand;
   prevPart_ = part;
-  m_.dxd_max = std::max(m_.dxd_max, std::hypot(r[kVxRef] - r[kVx], r[kVyRef] - r[kVy]));
-  m_.delta_max = std::max(m_.delta_max, std::hypot(r[kVxSat] - r[kUx], r[kVySat] - r[kUy]));
-  m_.u_max_abs = std::max({m_.u_max_abs, std::abs(r[kUx]), std::abs(r[kUy])});
-  prevSaturated_ = std::abs(r[kUx]) > r[kUmaxX] || std::abs(r[kUy]) > r[kUmaxY];
+  m_.dxd_max = std::max(m_.dxd_max, std::hypot(s.xd_ref.x() - xd.x(), s.xd_ref.y() - xd.y()));
+  m_.delta_max = std::max(m_.delta_max, std::hypot(s.v.x() - s.u.x(), s.v.y() - s.u.y()));
+  m_.u_max_abs = std::max({m_.u_max_abs, std::abs(s.u.x()), std::abs(s.u.y())});
+  prevSaturated_ = std::abs(s.u.x()) > s.u_max.x() || std::abs(s.u.y()) > s.u_max.y();
   if ((x - finalPoint_).norm() > tol_) lastOutside_ = t;
   if ((x - traj_->partPath(part).p1).norm() > tol_) partLastOutside_[part] = t;
   if (rows_ == 0) t0_ = t;

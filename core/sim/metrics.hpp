@@ -51,12 +51,21 @@ std::string metricLabel(const std::string& name);
 /// row's time in saturation is added when the next row's time is known.
 class MetricsAccumulator {
  public:
+  /// What the metrics read of one row (a run without a trace builds no row: Simulation).
+  struct Sample {
+    double t = 0;
+    int part = 0;
+    Vec2 x, xd, xd_ref;  ///< the row's x, y; vx, vy; vx_ref, vy_ref
+    Vec2 u, v, u_max;    ///< u_x, u_y; v_x, v_y; u_max_x, u_max_y
+  };
   /// traj must outlive the accumulator.
   MetricsAccumulator(const Trajectory& traj, double settle_tolerance);
   /// The next row (rows in time order). pp: traj.project(row's part, row's x), when the caller
   /// has it already.
   void add(const Trace::Row& r);
   void add(const Trace::Row& r, const PathProjection& pp);
+  /// The same for the row's values alone: add(r, pp) is add(sample of r, pp), bit for bit.
+  void add(const Sample& s, const PathProjection& pp);
   /// The metrics of the rows so far (the accumulator goes on).
   Metrics result() const;
   long rows() const { return rows_; }

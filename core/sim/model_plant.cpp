@@ -56,47 +56,51 @@ void ModelPlant::step(const PlantCommand& cmd, double Ts) {
   const auto add = [](const State& a, const State& d, double c) {
     return State{a.q + c * d.q, a.qd + c * d.qd, a.tau + c * d.tau};
   };
-  // k_ always holds the kinematics at s_.q (updateOutput, or the end of the previous sub-step):
-  // the first RK4 stage reuses it, so each sub-step costs four kinematics evaluations.
-  Kinematics kin;
+  const auto leftWorkspace = [this] {
+    out_.ok = false;
+    out_.error = kLeftWorkspace;
+  };
+  // k_ always holds the kinematics at s_.q (setState, or the end of the previous sub-step): the
+  // first RK4 stage reuses it, so each sub-step costs four kinematics evaluations. The order of
+  // the work follows the data, not the textbook: stage 2's angles q + h/2 qd need no dynamics,
+  // so their kinematics come before stage 1's dynamics; the new angles need k4.q = x4.qd only,
+  // so the next kinematics come before stage 4's dynamics. Each value is computed by the same
+  // operations as in the textbook order (bit for bit); only independent work is interleaved.
+  bool atQ = true;  // the kinematics in k_ succeeded
   for (int i = 0; i < n; ++i) {
-    if (i > 0 && !robot_.kinematics(s_.q, k_)) {
-      out_.ok = false;
-      out_.error = kLeftWorkspace;
-      return;
-    }
-    State k1, k2, k3, k4, x;
+    if (!atQ) return leftWorkspace();
+    State k1, k2, k3, k4, x2, x3, x4;
+    Kinematics kin, kin4;
+    x2.q = s_.q + (h / 2) * s_.qd;  // = add(s_, k1, h / 2).q: k1.q = s_.qd
+    bool ok = robot_.kinematics(x2.q, kin);
     derivativeAt(robot_, k_, s_, tc, set_.T_el, k1);
-    x = add(s_, k1, h / 2);
-    bool ok = robot_.kinematics(x.q, kin);
-    if (ok) {
-      derivativeAt(robot_, kin, x, tc, set_.T_el, k2);
-      x = add(s_, k2, h / 2);
-      ok = robot_.kinematics(x.q, kin);
-    }
-    if (ok) {
-      derivativeAt(robot_, kin, x, tc, set_.T_el, k3);
-      x = add(s_, k3, h);
-      ok = robot_.kinematics(x.q, kin);
-    }
-    if (!ok) {
-      out_.ok = false;
-      out_.error = kLeftWorkspace;
-      return;
-    }
-    derivativeAt(robot_, kin, x, tc, set_.T_el, k4);
-    s_.q += h / 6 * (k1.q + 2 * k2.q + 2 * k3.q + k4.q);
+    if (!ok) return leftWorkspace();
+    x2.qd = s_.qd + (h / 2) * k1.qd;
+    x2.tau = s_.tau + (h / 2) * k1.tau;
+    derivativeAt(robot_, kin, x2, tc, set_.T_el, k2);
+    x3 = add(s_, k2, h / 2);
+    if (!robot_.kinematics(x3.q, kin)) return leftWorkspace();
+    derivativeAt(robot_, kin, x3, tc, set_.T_el, k3);
+    x4 = add(s_, k3, h);
+    if (!robot_.kinematics(x4.q, kin4)) return leftWorkspace();
+    s_.q += h / 6 * (k1.q + 2 * k2.q + 2 * k3.q + x4.qd);  // k4.q = x4.qd
+    atQ = robot_.kinematics(s_.q, k_);  // the next sub-step's first stage, or the output's
+    derivativeAt(robot_, kin4, x4, tc, set_.T_el, k4);
     s_.qd += h / 6 * (k1.qd + 2 * k2.qd + 2 * k3.qd + k4.qd);
     s_.tau += h / 6 * (k1.tau + 2 * k2.tau + 2 * k3.tau + k4.tau);
   }
-  updateOutput();
+  setOutput(atQ);
 }
 
 void ModelPlant::updateOutput() {
+  setOutput(robot_.kinematics(s_.q, k_));
+}
+
+void ModelPlant::setOutput(bool kinematicsOk) {
   out_.q = s_.q;
   out_.qd = s_.qd;
   out_.tau = s_.tau;
-  if (!robot_.kinematics(s_.q, k_) || !std::isfinite(s_.qd.sum())) {
+  if (!kinematicsOk || !std::isfinite(s_.qd.sum())) {
     out_.ok = false;
     out_.error = kLeftWorkspace;
     return;

@@ -29,6 +29,8 @@ class ModelPlant final : public Plant {
 
  private:
   void updateOutput();
+  /// The output at s_, with the kinematics at s_.q already in k_ (kinematicsOk: they succeeded).
+  void setOutput(bool kinematicsOk);
   FiveBar robot_;
   PlantSettings set_;
   State s_{Vec2::Zero(), Vec2::Zero(), Vec2::Zero()};

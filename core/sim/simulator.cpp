@@ -69,50 +69,62 @@ bool Simulation::step() {
     fail(po.error);
     return false;
   }
-  ControllerOutput co;
-  if (!plant_->takesTorque()) {
-    co = ctrl_->stepCartesian(ref, po.x, po.xd, po.q, po.qd);
-  } else if (sharedKin_) {
-    co = ctrl_->step(ref, po.q, po.qd,
-                     *sharedKin_);  // the plant's kinematics at q: identical, cheaper
-  } else {
-    co = ctrl_->step(ref, po.q, po.qd);
-  }
+  // Built in place (ControllerOutput is large: no copy of it per sample).
+  const ControllerOutput co = [&] {
+    if (!plant_->takesTorque()) return ctrl_->stepCartesian(ref, po.x, po.xd, po.q, po.qd);
+    if (sharedKin_)  // the plant's kinematics at q: identical, cheaper
+      return ctrl_->step(ref, po.q, po.qd, *sharedKin_);
+    return ctrl_->step(ref, po.q, po.qd);
+  }();
   const double err = (po.x - ref.x).norm();
   const PathProjection pp = traj_.project(ref.part, po.x);
-  Trace::Row row;
-  row[kT] = t;
-  row[kXref] = ref.x.x();
-  row[kYref] = ref.x.y();
-  row[kVxRef] = ref.xd.x();
-  row[kVyRef] = ref.xd.y();
-  row[kAxRef] = ref.xdd.x();
-  row[kAyRef] = ref.xdd.y();
-  row[kX] = po.x.x();
-  row[kY] = po.x.y();
-  row[kVx] = po.xd.x();
-  row[kVy] = po.xd.y();
-  row[kUx] = co.u.x();
-  row[kUy] = co.u.y();
-  row[kVxSat] = co.v.x();
-  row[kVySat] = co.v.y();
-  row[kD] = pp.dist;
-  row[kQ1] = po.q.x();
-  row[kQ2] = po.q.y();
-  row[kTau1] = co.tau.x();
-  row[kTau2] = co.tau.y();
-  row[kK] = co.k;
-  row[kUmaxX] = co.u_max.x();
-  row[kUmaxY] = co.u_max.y();
-  row[kDLat] = pp.dist_extended;
-  row[kGammaX] = co.gamma.x();
-  row[kGammaY] = co.gamma.y();
-  row[kLoopGap] = po.loop_gap;
-  row[kSegment] = ref.segment;
-  row[kPart] = ref.part;
-  metrics_->add(row, pp);
-  if (options_.row_sink) options_.row_sink(row);
-  if (options_.keep_trace) trace_.rows.push_back(row);
+  if (options_.keep_trace || options_.row_sink) {
+    // The row is built in place (in the trace when it is kept).
+    Trace::Row scratch;
+    Trace::Row& row = options_.keep_trace ? trace_.rows.emplace_back() : scratch;
+    row[kT] = t;
+    row[kXref] = ref.x.x();
+    row[kYref] = ref.x.y();
+    row[kVxRef] = ref.xd.x();
+    row[kVyRef] = ref.xd.y();
+    row[kAxRef] = ref.xdd.x();
+    row[kAyRef] = ref.xdd.y();
+    row[kX] = po.x.x();
+    row[kY] = po.x.y();
+    row[kVx] = po.xd.x();
+    row[kVy] = po.xd.y();
+    row[kUx] = co.u.x();
+    row[kUy] = co.u.y();
+    row[kVxSat] = co.v.x();
+    row[kVySat] = co.v.y();
+    row[kD] = pp.dist;
+    row[kQ1] = po.q.x();
+    row[kQ2] = po.q.y();
+    row[kTau1] = co.tau.x();
+    row[kTau2] = co.tau.y();
+    row[kK] = co.k;
+    row[kUmaxX] = co.u_max.x();
+    row[kUmaxY] = co.u_max.y();
+    row[kDLat] = pp.dist_extended;
+    row[kGammaX] = co.gamma.x();
+    row[kGammaY] = co.gamma.y();
+    row[kLoopGap] = po.loop_gap;
+    row[kSegment] = ref.segment;
+    row[kPart] = ref.part;
+    metrics_->add(row, pp);
+    if (options_.row_sink) options_.row_sink(row);
+  } else {
+    // A metrics-only run writes no row: the accumulator gets what it reads (the same values).
+    metrics_->add(MetricsAccumulator::Sample{.t = t,
+                                             .part = ref.part,
+                                             .x = po.x,
+                                             .xd = po.xd,
+                                             .xd_ref = ref.xd,
+                                             .u = co.u,
+                                             .v = co.v,
+                                             .u_max = co.u_max},
+                  pp);
+  }
 
   if (!co.ok || !std::isfinite(err)) {
     fail("the controller's output is not finite");

@@ -174,6 +174,27 @@ TEST(Golden, EveryBuiltInRunIsBitIdentical) {
   }
 }
 
+// A metrics-only run (no trace, no row sink: what sweeps run) builds no rows; its metrics must be
+// the stored ones all the same.
+TEST(Golden, MetricsOnlyRunsGiveTheStoredMetrics) {
+  if (std::getenv("FIVEBAR_GOLDEN_UPDATE")) GTEST_SKIP() << "the file is being written";
+  const std::vector<GoldenCase> cases = goldenCases();
+  std::ifstream in(kGoldenFile);
+  ASSERT_TRUE(in) << kGoldenFile;
+  const json golden = json::parse(in);
+  ASSERT_EQ(golden.at("runs").size(), cases.size());
+  RunOptions metricsOnly;
+  metricsOnly.keep_trace = false;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const json& want = golden["runs"][i];
+    const RunResult r = simulate(caseParams(cases[i]), {}, {}, true, metricsOnly);
+    EXPECT_TRUE(r.trace.rows.empty()) << cases[i].name;
+    EXPECT_EQ(r.samples, want.at("rows").get<long>()) << cases[i].name;
+    EXPECT_EQ(toJson(r.metrics), want["metrics"]) << cases[i].name;
+    EXPECT_EQ(sha256Hex(toJson(r.metrics).dump()), want["metrics_sha256"]) << cases[i].name;
+  }
+}
+
 TEST(Golden, ParameterFilesOfTheEarlierCodeLoadWithTheirHash) {
   std::ifstream in(kGoldenFile);
   ASSERT_TRUE(in) << kGoldenFile;
