@@ -23,6 +23,7 @@
 #include "ui/plots/plot_scene_builder.h"
 #include "ui/plots/velocity_locus_plot.h"
 #include "ui/plots/workspace_plot.h"
+#include "ui/widgets/metrics_table.h"
 #include "ui/widgets/param_panel.h"
 #include "ui/widgets/studio_status_bar.h"
 
@@ -224,6 +225,7 @@ void MainWindow::showStudy(const StudyPtr& result, bool keepView) {
       if (scene.lanes[l].finished) p->laneFinished(static_cast<int>(l));
   }
   showAnalysis(r, false);  // the Nyquist plot has it already
+  metricsTable_->setStudy(r);
   for (PlotPanel* p : plots_) {
     if (!keepView) p->fitAll();
     p->redraw();

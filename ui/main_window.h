@@ -41,6 +41,8 @@ class RealtimeRunner;
 class SimulationWorker;
 class StudioDocument;
 class StudioStatusBar;
+class SweepPanel;
+class MetricsTable;
 class TelemetryOverlay;
 class VelocityLocusPlot;
 class WorkspacePlot;
@@ -67,6 +69,11 @@ class MainWindow : public QMainWindow {
   ControllerLink* controllerLink() const { return link_; }
   LinkPanel* linkPanel() const { return linkPanel_; }
   TelemetryOverlay* telemetryOverlay() const { return overlay_; }
+  /// The Sweep panel (issue #18) and the table of the modes' absolute metrics.
+  SweepPanel* sweepPanel() const { return sweepPanel_; }
+  MetricsTable* metricsTable() const { return metricsTable_; }
+  /// Brings the Sweep panel's tab to the front.
+  void showSweepPanel();
   /// Brings the link panel's tab to the front.
   void showLinkPanel();
   /// The plot lane of the controller's run (-1: none on screen).
@@ -171,6 +178,10 @@ class MainWindow : public QMainWindow {
   QDockWidget* paramsDock_ = nullptr;
   QDockWidget* historyDock_ = nullptr;
   QDockWidget* linkDock_ = nullptr;
+  QDockWidget* sweepDock_ = nullptr;
+  QDockWidget* metricsDock_ = nullptr;
+  SweepPanel* sweepPanel_ = nullptr;
+  MetricsTable* metricsTable_ = nullptr;
   ControllerLink* link_ = nullptr;
   TelemetryOverlay* overlay_ = nullptr;
   LinkPanel* linkPanel_ = nullptr;

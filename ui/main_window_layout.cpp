@@ -33,7 +33,9 @@
 #include "ui/plots/position_plot.h"
 #include "ui/plots/velocity_locus_plot.h"
 #include "ui/plots/workspace_plot.h"
+#include "ui/widgets/metrics_table.h"
 #include "ui/widgets/param_panel.h"
+#include "ui/widgets/sweep_panel.h"
 
 namespace fivebar::ui {
 namespace {
@@ -108,6 +110,15 @@ void MainWindow::buildDocks() {
   addPlotDock(nyquist_, tr("Nyquist (Fig. 6)"));
   addPlotDock(comparison_, tr("Comparison (Fig. 14)"));
   ctlLane_ = new ControllerLane(overlay_, linkPanel_, plots_, this);
+
+  sweepPanel_ = new SweepPanel(doc_);
+  sweepDock_ = new QDockWidget(tr("Sweep"), this);
+  sweepDock_->setObjectName("dock_sweep");
+  sweepDock_->setWidget(sweepPanel_);
+  metricsTable_ = new MetricsTable;
+  metricsDock_ = new QDockWidget(tr("Metrics (absolute)"), this);
+  metricsDock_->setObjectName("dock_metrics");
+  metricsDock_->setWidget(metricsTable_);
 }
 
 void MainWindow::applyDefaultLayout() {
@@ -161,7 +172,25 @@ void MainWindow::applyDefaultLayout() {
     const int col = static_cast<int>((w - panelW) * 0.5);
     resizeDocks({paramsDock_, act}, {panelW, col}, Qt::Horizontal);
   }
+  // The absolute metrics beside the normalized bars; the Sweep panel a tab of the same area.
+  for (QDockWidget* d : {sweepDock_, metricsDock_}) {
+    removeDockWidget(d);
+    d->setFloating(false);
+    d->show();
+  }
+  splitDockWidget(cmp, metricsDock_, Qt::Horizontal);
+  tabifyDockWidget(cmp, sweepDock_);
+  cmp->raise();
+  resizeDocks({cmp, metricsDock_}, {static_cast<int>(w * 0.55), static_cast<int>(w * 0.45)},
+              Qt::Horizontal);
   resizeDocks({cmp}, {static_cast<int>(height() * 0.30)}, Qt::Vertical);
+}
+
+void MainWindow::showSweepPanel() {
+  sweepDock_->show();
+  sweepDock_->raise();
+  resizeDocks({sweepDock_}, {std::max(sweepDock_->height(), static_cast<int>(height() * 0.5))},
+              Qt::Vertical);
 }
 
 void MainWindow::showLinkPanel() {
@@ -328,6 +357,10 @@ void MainWindow::buildMenus() {
   QMenu* speed = run->addMenu(tr("&Speed"));
   speed->addActions(speedGroup_->actions());
   run->addSeparator();
+  auto* sweepAct = run->addAction(tr("S&weep…"), this, &MainWindow::showSweepPanel);
+  sweepAct->setShortcut(QKeySequence(Qt::Key_F6));
+  sweepAct->setToolTip(tr("The Sweep panel: one or two parameters over a grid, a metric mapped"));
+  run->addSeparator();
   QMenu* modes = run->addMenu(tr("&Modes"));
   for (const auto& m : allModes()) modes->addAction(modeActs_[name(m)]);
 
@@ -335,6 +368,8 @@ void MainWindow::buildMenus() {
   view->addAction(paramsDock_->toggleViewAction());
   view->addAction(historyDock_->toggleViewAction());
   view->addAction(linkDock_->toggleViewAction());
+  view->addAction(sweepDock_->toggleViewAction());
+  view->addAction(metricsDock_->toggleViewAction());
   for (QDockWidget* d : docks_) view->addAction(d->toggleViewAction());
   view->addSeparator();
   view->addAction(tr("&Reset Layout"), this, &MainWindow::applyDefaultLayout);

@@ -6,6 +6,7 @@
 
 #include "core/common/error.hpp"
 #include "core/params/schema.hpp"
+#include "ui/model/sweep_worker.h"
 
 namespace fivebar::ui {
 namespace {
@@ -113,7 +114,9 @@ std::vector<ParamField> build() {
       "anti_windup.mode", A, "Focus mode", {},
       "The mode whose mechanism is drawn and whose saturation and harmonic-balance verdict the "
       "status bar shows"));
-  v.push_back(number("anti_windup.T1", A, "T<sub>1</sub>", "ms", 1e3, 0.5, 100, true, 3));
+  v.push_back(number("anti_windup.T1", A, "T<sub>1</sub>", "ms", 1e3, 0.5, 100, true, 3,
+                     "Changes no path metric (a flat direction of a sweep): " +
+                         flatDirectionWhy("anti_windup.T1") + "."));
   v.push_back(number("anti_windup.T2", A, "T<sub>2</sub>", "ms", 1e3, 0.1, 50, true, 3));
   v.push_back(choice("anti_windup.gamma_rest", A, "γ at rest", {"zero (paper)", "last direction"}));
   v.push_back(choice("anti_windup.k_select", A, "Axis k", {"largest overload", "dominant motion"}));

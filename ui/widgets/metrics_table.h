@@ -1,0 +1,22 @@
+#pragma once
+// The absolute metrics of every mode of the study on screen (issue #18, beside the normalized
+// Fig. 14 bars): one row per mode, one column per metric of Section V with its unit (d_max in
+// mm, Delta_A in mm^2, ...), as `fivebar run --metrics` gives them; diverged runs say so.
+
+#include <QTableWidget>
+
+#include "ui/model/study.h"
+
+namespace fivebar::ui {
+
+class MetricsTable : public QTableWidget {
+  Q_OBJECT
+
+ public:
+  explicit MetricsTable(QWidget* parent = nullptr);
+  void setStudy(const StudyResult& r);
+  /// The header of metric column i ("d_max [mm]").
+  QString columnTitle(int column) const;
+};
+
+}  // namespace fivebar::ui
