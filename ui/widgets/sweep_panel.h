@@ -81,7 +81,7 @@ class SweepPanel : public QWidget {
   QWidget* buildAxis(int i);
   void pickDefaults(int axis);
   void onFinished(const SweepRunPtr& run);
-  void show(const SweepRunPtr& run);
+  void showRun(const SweepRunPtr& run);
   void onDocumentChanged();
   void updateButtons();
   void openTune();
