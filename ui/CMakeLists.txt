@@ -9,11 +9,3 @@ if(FIVEBAR_UI_SOURCES)
   target_link_libraries(fivebar_ui PUBLIC fivebar_core Qt6::Widgets Qt6::PrintSupport Qt6::Svg
     Qt6::Network Qt6::Concurrent QCustomPlotQt6::QCustomPlotQt6 PRIVATE fivebar_warnings)
 endif()
-# The sweep engine and the tuner of issue #18 (core/tune), when built: the studio uses them;
-# until then its sweeps run through evaluateSet (ui/model/sweep_worker.cpp).
-if(TARGET fivebar_ui AND EXISTS ${PROJECT_SOURCE_DIR}/core/tune/sweep.cpp)
-  target_compile_definitions(fivebar_ui PRIVATE FIVEBAR_HAVE_RUN_SWEEP)
-endif()
-if(TARGET fivebar_ui AND EXISTS ${PROJECT_SOURCE_DIR}/core/tune/optimizer.cpp)
-  target_compile_definitions(fivebar_ui PRIVATE FIVEBAR_HAVE_RUN_TUNE)
-endif()

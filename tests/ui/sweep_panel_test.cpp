@@ -3,6 +3,7 @@
 // directions are said (T1) and not said where there are none (T2), the absolute-metrics table
 // carries units, and the event loop keeps turning during a sweep.
 #include <gtest/gtest.h>
+#include <qcustomplot.h>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QElapsedTimer>
@@ -12,9 +13,9 @@
 #include <QTest>
 #include <QTimer>
 #include <QUndoStack>
-#include <qcustomplot.h>
 #include <cmath>
 
+#include "core/params/presets.hpp"
 #include "core/params/schema.hpp"
 #include "ui/model/studio_document.h"
 #include "ui/model/sweep_worker.h"
@@ -81,9 +82,11 @@ TEST(SweepPanel, OneDimensionalSweepFillsTheLine) {
 }
 
 TEST(SweepPanel, TwoDimensionalSweepFillsTheMap) {
-  Panel t;
+  ParamSet p = shortSet();
+  p.saturation.u_max = {5.0, 5.0};  // saturated early: both axes shape the path
+  Panel t(p);
   t.panel->setAxis(0, "anti_windup.T2", 0.5e-3, 5e-3, 4, true);
-  t.panel->setAxis(1, "saturation.u_max[0]", 10, 40, 3, false);
+  t.panel->setAxis(1, "saturation.u_max[0]", 3, 12, 3, false);
   t.panel->setMode("awca");
   t.panel->setMetric("area");
   const SweepRunPtr run = t.sweep();
@@ -105,9 +108,11 @@ TEST(SweepPanel, TwoDimensionalSweepFillsTheMap) {
   ASSERT_TRUE(t.panel->exportCsv(csv, &err)) << err.toStdString();
   QFile f(csv);
   ASSERT_TRUE(f.open(QIODevice::ReadOnly));
-  const QList<QByteArray> lines = f.readAll().trimmed().split('\n');
+  QList<QByteArray> lines;  // without the comment lines (the definition's hash, the set)
+  for (const QByteArray& l : f.readAll().trimmed().split('\n'))
+    if (!l.startsWith('#')) lines << l;
   EXPECT_EQ(lines.size(), static_cast<qsizetype>(run->result.rows.size() + 1));
-  EXPECT_TRUE(lines[0].startsWith("anti_windup.T2,saturation.u_max[0],")) << lines[0].toStdString();
+  EXPECT_TRUE(lines[0].contains(",anti_windup.T2,saturation.u_max[0],")) << lines[0].toStdString();
   ASSERT_TRUE(t.panel->exportImage(dir.filePath("sweep.png"), &err)) << err.toStdString();
   ASSERT_TRUE(t.panel->exportImage(dir.filePath("sweep.pdf"), &err)) << err.toStdString();
   EXPECT_GT(QFile(dir.filePath("sweep.png")).size(), 1000);
@@ -120,7 +125,7 @@ TEST(SweepPanel, CancelStopsWithin100msAndKeepsThePointsDone) {
   t.panel->setAxis(0, "anti_windup.T2", 0.5e-3, 5e-3, 400, true);
   t.panel->setSecondAxis(false);
   t.panel->setMode("awca");
-  t.panel->setMetric("cycle_time");
+  t.panel->setMetric("d_max");
   SweepRunPtr got;
   qint64 finishedAt = -1;
   QElapsedTimer clock;
@@ -172,8 +177,7 @@ TEST(SweepPanel, ClickingAPointAppliesItAndOneUndoRestores) {
   const size_t index = 1 * 3 + 2;  // T2 = second value, u_max[0] = 40
   ASSERT_NE(plot->rowOf(index), nullptr);
   plot->plot()->replot();
-  QTest::mouseClick(plot->plot(), Qt::LeftButton, {},
-                    plot->pixelOf(index).toPoint());
+  QTest::mouseClick(plot->plot(), Qt::LeftButton, {}, plot->pixelOf(index).toPoint());
   const std::vector<double> v = plot->valuesOf(index);
   EXPECT_EQ(getNumber(t.doc.params(), "anti_windup.T2"), v[0]);
   EXPECT_EQ(getNumber(t.doc.params(), "saturation.u_max[0]"), v[1]);
@@ -185,15 +189,25 @@ TEST(SweepPanel, ClickingAPointAppliesItAndOneUndoRestores) {
 }
 
 TEST(SweepPanel, FlatDirectionIsSaidForT1AndNotForT2) {
-  Panel t;
-  // T1 from above T2 (1.75 ms by default): the path does not change (eq. 14).
-  t.panel->setAxis(0, "anti_windup.T1", 4e-3, 40e-3, 3, true);
+  // The case: AWCA on `severe`, the whole scenario (the cycle time is reached). T2
+  // changes the cycle time; T1 changes nothing of the path (eq. 14).
+  const ParamSet p = applyPreset(ParamSet{}, "severe");
+  const double T1 = p.anti_windup.T1, T2 = p.anti_windup.T2;
+  Panel t(p);
+  t.panel->setAxis(0, "anti_windup.T1", std::max(T1 / 2, T2 * 1.5), T1 * 4, 3, true);
   t.panel->setSecondAxis(false);
   t.panel->setMode("awca");
-  ASSERT_TRUE(t.sweep());
+  const SweepRunPtr t1 = t.sweep();
+  ASSERT_TRUE(t1);
   SweepPlot* plot = t.panel->sweepPlot();
   EXPECT_TRUE(plot->flatLabelVisible());
-  EXPECT_TRUE(plot->flatLabelText().contains("anti_windup.T1")) << plot->flatLabelText().toStdString();
+  // delta = u - v itself is what T1 scales (eq. 17): not a path metric.
+  EXPECT_NE(t1->result.rows[0].result.metrics.delta_max,
+            t1->result.rows[2].result.metrics.delta_max);
+  // Not flat by luck: the metrics are not all zero.
+  EXPECT_GT(t1->result.rows[0].result.metrics.d_max, 0);
+  EXPECT_TRUE(plot->flatLabelText().contains("anti_windup.T1"))
+      << plot->flatLabelText().toStdString();
   // The picker's tooltip says why.
   QComboBox* picker = t.panel->parameterPicker(0);
   const QString tip =
@@ -201,8 +215,9 @@ TEST(SweepPanel, FlatDirectionIsSaidForT1AndNotForT2) {
   EXPECT_TRUE(tip.contains("eq. (14)")) << tip.toStdString();
   EXPECT_TRUE(tip.contains("||H_delta||_1 = T1")) << tip.toStdString();
 
-  t.panel->setAxis(0, "anti_windup.T2", 0.5e-3, 5e-3, 3, true);
-  ASSERT_TRUE(t.sweep());
+  t.panel->setAxis(0, "anti_windup.T2", T2 * 0.7, std::min(T2 * 1.5, T1 * 0.9), 3, true);
+  const SweepRunPtr t2 = t.sweep();
+  ASSERT_TRUE(t2);
   EXPECT_FALSE(plot->flatLabelVisible());
   EXPECT_EQ(t.panel->results().size(), 2u);
 }
@@ -222,7 +237,13 @@ TEST(SweepPanel, FlatAxesComparesEveryMetric) {
   r.rows[2].result.metrics.t_sat = 1e-3;  // one metric of one point differs
   EXPECT_EQ(flatAxes(r), std::vector<bool>{false});
   r.rows[2].result.metrics.t_sat = 0;
-  r.rows[1].result.metrics.d_max = 1e-3 * (1 + 1e-14);  // within a relative 1e-12
+  r.rows[2].result.metrics.delta_max = 10;  // |delta|_max is not a metric of the path
+  EXPECT_EQ(flatAxes(r), std::vector<bool>{true});
+  r.rows[1].result.metrics.d_max = 1e-3 * (1 + 1e-11);  // within the rounding of a run
+  EXPECT_EQ(flatAxes(r), std::vector<bool>{true});
+  r.rows[1].result.metrics.d_max = 1e-3 * (1 + 1e-6);
+  EXPECT_EQ(flatAxes(r), std::vector<bool>{false});
+  r.rows[1].result.metrics.d_max = 1e-3;
   EXPECT_EQ(flatAxes(r), std::vector<bool>{true});
   r.rows[1].result.metrics.diverged = true;
   EXPECT_EQ(flatAxes(r), std::vector<bool>{false});

@@ -6,96 +6,21 @@
 #include <cmath>
 #include <map>
 
-#include "core/common/error.hpp"
-#include "core/params/param_validate.hpp"
 #include "core/params/schema.hpp"
 
 namespace fivebar::ui {
 namespace {
 
-#ifndef FIVEBAR_HAVE_RUN_SWEEP
-// Until core/tune/sweep.cpp is built (helper "sweep" of issue #18), the studio runs the grid
-// itself, in grid order, one point after the other, through evaluateSet (core/tune/evaluate.cpp):
-// the same rows as runSweep, on one thread.
-std::vector<double> axisValues(const tune::SweepAxis& a) {
-  std::vector<double> v(static_cast<size_t>(std::max(a.n, 1)));
-  for (int i = 0; i < a.n; ++i) {
-    const double f = a.n == 1 ? 0.0 : static_cast<double>(i) / (a.n - 1);
-    v[static_cast<size_t>(i)] = a.log ? a.lo * std::pow(a.hi / a.lo, f) : a.lo + (a.hi - a.lo) * f;
-  }
-  if (a.n > 1) v.back() = a.hi;
-  return v;
-}
-
-tune::SweepResult gridSweep(const tune::SweepSpec& s, const tune::SweepCallbacks& cb) {
-  tune::SweepResult r;
-  std::vector<std::vector<double>> vals;
-  for (const auto& a : s.axes) {
-    r.paths.push_back(a.path);
-    vals.push_back(sweepAxisValues(a));
-  }
-  const size_t n1 = vals.size() > 1 ? vals[1].size() : 1;
-  r.points = vals[0].size() * n1;
-  const std::vector<AwMode> modes =
-      s.modes.empty() ? std::vector<AwMode>{s.base.anti_windup.mode} : s.modes;
-  const size_t total = r.points * modes.size();
-  size_t done = 0;
-  for (size_t i = 0; i < r.points && !r.cancelled; ++i) {
-    std::vector<double> v{vals[0][i / n1]};
-    if (vals.size() > 1) v.push_back(vals[1][i % n1]);
-    ParamSet p = s.base;
-    for (size_t k = 0; k < v.size(); ++k) setNumber(p, s.axes[k].path, v[k]);
-    try {
-      validate(p);
-    } catch (const ParamError& e) {
-      ++r.skipped;
-      if (r.skipped_why.size() < 3) r.skipped_why.push_back(e.what());
-      done += modes.size();
-      continue;
-    }
-    for (AwMode m : modes) {
-      tune::EvalOptions o;
-      o.mode = m;
-      o.plant = s.plant;
-      o.verdict = s.verdict;
-      o.metric = s.metric;
-      o.overload = s.overload;
-      o.cancel = cb.cancel;
-      tune::SweepRow row;
-      row.index = i;
-      row.values = v;
-      row.mode = m;
-      row.result = tune::evaluateSet(p, o);
-      if (cb.cancel && cb.cancel()) {
-        r.cancelled = true;
-        break;
-      }
-      r.rows.push_back(std::move(row));
-      if (cb.progress) cb.progress(++done, total);
-    }
-  }
-  return r;
-}
-#endif
-
-tune::SweepResult sweep(const tune::SweepSpec& s, const tune::SweepCallbacks& cb, int threads) {
-#ifdef FIVEBAR_HAVE_RUN_SWEEP
-  return tune::runSweep(s, cb, threads);
-#else
-  (void)threads;
-  return gridSweep(s, cb);
-#endif
-}
-
 bool nearlyEqual(double a, double b) {
   if (!std::isfinite(a) || !std::isfinite(b)) return true;  // only finite values are compared
-  return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b));
+  return std::abs(a - b) <= kFlatTolerance * std::max(std::abs(a), std::abs(b));
 }
 
 bool sameOutcome(const tune::PointResult& a, const tune::PointResult& b) {
   if (a.metrics.diverged != b.metrics.diverged) return false;
   for (const std::string& m : metricNames())
-    if (!nearlyEqual(metricValue(a.metrics, m), metricValue(b.metrics, m))) return false;
+    if (m != "delta_max" && !nearlyEqual(metricValue(a.metrics, m), metricValue(b.metrics, m)))
+      return false;
   return nearlyEqual(a.max_overload, b.max_overload);
 }
 
@@ -104,52 +29,7 @@ bool sameOutcome(const tune::PointResult& a, const tune::PointResult& b) {
 tune::SweepAxis makeSweepAxis(const std::string& path, double lo, double hi, int n, bool log) {
   std::string text = path + "=" + numberText(lo) + ":" + numberText(hi) + ":" + std::to_string(n);
   if (log) text += ":log";
-#ifdef FIVEBAR_HAVE_RUN_SWEEP
   return tune::parseSweepAxis(text, "--vary");
-#else
-  const FieldSpec* f = findFieldSpec(path);
-  if (!f || !f->isNumeric()) throw ParamError("--vary", "a numeric field of the schema", path);
-  for (double v : {lo, hi})
-    if (!f->inBounds(v)) throw ParamError(path, f->boundText(), numberText(v));
-  if (n < 1 || n > tune::kMaxAxisPoints)
-    throw ParamError("--vary", "N in [1, 1000]", std::to_string(n));
-  if (lo > hi) throw ParamError("--vary", "LO <= HI", text);
-  if (log && lo <= 0) throw ParamError("--vary", "LO > 0 for a log axis", text);
-  return tune::SweepAxis{path, lo, hi, n, log};
-#endif
-}
-
-std::string sweepCsvText(const tune::SweepResult& r) {
-#ifdef FIVEBAR_HAVE_RUN_SWEEP
-  return tune::sweepCsv(r);
-#else
-  std::string out;
-  for (const auto& p : r.paths) out += p + ",";
-  out += "mode";
-  for (const auto& m : metricNames()) out += "," + m;
-  out += ",diverged,reason,limit_cycle,lc_w,lc_uhat_rel,max_overload\n";
-  const auto n = [](double v) { return std::isfinite(v) ? numberText(v) : std::string(); };
-  for (const auto& row : r.rows) {
-    for (double v : row.values) out += numberText(v) + ",";
-    out += name(row.mode);
-    for (const auto& m : metricNames()) out += "," + n(metricValue(row.result.metrics, m));
-    std::string why = row.result.metrics.reason;
-    std::replace(why.begin(), why.end(), ',', ';');
-    std::replace(why.begin(), why.end(), '\n', ' ');
-    out += std::string(",") + (row.result.metrics.diverged ? "1" : "0") + "," + why + "," +
-           (row.result.verdict.limit_cycle ? "1" : "0") + "," + n(row.result.verdict.w) + "," +
-           n(row.result.verdict.uhat_rel) + "," + n(row.result.max_overload) + "\n";
-  }
-  return out;
-#endif
-}
-
-std::vector<double> sweepAxisValues(const tune::SweepAxis& a) {
-#ifdef FIVEBAR_HAVE_RUN_SWEEP
-  return a.values();
-#else
-  return axisValues(a);
-#endif
 }
 
 const std::vector<std::string>& sweepMetrics() {
@@ -284,7 +164,7 @@ bool SweepWorker::start(tune::SweepSpec spec, std::string metric, std::string ba
     };
     QString error;
     try {
-      run->result = sweep(run->spec, cb, threads);
+      run->result = tune::runSweep(run->spec, cb, threads);
     } catch (const std::exception& e) {
       error = QString::fromLocal8Bit(e.what());
     }

@@ -40,10 +40,6 @@ using SweepRunPtr = std::shared_ptr<const SweepRun>;
 /// The axis PATH=LO:HI:N[:log] as `fivebar sweep --vary` takes it (tune::parseSweepAxis):
 /// throws ParamError naming the path, the bound and the value.
 tune::SweepAxis makeSweepAxis(const std::string& path, double lo, double hi, int n, bool log);
-/// The sweep as the CSV of `fivebar sweep` (tune::sweepCsv).
-std::string sweepCsvText(const tune::SweepResult& r);
-/// The values of an axis (SweepAxis::values()).
-std::vector<double> sweepAxisValues(const tune::SweepAxis& a);
 
 /// The metrics a sweep can show: metricNames() and kMaxOverload.
 const std::vector<std::string>& sweepMetrics();
@@ -57,10 +53,19 @@ QString metricAxisTitle(const std::string& metric);
 /// metric of a diverged run is no result) or the value is undefined (cycle time not reached).
 double sweepMetricValue(const tune::SweepRow& row, const std::string& metric);
 
-/// Per axis of r: true when the axis changes no metric across the sweep, i.e. along that axis
-/// (every other axis held) all finite values of every metric of metricNames(), the divergence
-/// and, when computed, max_overload are equal to within a relative 1e-12. An axis of one point,
-/// or with fewer than two rows along it, is not called flat.
+/// The relative tolerance of a flat direction. Not 1e-12: T1 cancels from the path only
+/// algebraically (eq. 14), and the run's arithmetic differs by up to a few 1e-9 relative across
+/// a T1 sweep (Delta_A of the first 0.25 s of the paper scenario at u_max = 5 m/s^2:
+/// 6.8458588253e-10 at T1 = 4 ms against 6.8458588128e-10 at 40 ms); a parameter that shapes the
+/// path changes a metric by far more than 1e-7 over a grid.
+inline constexpr double kFlatTolerance = 1e-7;
+
+/// Per axis of r: true when the axis changes no metric of the path across the sweep, i.e. along
+/// that axis (every other axis held) all finite values of every metric of metricNames() but
+/// |delta|_max, the divergence and, when computed, max_overload are equal to within a relative
+/// kFlatTolerance. |delta|_max = |u - v|_max is left out: it is the size of the anti-windup's
+/// own signal, not of the path, and T1 scales it by construction (eq. 17, ||H_delta||_1 = T1). An
+/// axis with fewer than two rows along it is not called flat.
 std::vector<bool> flatAxes(const tune::SweepResult& r);
 /// Why a parameter can be a flat direction (the tooltip of the picker and the plot's label).
 QString flatDirectionWhy(const std::string& path);

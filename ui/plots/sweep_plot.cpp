@@ -237,7 +237,7 @@ void SweepPlot::rebuild() {
   if (!run_ || run_->spec.axes.empty()) return;
 
   const tune::SweepResult& r = run_->result;
-  for (const auto& a : run_->spec.axes) values_.push_back(sweepAxisValues(a));
+  for (const auto& a : run_->spec.axes) values_.push_back(a.values());
   const size_t n1 = values_.size() > 1 ? values_[1].size() : 1;
   rowIndex_.assign(values_[0].size() * n1, -1);
   for (size_t i = 0; i < r.rows.size(); ++i)
@@ -270,9 +270,10 @@ void SweepPlot::rebuild() {
       why << flatDirectionWhy(r.paths[k]);
     }
   if (!said.isEmpty()) {
-    flat_->setText(tr("Flat direction: %1 changes no metric across this sweep (every finite "
-                      "value equal to within 1e-12).")
-                       .arg(said.join(tr(" and "))));
+    flat_->setText(tr("Flat direction: %1 changes no metric of the path across this "
+                      "sweep (every finite value but |δ|_max equal to within a relative %2).")
+                       .arg(said.join(tr(" and ")))
+                       .arg(kFlatTolerance));
     flat_->setToolTip(why.join('\n'));
     flat_->show();
   }

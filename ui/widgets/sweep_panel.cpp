@@ -422,7 +422,7 @@ bool SweepPanel::exportCsv(const QString& path, QString* error) const {
     if (error) *error = tr("No sweep on screen.");
     return false;
   }
-  return saveAtomically(path, QByteArray::fromStdString(sweepCsvText(run->result)), error);
+  return saveAtomically(path, QByteArray::fromStdString(tune::sweepCsv(run->result)), error);
 }
 
 bool SweepPanel::exportImage(const QString& path, QString* error) const {

@@ -137,11 +137,6 @@ void TuneDialog::join() {
 
 bool TuneDialog::start(QString* error) {
   if (busy_.load()) return false;
-#ifndef FIVEBAR_HAVE_RUN_TUNE
-  // core/tune/optimizer.cpp (helper "tuner" of issue #18) is not in this build yet.
-  if (error) *error = tr("The tuner (core/tune/optimizer.cpp) is not in this build.");
-  return false;
-#else
   tune::TuneSpec spec;
   try {
     const ParamSet p = doc_->params();
@@ -224,7 +219,6 @@ bool TuneDialog::start(QString* error) {
   });
   thread_->start(QThread::LowPriority);
   return true;
-#endif
 }
 
 void TuneDialog::onFinished(const std::shared_ptr<Outcome>& out) {
