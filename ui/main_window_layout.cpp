@@ -116,6 +116,7 @@ void MainWindow::buildDocks() {
   sweepDock_->setObjectName("dock_sweep");
   sweepDock_->setWidget(sweepPanel_);
   metricsTable_ = new MetricsTable;
+  metricsTable_->setMinimumWidth(340);
   metricsDock_ = new QDockWidget(tr("Metrics (absolute)"), this);
   metricsDock_->setObjectName("dock_metrics");
   metricsDock_->setWidget(metricsTable_);
@@ -181,15 +182,14 @@ void MainWindow::applyDefaultLayout() {
   splitDockWidget(cmp, metricsDock_, Qt::Horizontal);
   tabifyDockWidget(cmp, sweepDock_);
   cmp->raise();
-  resizeDocks({cmp, metricsDock_}, {static_cast<int>(w * 0.55), static_cast<int>(w * 0.45)},
-              Qt::Horizontal);
+  resizeDocks({metricsDock_}, {std::max(metricsTable_->sizeHint().width(), 460)}, Qt::Horizontal);
   resizeDocks({cmp}, {static_cast<int>(height() * 0.30)}, Qt::Vertical);
 }
 
 void MainWindow::showSweepPanel() {
   sweepDock_->show();
   sweepDock_->raise();
-  resizeDocks({sweepDock_}, {std::max(sweepDock_->height(), static_cast<int>(height() * 0.5))},
+  resizeDocks({sweepDock_}, {std::max(sweepDock_->height(), static_cast<int>(height() * 0.62))},
               Qt::Vertical);
 }
 
@@ -455,6 +455,7 @@ void MainWindow::showShortcuts() {
          "<tr><td><b>Ctrl+T</b></td><td>export the traces (CSV)</td></tr>"
          "<tr><td><b>Ctrl+1</b> / <b>Ctrl+2</b></td><td>instant / real-time runs</td></tr>"
          "<tr><td><b>F5</b></td><td>run again</td></tr>"
+         "<tr><td><b>F6</b></td><td>the Sweep panel</td></tr>"
          "<tr><td><b>Space</b></td><td>play / pause (real time)</td></tr>"
          "<tr><td><b>.</b></td><td>single step (one controller sample)</td></tr>"
          "<tr><td><b>Home</b></td><td>back to t = 0</td></tr>"

@@ -121,8 +121,8 @@ TEST(SweepPanel, TwoDimensionalSweepFillsTheMap) {
 
 TEST(SweepPanel, CancelStopsWithin100msAndKeepsThePointsDone) {
   // Many short runs: the sweep is surely still running when Cancel is clicked.
-  Panel t(shortSet(0.5));
-  t.panel->setAxis(0, "anti_windup.T2", 0.5e-3, 5e-3, 400, true);
+  Panel t(shortSet(1.0));
+  t.panel->setAxis(0, "anti_windup.T2", 0.5e-3, 5e-3, 1000, true);
   t.panel->setSecondAxis(false);
   t.panel->setMode("awca");
   t.panel->setMetric("d_max");
@@ -146,8 +146,8 @@ TEST(SweepPanel, CancelStopsWithin100msAndKeepsThePointsDone) {
   QString err;
   ASSERT_TRUE(t.panel->startSweep(&err)) << err.toStdString();
   EXPECT_TRUE(t.panel->cancelButton()->isEnabled());
-  ASSERT_TRUE(test::waitFor([&] { return progressed >= 3; }, 60000));
-  EXPECT_GE(ticks, 1);
+  // The event loop turns during the sweep: the timer fires, progress arrives.
+  ASSERT_TRUE(test::waitFor([&] { return progressed >= 3 && ticks >= 2; }, 60000));
   const qint64 clickedAt = clock.nsecsElapsed();
   QTest::mouseClick(t.panel->cancelButton(), Qt::LeftButton);
   ASSERT_TRUE(test::waitFor([&] { return got != nullptr; }, 5000));
@@ -155,7 +155,7 @@ TEST(SweepPanel, CancelStopsWithin100msAndKeepsThePointsDone) {
   EXPECT_LT(ms, 100.0) << "cancel took " << ms << " ms";
   EXPECT_TRUE(got->result.cancelled);
   EXPECT_GE(got->result.rows.size(), progressed);
-  EXPECT_LT(got->result.rows.size(), 400u);
+  EXPECT_LT(got->result.rows.size(), 1000u);
   for (const auto& row : got->result.rows) EXPECT_GT(row.result.samples, 0);
   // The points done are drawn; the panel is ready for the next sweep.
   EXPECT_EQ(t.panel->sweepPlot()->run(), got);

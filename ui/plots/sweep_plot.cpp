@@ -45,8 +45,8 @@ SweepPlot::SweepPlot(QWidget* parent) : PlotPanel("sweep", tr("Sweep"), parent) 
   scale_->setMarginGroup(QCP::msBottom | QCP::msTop, group);
   auto* caption = new QCPTextElement(
       p,
-      tr("hatched: diverged   ·   outlined: limit cycle predicted (eq. 16)   ·   grey: refused "
-         "by a cross-field bound   ·   ✛ current set"),
+      tr("hatched: diverged  ·  outlined: limit cycle (eq. 16)  ·  grey: refused by a bound  ·  "
+         "blank: cycle not completed  ·  ✛ current set"),
       QFont(font().family(), 8));
   caption->setMargins(QMargins(8, 0, 8, 2));
   caption->setTextColor(QColor(0x30, 0x30, 0x30));
@@ -372,7 +372,8 @@ void SweepPlot::drawMap() {
   map_->setTightBoundary(false);
   p->plotLayout()->addElement(0, 1, scale_);
   scale_->setVisible(true);
-  map_->setColorScale(scale_);
+  map_->setColorScale(scale_);  // the map takes the scale's gradient: set it there
+  scale_->setGradient(grad);
   scale_->axis()->setLabel(metricAxisTitle(run_->metric));
   if (std::isfinite(lo))
     map_->setDataRange(lo < hi ? QCPRange(lo, hi) : QCPRange(lo - 0.5, lo + 0.5));

@@ -248,10 +248,11 @@ void SweepPanel::pickDefaults(int i) {
   const double eps = 1e-9 * std::max(1.0, std::abs(v));
   if (std::isfinite(f->lo)) lo = std::max(lo, f->lo + (f->loOpen ? eps : 0.0));
   if (std::isfinite(f->hi)) hi = std::min(hi, f->hi - (f->hiOpen ? eps : 0.0));
-  // A strict cross bound (T2 < T1): stay below the other field's value.
+  // A cross bound (T2 < T1): stay below the other field's value (strict: by 1 %, which the
+  // spin box's six decimals keep).
   for (const CrossBound& c : f->cross) try {
       const double o = getNumber(doc_->params(), c.other);
-      if (o > lo) hi = std::min(hi, c.strict ? o * (1 - 1e-6) : o);
+      if (o > lo) hi = std::min(hi, c.strict ? o * 0.99 : o);
     } catch (const std::exception&) {
     }
   a.lo->setRange(finiteOr(f->lo, -1e9), finiteOr(f->hi, 1e9));
