@@ -8,6 +8,7 @@
 #include <QComboBox>
 #include <QElapsedTimer>
 #include <QFile>
+#include <QLineEdit>
 #include <QPushButton>
 #include <QTemporaryDir>
 #include <QTest>
@@ -15,6 +16,7 @@
 #include <QUndoStack>
 #include <cmath>
 
+#include <QTableWidget>
 #include "core/params/presets.hpp"
 #include "core/params/schema.hpp"
 #include "ui/model/studio_document.h"
@@ -22,6 +24,7 @@
 #include "ui/plots/sweep_plot.h"
 #include "ui/widgets/metrics_table.h"
 #include "ui/widgets/sweep_panel.h"
+#include "ui/widgets/tune_dialog.h"
 #include "ui_test_support.h"
 
 namespace fivebar::ui {
@@ -263,6 +266,40 @@ TEST(SweepPanel, AbsoluteMetricsTableShowsUnits) {
   const double dmax = study->runs[0].metrics.d_max * 1e3;
   EXPECT_NEAR(table->item(0, 0)->text().toDouble(), dmax, std::abs(dmax) * 1e-3 + 1e-9);
   ASSERT_NE(w->sweepPanel(), nullptr);
+}
+
+TEST(SweepPanel, TuneRunsTheTunerAndAppliesItsResultAsOneStep) {
+  StudioDocument doc;
+  doc.reset(ParamSet{});  // the paper's scenario: AWCA converges over T2's range
+  const ParamSet before = doc.params();
+  TuneDialog dlg(&doc, {"anti_windup.T2"}, "awca");
+  bool done = false;
+  QObject::connect(&dlg, &TuneDialog::tuneFinished, &dlg, [&] { done = true; });
+  QString err;
+  ASSERT_TRUE(dlg.start(&err)) << err.toStdString();
+  EXPECT_TRUE(dlg.running());
+  ASSERT_TRUE(test::waitFor([&] { return done; }, 120000));
+  ASSERT_TRUE(dlg.result().has_value());
+  const tune::TuneResult& r = *dlg.result();
+  EXPECT_FALSE(r.cancelled);
+  EXPECT_GT(r.runs, 0);
+  ASSERT_EQ(r.optimum.x.size(), 1u);
+  EXPECT_LE(r.optimum.objective, r.start.objective);
+  // Side by side: the field, the objective, every metric with its unit.
+  QTableWidget* table = dlg.comparison();
+  ASSERT_EQ(table->rowCount(), 2 + static_cast<int>(metricNames().size()));
+  EXPECT_EQ(table->verticalHeaderItem(0)->text(), "anti_windup.T2 [s]");
+  EXPECT_EQ(table->verticalHeaderItem(2)->text(), "d_max [mm]");
+  ASSERT_TRUE(r.optimum.feasible) << r.optimum.why;
+  ASSERT_TRUE(dlg.applyResult());
+  EXPECT_EQ(doc.params().anti_windup.T2, r.optimum.x[0]);
+  EXPECT_EQ(doc.undoStack()->count(), 1);
+  doc.undoStack()->undo();
+  EXPECT_TRUE(sameParams(doc.params(), before));
+  // Bad input is refused naming it.
+  dlg.objectiveEdit()->setText("no_such_metric");
+  EXPECT_FALSE(dlg.start(&err));
+  EXPECT_TRUE(err.contains("no_such_metric")) << err.toStdString();
 }
 
 }  // namespace
