@@ -88,6 +88,12 @@ std::string identifierAt(const std::string& s, std::size_t& pos) {
   return s.substr(b, pos - b);
 }
 
+/// e without its per-scenario results (a history entry: memory bounded whatever the budget).
+TuneEval light(TuneEval e) {
+  e.per_scenario = {};
+  return e;
+}
+
 double merit(const TuneEval& e) {
   return e.feasible ? e.objective : std::numeric_limits<double>::infinity();
 }
@@ -154,6 +160,8 @@ class NelderMead {
     return std::move(history_);
   }
   bool cancelled() const { return cancelled_; }
+  /// The first best evaluation made (with its per-scenario results), if any.
+  const std::optional<TuneEval>& best() const { return best_; }
 
  private:
   /// The merit at u: +inf outside the box (no evaluation) or when the budget is spent.
@@ -180,7 +188,8 @@ class NelderMead {
     }
     const double m = merit(e);
     if (onEval_) onEval_(e);
-    history_.push_back(std::move(e));
+    history_.push_back(light(e));
+    if (!best_ || better(e, *best_)) best_ = std::move(e);
     return m;
   }
 
@@ -260,6 +269,7 @@ class NelderMead {
   long budget_;
   std::function<void(const TuneEval&)> onEval_;
   std::vector<TuneEval> history_;
+  std::optional<TuneEval> best_;
   long spent_ = 0, evals_ = 0;
   bool stop_ = false, cancelled_ = false;
 };
@@ -600,20 +610,20 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
                      std::to_string(n));
   for (const SearchAxis& a : box)
     if (!(std::isfinite(a.lo) && std::isfinite(a.hi) && a.lo < a.hi && (!a.log || a.lo > 0)))
-      throw ParamError("box", "finite lo < hi (lo > 0 in log coordinates)",
+      throw ParamError("--box", "finite lo < hi (lo > 0 in log coordinates)",
                        "[" + numberText(a.lo) + ", " + numberText(a.hi) + "]");
   const int g = o.grid_per_axis > 0 ? o.grid_per_axis : defaultGridPerAxis(n);
   double points = 1;
   for (std::size_t i = 0; i < n; ++i) points *= g;
   if (points > static_cast<double>(kMaxGridPoints))
-    throw ParamError("grid", "at most " + std::to_string(kMaxGridPoints) + " points",
+    throw ParamError("--grid", "at most " + std::to_string(kMaxGridPoints) + " points",
                      numberText(points) + " (" + std::to_string(g) + " per axis)");
   if (o.refine_starts < 0 || o.refine_starts > 20)
     throw ParamError("refine_starts", "in [0, 20]", std::to_string(o.refine_starts));
   const long perEval = std::max<long>(1, o.cost_per_eval);
-  const long refineBudget = o.refine_budget > 0 ? o.refine_budget
-                                                : static_cast<long>(o.refine_starts) * 30 *
-                                                      static_cast<long>(n + 1) * perEval;
+  const long refineBudget = o.refine_budget >= 0 ? o.refine_budget
+                                                 : static_cast<long>(o.refine_starts) * 30 *
+                                                       static_cast<long>(n + 1) * perEval;
 
   SearchResult res;
   res.grid_per_axis = g;
@@ -639,14 +649,15 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
       return res;
     }
     onEval(e);
-    res.start = e;
-    res.history.push_back(std::move(e));
+    res.history.push_back(light(e));
+    res.start = std::move(e);
   }
 
   // The grid (unit coordinates k / (g - 1)), on the thread pool; results in grid order.
   const auto gridSize = static_cast<std::size_t>(points);
   std::vector<TuneEval> grid(gridSize);
   std::vector<char> done(gridSize, 0);
+  std::optional<std::size_t> bestIdx;  // the first best grid point, kept whole
   parallelFor(gridSize, o.threads, [&](std::size_t idx) {
     if (cancelled()) return;
     const std::vector<int> d = digitsOf(idx, n, g);
@@ -655,20 +666,24 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
     TuneEval e = f(x, o.cancel);
     if (e.cancelled) return;
     onEval(e);
-    grid[idx] = std::move(e);
+    grid[idx] = light(e);
     done[idx] = 1;
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (!bestIdx || better(e, res.best_grid) || (!better(res.best_grid, e) && idx < *bestIdx)) {
+      res.best_grid = std::move(e);
+      bestIdx = idx;
+    }
   });
-  bool haveGrid = false;
   for (std::size_t idx = 0; idx < gridSize; ++idx) {
     if (!done[idx]) {
       res.cancelled = true;
       continue;
     }
     res.grid_cost += grid[idx].runs;
-    if (!haveGrid || better(grid[idx], res.best_grid)) res.best_grid = grid[idx];
-    haveGrid = true;
     res.history.push_back(grid[idx]);
   }
+  res.best = res.best_grid;
+  if (res.start && better(*res.start, res.best)) res.best = *res.start;
   if (res.start) res.grid_cost += res.start->runs;
   res.cost = res.grid_cost;
   if (!res.cancelled) {
@@ -700,11 +715,13 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
     const double h = g > 1 ? 1.0 / (g - 1) : 0.25;
     std::vector<std::vector<TuneEval>> hist(starts.size());
     std::vector<char> stopped(starts.size(), 0);
+    std::vector<std::optional<TuneEval>> bests(starts.size());
     const long share = starts.empty() ? 0 : refineBudget / static_cast<long>(starts.size());
     parallelFor(starts.size(), o.threads, [&](std::size_t k) {
       NelderMead nm(box, f, o, share, onEval);
       hist[k] = nm.run(starts[k].u, starts[k].f, h);
       stopped[k] = nm.cancelled();
+      bests[k] = nm.best();
     });
     for (std::size_t k = 0; k < starts.size(); ++k) {
       res.cancelled = res.cancelled || stopped[k];
@@ -712,11 +729,9 @@ SearchResult minimize(const std::vector<SearchAxis>& box, const SearchFunction& 
         res.cost += e.runs;
         res.history.push_back(std::move(e));
       }
+      if (bests[k] && better(*bests[k], res.best)) res.best = std::move(*bests[k]);
     }
   }
-  res.best = res.best_grid;
-  for (const TuneEval& e : res.history)
-    if (better(e, res.best)) res.best = e;
   return res;
 }
 
@@ -736,13 +751,13 @@ SearchAxis searchAxis(const TuneSpec& s, std::size_t i) {
   };
   if (!s.box.empty()) {
     if (s.box.size() != s.over.size())
-      throw ParamError("box", "one [lo, hi] per field (" + std::to_string(s.over.size()) + ")",
+      throw ParamError("--box", "one [lo, hi] per field (" + std::to_string(s.over.size()) + ")",
                        std::to_string(s.box.size()));
     const auto [lo, hi] = s.box[i];
     if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
-      throw ParamError("box of " + path, "finite lo < hi", numberText(lo) + ", " + numberText(hi));
+      throw ParamError("--box " + path, "finite lo < hi", numberText(lo) + ", " + numberText(hi));
     if (lo < spec->lo || hi > spec->hi)
-      throw ParamError("box of " + path, spec->boundText() + " (the schema's bounds)",
+      throw ParamError("--box " + path, spec->boundText() + " (the schema's bounds)",
                        "[" + numberText(lo) + ", " + numberText(hi) + "]");
     return {lo, hi, lo > 0};
   }
@@ -767,7 +782,7 @@ SearchAxis searchAxis(const TuneSpec& s, std::size_t i) {
          std::isfinite(hi) && hi - lo <= 2 * w ? hi : std::min(hi, x0 + w), false};
   }
   if (!(a.lo < a.hi) || !std::isfinite(a.lo) || !std::isfinite(a.hi))
-    throw ParamError("box of " + path, "a search interval of positive width",
+    throw ParamError("--box " + path, "a search interval of positive width",
                      "[" + numberText(a.lo) + ", " + numberText(a.hi) + "]",
                      "bounded by the fields not tuned");
   return a;
@@ -807,10 +822,15 @@ TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb, int threads) {
   o.x0 = x0;
   o.cancel = cb.cancel;
   const int g = s.grid_per_axis > 0 ? s.grid_per_axis : defaultGridPerAxis(n);
-  if (g < 1 || g > 1000)
-    throw ParamError("grid", "in [1, 1000] points per axis", std::to_string(g));
+  if (s.grid_per_axis < 0 || g < 1 || g > 1000)
+    throw ParamError("--grid", "in [1, 1000] points per axis (0: default)",
+                     std::to_string(s.grid_per_axis));
   const double gridRuns =
       (std::pow(static_cast<double>(g), static_cast<double>(n)) + 1) * static_cast<double>(nscen);
+  if (gridRuns > static_cast<double>(kMaxTuneRuns))
+    throw ParamError("--grid",
+                     "at most " + std::to_string(kMaxTuneRuns) + " runs (grid points x scenarios)",
+                     numberText(gridRuns));
   if (s.max_runs < 0 || s.max_runs > kMaxTuneRuns)
     throw ParamError("--max-runs", "in [0, " + std::to_string(kMaxTuneRuns) + "] (0: default)",
                      std::to_string(s.max_runs));
@@ -823,7 +843,7 @@ TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb, int threads) {
                            "^" + std::to_string(n) + " grid and one more point, times " +
                            std::to_string(nscen) + " scenarios)",
                        std::to_string(s.max_runs));
-    o.refine_budget = std::max<long>(1, s.max_runs - static_cast<long>(need));
+    o.refine_budget = s.max_runs - static_cast<long>(need);
   }
   if (cb.progress)
     o.progress = [&cb, nscen](long done, long budget, const TuneEval& best) {
@@ -864,13 +884,14 @@ TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb, int threads) {
       TuneEval e = evalPoint(s, prep, back, cb.cancel);
       if (!e.cancelled) {
         r.runs += e.runs;
-        if (e.feasible && e.objective <= r.optimum.objective) r.optimum = e;
-        r.history.push_back(std::move(e));
+        r.history.push_back(light(e));
+        if (e.feasible && e.objective <= r.optimum.objective) r.optimum = std::move(e);
+        if (cb.progress) cb.progress(r.runs, r.budget, r.optimum);
       }
     }
   }
-  r.best = s.base;
-  if (r.optimum.x.size() == n)
+  r.best = s.base;  // no feasible point: the start set, unchanged
+  if (r.optimum.feasible && r.optimum.x.size() == n)
     for (std::size_t i = 0; i < n; ++i) setNumber(r.best, s.over[i], r.optimum.x[i]);
   return r;
 }

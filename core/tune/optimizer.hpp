@@ -76,13 +76,15 @@ struct TuneEval {
 };
 
 struct TuneResult {
-  ParamSet best;  ///< a complete set: base with the fields at the optimum
+  ParamSet best;  ///< a complete set: base with the fields at the optimum (base if infeasible)
   TuneEval optimum;
   TuneEval start;      ///< the base set's own values
   TuneEval best_grid;  ///< the best point of the coarse grid
   long runs = 0;       ///< closed-loop runs made (points x scenarios)
   bool cancelled = false;
-  std::vector<TuneEval> history;               ///< every evaluation, in order
+  /// Every evaluation, in order, without its per_scenario results (optimum, start and
+  /// best_grid keep theirs): the memory stays bounded whatever the budget.
+  std::vector<TuneEval> history;
   std::vector<std::pair<double, double>> box;  ///< the search box used, per field
   std::vector<bool> log_axis;                  ///< per field: searched in log coordinates
   int grid_per_axis = 0;                       ///< the grid used
@@ -113,7 +115,7 @@ TuneResult runTune(const TuneSpec& s, const TuneCallbacks& cb = {}, int threads 
 
 inline constexpr int kMaxTuneFields = 6;
 inline constexpr long kMaxGridPoints = 20000;
-inline constexpr long kMaxTuneRuns = 1000000;
+inline constexpr long kMaxTuneRuns = 100000;  ///< about an hour on two cores
 
 /// One axis of the search box: x in [lo, hi], searched in the unit coordinate
 /// u = ln(x/lo)/ln(hi/lo) (log, lo > 0) or u = (x - lo)/(hi - lo).
@@ -138,9 +140,9 @@ using SearchFunction =
 struct SearchOptions {
   int grid_per_axis = 0;  ///< 0: defaultGridPerAxis(number of axes)
   int refine_starts = 3;  ///< Nelder-Mead runs from the best few grid points
-  /// The cost the refinement may spend (runs; the grid is always complete). 0: 30 (n + 1)
-  /// evaluations per start at `cost_per_eval` each.
-  long refine_budget = 0;
+  /// The cost the refinement may spend (runs; the grid is always complete). < 0: 30 (n + 1)
+  /// evaluations per start at `cost_per_eval` each; 0: no refinement.
+  long refine_budget = -1;
   long cost_per_eval = 1;  ///< for the default budget (runTune: the number of scenarios)
   double xtol = 1e-3;      ///< the simplex is converged below this size (unit coordinates)
   int threads = 0;         ///< <= 0: all cores
@@ -153,8 +155,9 @@ struct SearchResult {
   TuneEval best;       ///< the best feasible evaluation (first of equals); infeasible if none
   TuneEval best_grid;  ///< the best grid point
   std::optional<TuneEval> start;  ///< x0's evaluation
-  std::vector<TuneEval> history;  ///< x0, the grid in order, then each start's steps in order
-  std::vector<bool> flat;         ///< per axis: no grid line along it changed the objective
+  /// x0, the grid in order, then each start's steps in order (without per_scenario)
+  std::vector<TuneEval> history;
+  std::vector<bool> flat;  ///< per axis: no grid line along it changed the objective
   int grid_per_axis = 0;
   long grid_cost = 0, cost = 0, budget = 0;
   bool cancelled = false;
