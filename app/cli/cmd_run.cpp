@@ -39,7 +39,7 @@ void applyScenario(ParamSet& p, const std::string& s) {
 std::string cell(double v, const std::string& name) {
   std::ostringstream s;
   if (!std::isfinite(v)) return "not reached";
-  if (name == "d_max" || name == "d_lat_max")
+  if (name == "d_max" || name == "d_lat_max" || name == "overshoot")
     s << std::fixed << std::setprecision(3) << v * 1e3;
   else if (name == "area")
     s << std::fixed << std::setprecision(2) << v * 1e6;

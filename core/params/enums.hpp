@@ -38,6 +38,10 @@ enum class PlantType { Ideal, Model, Bullet };
 enum class SegmentType { Line, Arc, Rest };
 /// A segment's motion profile.
 enum class ProfileKind { Quintic, Cycloidal };
+/// The path-speed governor's method (docs/governor.md): online time scaling from the
+/// saturation depth and the path error, or a look-ahead over the known path (the feasible path
+/// speed from the u_max box minus a reserve, as time-optimal path parametrization computes it).
+enum class GovernorMethod { Online, Lookahead };
 
 /// The name table of each enum: EnumTable<E>::names[static_cast<int>(e)].
 template <class E>
@@ -56,6 +60,7 @@ FIVEBAR_ENUM_TABLE(ScenarioKind, "paper", "mild", "severe", "custom");
 FIVEBAR_ENUM_TABLE(PlantType, "ideal", "model", "bullet");
 FIVEBAR_ENUM_TABLE(SegmentType, "line", "arc", "rest");
 FIVEBAR_ENUM_TABLE(ProfileKind, "quintic", "cycloidal");
+FIVEBAR_ENUM_TABLE(GovernorMethod, "online", "lookahead");
 FIVEBAR_ENUM_TABLE(Body, "crank", "rod", "end_effector");
 #undef FIVEBAR_ENUM_TABLE
 

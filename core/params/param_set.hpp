@@ -96,6 +96,27 @@ struct SimulationParams {
   double t_end = 0;                ///< 0: the scenario's own duration
 };
 
+/// The path-speed governor (docs/governor.md): the reference runs along the same path at a
+/// governed path time tau(t), tau_dot = sdot in [sdot_min, 1], |sddot| <= sddot_max.
+struct GovernorParams {
+  bool enabled = false;  ///< false: the reference runs at its nominal timing (today's runs)
+  GovernorMethod method = GovernorMethod::Lookahead;
+  /// lookahead: the share of u_max kept for the feedback; the governed x''(tau) sdot^2 +
+  /// x'(tau) sddot stays within (1 - reserve) u_max on the motions whose nominal reference
+  /// leaves the u_max box (the others keep their timing).
+  double reserve = 0.2;
+  double sddot_max = 20;   ///< |d sdot / dt| bound (1/s): sdot is C0, the reference C1
+  double sdot_min = 0.05;  ///< the slowest path speed (bounds the run's length)
+  /// online: the path speed lowered by gain_sat per unit of saturation depth
+  /// max_i |u_i| / u_max,i - 1 of the last sample ...
+  double gain_sat = 4;
+  /// ... and by gain_err per metre of position error |x_ref - x| beyond error_free (only once
+  /// the loop has saturated, until sdot is back at 1).
+  double gain_err = 2000;
+  double error_free = 1e-4;  ///< m
+  bool operator==(const GovernorParams&) const = default;
+};
+
 struct ParamSet {
   int version = kParamFormatVersion;
   RobotParams robot;
@@ -105,6 +126,7 @@ struct ParamSet {
   ScenarioParams scenario;
   PlantParams plant;
   SimulationParams simulation;
+  GovernorParams governor;
 };
 
 /// The modes of the paper's Fig. 14 and the classical alternatives, in their table's order.

@@ -519,6 +519,68 @@ std::vector<Row<ParamSet>> buildParamRows() {
        .hi = 3600,
        .extraBound = "t_end / controller.Ts <= 2e+07 samples (with 0: the scenario's duration)",
        .meaning = "length of the run; 0: the scenario's own duration"}));
+  // ---- governor (beyond the paper: docs/governor.md) ----
+  using G = GovernorParams;
+  // Written only when it differs from the defaults: a set without a governor keeps today's
+  // text and hash.
+  const auto governed = [](const P& p) { return !(p.governor == G{}); };
+  v.push_back(row<P, &P::governor, &G::enabled>(
+      {.path = "governor.enabled",
+       .meaning = "time scaling of the reference's path parameter: the reference runs along the "
+                  "same path at a path speed sdot in [sdot_min, 1], lowered where the loop would "
+                  "saturate; false: the nominal timing"},
+      governed));
+  v.push_back(row<P, &P::governor, &G::method>(
+      {.path = "governor.method",
+       .equation = "eq. (24)",
+       .meaning = "lookahead: the feasible path speed over the known path from the u_max box "
+                  "minus the reserve (backward and forward pass, as time-optimal path "
+                  "parametrization); online: lowered from the saturation depth and the position "
+                  "error of the last sample"},
+      governed));
+  v.push_back(row<P, &P::governor, &G::reserve>(
+      {.path = "governor.reserve",
+       .lo = 0,
+       .hi = 0.9,
+       .equation = "eq. (24)",
+       .meaning = "lookahead: share of u_max kept for the feedback, |x'' sdot^2 + x' sddot| <= (1 "
+                  "- reserve) u_max on the motions whose nominal reference leaves the u_max box"},
+      governed));
+  v.push_back(row<P, &P::governor, &G::sddot_max>(
+      {.path = "governor.sddot_max",
+       .unit = "1/s",
+       .lo = 0.1,
+       .hi = 1e4,
+       .meaning = "bound of |d sdot/dt|: the governed reference stays C1 (x_ref' sddot bounded)"},
+      governed));
+  v.push_back(row<P, &P::governor, &G::sdot_min>(
+      {.path = "governor.sdot_min",
+       .lo = 0.01,
+       .hi = 1,
+       .meaning = "the slowest path speed; a governed run lasts at most the scenario's duration "
+                  "/ sdot_min"},
+      governed));
+  v.push_back(row<P, &P::governor, &G::gain_sat>(
+      {.path = "governor.gain_sat",
+       .lo = 0,
+       .hi = 1e3,
+       .meaning = "online: sdot lowered by this per unit of saturation depth max_i |u_i| / "
+                  "u_max,i - 1 of the last sample"},
+      governed));
+  v.push_back(row<P, &P::governor, &G::gain_err>(
+      {.path = "governor.gain_err",
+       .unit = "1/m",
+       .lo = 0,
+       .hi = 1e6,
+       .meaning = "online: sdot lowered by this per metre of |x_ref - x| beyond error_free"},
+      governed));
+  v.push_back(row<P, &P::governor, &G::error_free>(
+      {.path = "governor.error_free",
+       .unit = "m",
+       .lo = 0,
+       .hi = 0.1,
+       .meaning = "online: the position error the governor tolerates before it slows the path"},
+      governed));
   return v;
 }
 

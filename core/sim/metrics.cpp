@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace fivebar {
 
 const std::vector<std::string>& metricNames() {
   static const std::vector<std::string> n{"d_max",     "area",       "d_lat_max", "dxd_max",
-                                          "delta_max", "cycle_time", "t_sat"};
+                                          "delta_max", "cycle_time", "t_sat",     "overshoot"};
   return n;
 }
 
@@ -19,11 +20,12 @@ double metricValue(const Metrics& m, const std::string& n) {
   if (n == "delta_max") return m.delta_max;
   if (n == "cycle_time") return m.cycle_time;
   if (n == "t_sat") return m.t_sat;
+  if (n == "overshoot") return m.overshoot;
   return std::numeric_limits<double>::quiet_NaN();
 }
 
 std::string metricUnit(const std::string& n) {
-  if (n == "d_max" || n == "d_lat_max") return "mm";
+  if (n == "d_max" || n == "d_lat_max" || n == "overshoot") return "mm";
   if (n == "area") return "mm^2";
   if (n == "dxd_max") return "m/s";
   if (n == "delta_max") return "m/s^2";
@@ -37,6 +39,7 @@ std::string metricLabel(const std::string& n) {
   if (n == "dxd_max") return "|dxdot|_max";
   if (n == "delta_max") return "|delta|_max";
   if (n == "cycle_time") return "cycle time";
+  if (n == "overshoot") return "end-point overshoot";
   return "time in saturation";
 }
 
@@ -47,6 +50,33 @@ MetricsAccumulator::MetricsAccumulator(const Trajectory& traj, double tol)
       partAreaSigned_(traj.parts(), 0.0) {
   m_.parts.resize(traj.parts());
   if (!traj.segments().empty()) finalPoint_ = traj.segments().back().p1;
+  for (int p = 0; p < traj.parts(); ++p) {
+    const Trajectory::Segment& g = traj.partPath(p);
+    partMotionIndex_.push_back(static_cast<int>(&g - traj.segments().data()));
+    if (g.kind == SegmentType::Arc) {
+      const double th = g.theta0 + g.dtheta;
+      partEndTangent_.push_back(Vec2(-std::sin(th), std::cos(th)) * (g.dtheta >= 0 ? 1.0 : -1.0));
+    } else {
+      partEndTangent_.push_back((g.p1 - g.p0).normalized());
+    }
+  }
+  partArmed_.assign(traj.parts(), 0);
+}
+
+bool MetricsAccumulator::pastMiddle(int part, int segment, const Vec2& xref) const {
+  if (segment > partMotionIndex_[part]) return true;  // the rest after the motion
+  if (segment < partMotionIndex_[part]) return false;
+  const Trajectory::Segment& g = traj_->partPath(part);
+  if (g.kind == SegmentType::Line) {
+    const Vec2 d = g.p1 - g.p0;
+    return (xref - g.p0).dot(d) >= 0.5 * d.squaredNorm();
+  }
+  if (std::abs(g.dtheta) >= 2 * std::numbers::pi) return false;  // ambiguous: after the motion
+  const double sgn = g.dtheta >= 0 ? 1.0 : -1.0;
+  double off = sgn * (std::atan2(xref.y() - g.center.y(), xref.x() - g.center.x()) - g.theta0);
+  off = std::remainder(off, 2 * std::numbers::pi);
+  if (off < 0) off += 2 * std::numbers::pi;
+  return off >= 0.5 * std::abs(g.dtheta);
 }
 
 void MetricsAccumulator::add(const Trace::Row& r) {
@@ -63,6 +93,11 @@ void MetricsAccumulator::add(const Trace::Row& r, const PathProjection& pp) {
   PartMetrics& pm = m_.parts[part];
   pm.d_max = std::max(pm.d_max, pp.dist);
   pm.d_lat_max = std::max(pm.d_lat_max, pp.dist_extended);
+  if (!partArmed_[part])
+    partArmed_[part] = pastMiddle(part, static_cast<int>(r[kSegment]), Vec2(r[kXref], r[kYref]));
+  if (partArmed_[part])
+    pm.overshoot =
+        std::max(pm.overshoot, (x - traj_->partPath(part).p1).dot(partEndTangent_[part]));
   // Delta_A (section V): |integral of dist(x, x*_traj) xdot^T xdot_proj/|xdot_proj| dt| per
   // part; xdot_proj is along the tangent, so the integrand is dist* |xdot . t|.
   const double integrand = pp.dist_extended * std::abs(xd.dot(pp.tangent));
@@ -93,6 +128,7 @@ Metrics MetricsAccumulator::result() const {
     pm.area = std::abs(partAreaSigned_[p]);
     m.d_max = std::max(m.d_max, pm.d_max);
     m.d_lat_max = std::max(m.d_lat_max, pm.d_lat_max);
+    m.overshoot = std::max(m.overshoot, pm.overshoot);
     m.area += pm.area;
     // Settled within the part: the last sample outside the tolerance is before the part ends.
     const double partEnd = p + 1 < traj.parts() ? traj.partStart(p + 1) : tPrev_;
@@ -128,6 +164,7 @@ nlohmann::json toJson(const Metrics& m) {
     parts.push_back({{"d_max", p.d_max},
                      {"area", p.area},
                      {"d_lat_max", p.d_lat_max},
+                     {"overshoot", p.overshoot},
                      {"settle_time", val(p.settle_time)}});
   nlohmann::json j{{"diverged", m.diverged},
                    {"d_max", m.d_max},
@@ -138,6 +175,7 @@ nlohmann::json toJson(const Metrics& m) {
                    {"u_peak", m.u_max_abs},
                    {"cycle_time", val(m.cycle_time)},
                    {"t_sat", m.t_sat},
+                   {"overshoot", m.overshoot},
                    {"parts", parts},
                    {"units",
                     {{"d_max", "m"},
@@ -147,7 +185,8 @@ nlohmann::json toJson(const Metrics& m) {
                      {"delta_max", "m/s^2"},
                      {"u_peak", "m/s^2"},
                      {"cycle_time", "s"},
-                     {"t_sat", "s"}}}};
+                     {"t_sat", "s"},
+                     {"overshoot", "m"}}}};
   if (m.diverged) {
     // A diverged run is reported as diverged at time t, never as numbers.
     return {{"diverged", true}, {"t_diverged", m.t_diverged}, {"reason", m.reason}};

@@ -19,6 +19,10 @@ namespace fivebar {
 
 struct PartMetrics {
   double d_max = 0, area = 0, d_lat_max = 0;
+  /// The end-point overshoot: the largest distance of E beyond the part's end point along the
+  /// path's end tangent, (x - p_end) . t_end, over the rows of the part from the time the
+  /// reference is past the middle of the part's motion (0 when E never passes the end), m.
+  double overshoot = 0;
   double settle_time = std::numeric_limits<double>::quiet_NaN();  ///< from the part's start
 };
 
@@ -30,7 +34,8 @@ struct Metrics {
   double delta_max = 0;  ///< |v - u|_max, m/s^2
   double u_max_abs = 0;  ///< max |u_i| reached (for the describing-function marker), m/s^2
   double cycle_time = std::numeric_limits<double>::quiet_NaN();  ///< s; NaN: end not reached
-  double t_sat = 0;  ///< time with some axis saturated, s
+  double t_sat = 0;      ///< time with some axis saturated, s
+  double overshoot = 0;  ///< the largest end-point overshoot of the parts (PartMetrics), m
   std::vector<PartMetrics> parts;
   bool diverged = false;
   double t_diverged = std::numeric_limits<double>::quiet_NaN();
@@ -38,7 +43,7 @@ struct Metrics {
 };
 
 /// Metric names, as in the tables and JSON: d_max, area, d_lat_max, dxd_max, delta_max,
-/// cycle_time, t_sat.
+/// cycle_time, t_sat, overshoot.
 const std::vector<std::string>& metricNames();
 double metricValue(const Metrics& m, const std::string& name);
 std::string metricUnit(const std::string& name);
@@ -62,11 +67,17 @@ class MetricsAccumulator {
   long rows() const { return rows_; }
 
  private:
+  bool pastMiddle(int part, int segment, const Vec2& xref) const;
   const Trajectory* traj_;
   double tol_;
   Vec2 finalPoint_ = Vec2::Zero();
   Metrics m_;  ///< the running maxima and t_sat; parts[].d_max and d_lat_max
   std::vector<double> partLastOutside_, partAreaSigned_;
+  /// Per part: the motion's segment index, its end tangent, and whether the reference has
+  /// passed the motion's middle (from then on the overshoot counts).
+  std::vector<int> partMotionIndex_;
+  std::vector<Vec2> partEndTangent_;
+  std::vector<char> partArmed_;
   double lastOutside_ = -1;
   double prevIntegrand_ = 0;
   int prevPart_ = -1;

@@ -35,7 +35,11 @@ Simulation::Simulation(const ParamSet& p, std::optional<AwMode> mode,
   traj_ = Trajectory::fromScenario(p_.scenario);
   Ts_ = p_.controller.Ts;
   tEnd_ = p_.simulation.t_end > 0 ? p_.simulation.t_end : traj_.duration();
-  checkSampleCount(Ts_, tEnd_, !(p_.simulation.t_end > 0));
+  governedEnd_ = p_.governor.enabled && !(p_.simulation.t_end > 0);
+  // A governed run on the scenario's timing lasts until its path time has run through, at most
+  // the duration / sdot_min.
+  checkSampleCount(Ts_, governedEnd_ ? tEnd_ / p_.governor.sdot_min : tEnd_,
+                   !(p_.simulation.t_end > 0));
   if (check_scenario) traj_.check(FiveBar(p_.robot));
   ctrl_ = std::make_unique<Controller>(p_, mode_);
   plant_ = makePlant(p_, p_.plant.type);
@@ -44,6 +48,11 @@ Simulation::Simulation(const ParamSet& p, std::optional<AwMode> mode,
   // Decided once: the same geometry gives the controller the plant's kinematics every sample.
   sharedKin_ = plant_->takesTorque() ? plant_->kinematicsFor(ctrl_->model().params()) : nullptr;
   nEnd_ = static_cast<long>(std::floor(tEnd_ / Ts_ + 1e-9));
+  nMax_ = governedEnd_ ? static_cast<long>(std::floor(tEnd_ / p_.governor.sdot_min / Ts_ + 1e-9))
+                       : nEnd_;
+  if (p_.governor.enabled)
+    gov_ = std::make_unique<Governor>(p_.governor, traj_,
+                                      Vec2(p_.saturation.u_max[0], p_.saturation.u_max[1]), Ts_);
   metrics_.emplace(traj_, p_.simulation.settle_tolerance);
   if (options_.keep_trace) trace_.rows.reserve(static_cast<size_t>(nEnd_) + 1);
 }
@@ -63,7 +72,7 @@ void Simulation::fail(const std::string& why) {
 bool Simulation::step() {
   if (done_) return false;
   const double t = time();
-  const Reference ref = traj_.eval(t, cursor_);
+  const Reference ref = gov_ ? gov_->reference(t, cursor_) : traj_.eval(t, cursor_);
   const PlantOutput& po = plant_->output();
   if (!po.ok) {
     fail(po.error);
@@ -110,6 +119,7 @@ bool Simulation::step() {
   row[kLoopGap] = po.loop_gap;
   row[kSegment] = ref.segment;
   row[kPart] = ref.part;
+  row[kSdot] = gov_ ? gov_->sdot() : 1.0;
   metrics_->add(row, pp);
   if (options_.row_sink) options_.row_sink(row);
   if (options_.keep_trace) trace_.rows.push_back(row);
@@ -135,8 +145,11 @@ bool Simulation::step() {
     return false;
   }
   plant_->step({co.v, co.tau}, Ts_);
+  if (gov_) gov_->update(t, co.u, co.u_max, err);
   ++n_;
-  if (n_ > nEnd_) {
+  // Governed: past the nominal end, the run goes on while the path time is behind it.
+  if (n_ > nMax_ || (n_ > nEnd_ && !(governedEnd_ && gov_->lagging() &&
+                                     gov_->tau(time()) <= tEnd_ + 1e-9 * Ts_))) {
     done_ = true;
     return false;
   }

@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "core/control/controller.hpp"
+#include "core/control/governor.hpp"
 #include "core/control/trajectory.hpp"
 #include "core/params/param_set.hpp"
 #include "core/sim/metrics.hpp"
@@ -69,6 +70,8 @@ class Simulation {
   /// trace() is empty afterwards.
   Trace takeTrace() { return std::move(trace_); }
   const Trajectory& trajectory() const { return traj_; }
+  /// The path-speed governor (governor.enabled), or nullptr.
+  const Governor* governor() const { return gov_.get(); }
   const Controller& controller() const { return *ctrl_; }
   const Plant& plant() const { return *plant_; }
   const ParamSet& params() const { return p_; }
@@ -85,6 +88,7 @@ class Simulation {
   Trajectory traj_;
   std::unique_ptr<Controller> ctrl_;
   std::unique_ptr<Plant> plant_;
+  std::unique_ptr<Governor> gov_;          // on traj_: Simulation does not move
   const Kinematics* sharedKin_ = nullptr;  // the plant's, when it has the controller's geometry
   RunOptions options_;
   std::size_t cursor_ = 0;  // the trajectory's segment at the last sample
@@ -92,6 +96,8 @@ class Simulation {
   std::optional<MetricsAccumulator> metrics_;  // on traj_: Simulation does not move
   double Ts_ = 0, tEnd_ = 0;
   long n_ = 0, nEnd_ = 0;
+  long nMax_ = 0;             // governed: the most samples (the duration / governor.sdot_min)
+  bool governedEnd_ = false;  // governed with t_end = 0: the run ends when tau passes the end
   bool done_ = false, diverged_ = false;
   double tDiverged_ = 0;
   std::string reason_;

@@ -9,7 +9,7 @@ const std::array<const char*, kNumCols>& traceColumnNames() {
       "t",       "x_ref",   "y_ref",    "vx_ref",  "vy_ref", "ax_ref", "ay_ref", "x",
       "y",       "vx",      "vy",       "u_x",     "u_y",    "v_x",    "v_y",    "d",
       "q1",      "q2",      "tau1",     "tau2",    "k",      "umax_x", "umax_y", "d_lat",
-      "gamma_x", "gamma_y", "loop_gap", "segment", "part"};
+      "gamma_x", "gamma_y", "loop_gap", "segment", "part",   "sdot"};
   return n;
 }
 

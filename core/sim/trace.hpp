@@ -40,6 +40,7 @@ enum Col : int {
   kLoopGap,
   kSegment,
   kPart,
+  kSdot,  ///< the governor's path speed (1 without the governor; docs/governor.md)
   kNumCols
 };
 

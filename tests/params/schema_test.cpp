@@ -45,6 +45,9 @@ const std::set<std::string> kDimensionless = {
     "plant.mismatch.crank_mass_scale",
     "plant.mismatch.rod_mass_scale",
     "plant.mismatch.rotor_inertia_scale",
+    "governor.reserve",   // a share of u_max
+    "governor.sdot_min",  // a path-speed ratio
+    "governor.gain_sat",  // per unit of saturation depth (a ratio)
 };
 
 /// Number, Integer and Pair fields without any finite static bound, by design, and why.

@@ -108,24 +108,44 @@ std::string hexFloat(double v) {
   return b;
 }
 
+/// The columns the golden runs were stored with: those before the governor's sdot (issue #15
+/// added sdot, always 1 without the governor, and the metric overshoot; the stored runs hold
+/// neither, so the record leaves them out and the earlier columns and metrics stay compared
+/// bit for bit).
+constexpr int kGoldenCols = kSdot;
+
+json goldenMetrics(const Metrics& m) {
+  json j = toJson(m);
+  j.erase("overshoot");
+  if (j.contains("units")) j["units"].erase("overshoot");
+  if (j.contains("parts"))
+    for (json& part : j["parts"]) part.erase("overshoot");
+  return j;
+}
+
 json runRecord(const GoldenCase& c) {
   const RunResult r = simulate(caseParams(c));
   const Trace& t = r.trace;
-  std::string bytes(reinterpret_cast<const char*>(t.rows.data()),
-                    t.rows.size() * sizeof(Trace::Row));
+  std::string bytes;
+  bytes.reserve(t.rows.size() * kGoldenCols * sizeof(double));
+  for (const Trace::Row& row : t.rows) {
+    EXPECT_EQ(row[kSdot], 1.0) << c.name;
+    bytes.append(reinterpret_cast<const char*>(row.data()), kGoldenCols * sizeof(double));
+  }
   json samples = json::object();
   if (!t.rows.empty()) {
     for (size_t i : {size_t{0}, t.rows.size() / 3, 2 * t.rows.size() / 3, t.rows.size() - 1}) {
       json row = json::array();
-      for (double v : t.rows[i]) row.push_back(hexFloat(v));
+      for (int k = 0; k < kGoldenCols; ++k) row.push_back(hexFloat(t.rows[i][k]));
       samples[std::to_string(i)] = row;
     }
   }
+  const json metrics = goldenMetrics(r.metrics);
   return {{"name", c.name},
           {"rows", t.rows.size()},
           {"trace_sha256", sha256Hex(bytes)},
-          {"metrics_sha256", sha256Hex(toJson(r.metrics).dump())},
-          {"metrics", toJson(r.metrics)},
+          {"metrics_sha256", sha256Hex(metrics.dump())},
+          {"metrics", metrics},
           {"samples", samples}};
 }
 
