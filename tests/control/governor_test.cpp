@@ -161,6 +161,19 @@ TEST(Governor, BuiltInScenariosUnderOverload) {
       }
 }
 
+TEST(Governor, BulletPlantWithMismatch) {
+  // Friction and a payload the controller does not know (as the golden Bullet runs); the same
+  // bounds, measured 0.03 mm lateral and 0.01 mm overshoot (docs/governor.md).
+  for (ScenarioKind s : {ScenarioKind::Paper, ScenarioKind::Severe}) {
+    ParamSet p = governed(scenarioParams(s, AwMode::Awca, PlantType::Bullet));
+    p.plant.mismatch.payload = 0.1;
+    p.plant.mismatch.viscous_active = 0.01;
+    p.plant.mismatch.coulomb_active = 0.02;
+    p.scenario.speed_factor = 2.0;
+    expectBounds(p, name(s) + "/bullet at 2x");
+  }
+}
+
 /// Uniform in [a, b] from the raw mt19937 output (the same numbers with every standard library).
 double uniform(std::mt19937& g, double a, double b) {
   return a + (b - a) * (static_cast<double>(g()) / 4294967296.0);
@@ -205,15 +218,24 @@ ParamSet randomScenario(std::mt19937& g, PlantType plant) {
 
 TEST(Governor, RandomScenariosUnderOverload) {
   std::mt19937 g(15);
+  int arcs = 0, multiPart = 0;
   for (int i = 0; i < 12; ++i) {
     const PlantType plant = i % 2 ? PlantType::Ideal : PlantType::Model;
     const ParamSet p = randomScenario(g, plant);
+    int motions = 0;
+    for (const SegmentSpec& sp : p.scenario.segments) {
+      arcs += sp.type == SegmentType::Arc;
+      motions += sp.type != SegmentType::Rest;
+    }
+    multiPart += motions > 1;
     std::ostringstream what;
     what << "random scenario " << i << " (" << p.scenario.segments.size() << " segments, "
          << name(plant) << ", " << std::setprecision(3) << p.scenario.speed_factor
          << "x): " << toJson(p)["scenario"].dump();
     expectBounds(p, what.str());
   }
+  EXPECT_GE(arcs, 3) << "the draw must hold arcs";
+  EXPECT_GE(multiPart, 3) << "the draw must hold multi-part scenarios";
 }
 
 TEST(Governor, OvershootMetricOnHandMadeRows) {
@@ -362,6 +384,21 @@ TEST(Governor, MeasurementTable) {
         << sec(timeOptimalBound(p)) << " |\n";
     }
   }
+  // The Bullet plant with friction and a payload the controller does not know (the golden
+  // runs' mismatch), lookahead.
+  o << "\n| Bullet plant, mismatch | speed | d_max | lateral | overshoot | cycle | t_sat |\n"
+    << "|---|---|---|---|---|---|---|\n";
+  for (ScenarioKind s : {ScenarioKind::Paper, ScenarioKind::Severe})
+    for (double speed : {1.0, 1.3, 2.0, 3.0}) {
+      ParamSet p = governed(scenarioParams(s, AwMode::Awca, PlantType::Bullet));
+      p.plant.mismatch.payload = 0.1;
+      p.plant.mismatch.viscous_active = 0.01;
+      p.plant.mismatch.coulomb_active = 0.02;
+      p.scenario.speed_factor = speed;
+      const Metrics m = simulate(p, {}, {}, true, RunOptions{false, {}}).metrics;
+      o << "| " << name(s) << " | " << speed << "x | " << cells(m) << " | " << sec(m.t_sat)
+        << " |\n";
+    }
   std::ofstream(std::string(dir) + "/governor_table.md") << o.str();
   for (GovernorMethod m : {GovernorMethod::Online, GovernorMethod::Lookahead}) {
     ParamSet p = governed(scenarioParams(ScenarioKind::Severe, AwMode::Awca, PlantType::Model), m);
