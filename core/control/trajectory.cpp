@@ -53,6 +53,9 @@ const std::vector<BuiltinScenario>& builtinScenarios() {
        "at 1.1x the saturation limit of the dominant axis"},
       {"mild", "as paper, part 2 at 0.8x the saturation limit: nothing saturates"},
       {"severe", "as paper, part 2 at 1.6x the saturation limit"},
+      {"diagonal",
+       "a 45 deg line (0.15, 0.15) m at 1.6x the saturation limit: both axes saturate at once "
+       "(the paper's future work; issue #15)"},
   };
   return b;
 }
@@ -70,8 +73,18 @@ std::vector<SegmentSpec> builtinScenario(ScenarioKind kind, Vec2* start) {
     case ScenarioKind::Severe:
       overload = 1.6;
       break;
+    case ScenarioKind::Diagonal: {
+      // Both axes move the same distance with the same profile: |xddot_x| = |xddot_y| peaks at
+      // 1.6 u_max together.
+      if (start) *start = Vec2(-0.05, 0.25);
+      using T = SegmentType;
+      const ProfileKind q = ProfileKind::Quintic;
+      return {{T::Rest, {}, {}, 0, 0.05, 0, q},
+              {T::Line, Vec2(0.10, 0.40), {}, 0, 0, 1.6 * 25.0, q},
+              {T::Rest, {}, {}, 0, 0.60, 0, q}};
+    }
     case ScenarioKind::Custom:
-      throw ParamError("scenario.builtin", "one of paper, mild, severe",
+      throw ParamError("scenario.builtin", "one of paper, mild, severe, diagonal",
                        "\"custom\" (not a built-in scenario)");
   }
   const double umax = 25.0;

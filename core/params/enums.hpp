@@ -31,7 +31,7 @@ enum class KSelect { Overload, Dominant };
 /// u_max as given, or eq. (24) from the torque limits.
 enum class SaturationMode { Static, Torque };
 /// The built-in scenarios, or custom segments.
-enum class ScenarioKind { Paper, Mild, Severe, Custom };
+enum class ScenarioKind { Paper, Mild, Severe, Diagonal, Custom };
 /// The plant: the linearized axes of eq. (10), the nonlinear robot of eq. (5a), Bullet.
 enum class PlantType { Ideal, Model, Bullet };
 /// A scenario segment.
@@ -56,7 +56,7 @@ FIVEBAR_ENUM_TABLE(Discretization, "tustin", "backward_euler");
 FIVEBAR_ENUM_TABLE(GammaRest, "zero", "last");
 FIVEBAR_ENUM_TABLE(KSelect, "overload", "dominant");
 FIVEBAR_ENUM_TABLE(SaturationMode, "static", "torque");
-FIVEBAR_ENUM_TABLE(ScenarioKind, "paper", "mild", "severe", "custom");
+FIVEBAR_ENUM_TABLE(ScenarioKind, "paper", "mild", "severe", "diagonal", "custom");
 FIVEBAR_ENUM_TABLE(PlantType, "ideal", "model", "bullet");
 FIVEBAR_ENUM_TABLE(SegmentType, "line", "arc", "rest");
 FIVEBAR_ENUM_TABLE(ProfileKind, "quintic", "cycloidal");

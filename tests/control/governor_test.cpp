@@ -14,6 +14,7 @@
 // trace of severe at 2x to <dir> (Governor.MeasurementTable; skipped otherwise).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -172,6 +173,24 @@ TEST(Governor, BulletPlantWithMismatch) {
     p.scenario.speed_factor = 2.0;
     expectBounds(p, name(s) + "/bullet at 2x");
   }
+}
+
+TEST(Governor, BothAxesSaturatedAtOnce) {
+  // The built-in diagonal: a 45 deg line at 1.6x, both axes saturate together without the
+  // governor; the governor with AWCA keeps the bounds on the model and ideal plants.
+  const ParamSet p = scenarioParams(ScenarioKind::Diagonal, AwMode::Awca, PlantType::Model);
+  const RunResult off = simulate(p);
+  const std::array<double, 2> sat = axisSaturationTime(off.trace, p.controller.Ts);
+  EXPECT_GT(sat[0], 0.005);
+  EXPECT_GT(sat[1], 0.005);
+  for (PlantType plant : {PlantType::Model, PlantType::Ideal})
+    for (double speed : {1.0, 2.0, 3.0}) {
+      ParamSet q = governed(scenarioParams(ScenarioKind::Diagonal, AwMode::Awca, plant));
+      q.scenario.speed_factor = speed;
+      std::ostringstream what;
+      what << "diagonal/" << name(plant) << " at " << speed << "x";
+      expectBounds(q, what.str());
+    }
 }
 
 /// Uniform in [a, b] from the raw mt19937 output (the same numbers with every standard library).
@@ -361,7 +380,7 @@ TEST(Governor, MeasurementTable) {
        "overshoot | cycle | lookahead: d_max | lateral | overshoot | cycle | uniform slow-down: "
        "factor | cycle | time-optimal bound |\n"
     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (ScenarioKind s : {ScenarioKind::Paper, ScenarioKind::Severe}) {
+  for (ScenarioKind s : {ScenarioKind::Paper, ScenarioKind::Severe, ScenarioKind::Diagonal}) {
     const ParamSet base = scenarioParams(s, AwMode::Awca, PlantType::Model);
     const double su = uniformSpeed(base);
     for (double speed : {1.0, 1.3, 1.6, 2.0, 3.0}) {

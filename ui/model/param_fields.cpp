@@ -145,7 +145,8 @@ std::vector<ParamField> build() {
   {
     ParamField f =
         choice("scenario.builtin", Sc, "Trajectory",
-               {"paper's experiment", "mild (no saturation)", "severe overload", "custom segments"},
+               {"paper's experiment", "mild (no saturation)", "severe overload",
+                "45 deg line, both axes saturated", "custom segments"},
                "The reference trajectory {x_ref, xdot_ref, xddot_ref} (section IV-B): the paper's "
                "two-part "
                "experiment (Fig. 8, 9), a mild or a severe overload of part 2, or a scenario file");
