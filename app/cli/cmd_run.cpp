@@ -204,7 +204,7 @@ const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>
   r->add_option("--mode", ro.mode,
                 "linear|saturated|awcs|awca|clamping|backcalc|vector (default: the set's)");
   r->add_option("--plant", ro.plant, "ideal|model|bullet (default: the set's)");
-  r->add_option("--scenario", ro.scenario, "paper|mild|severe or a scenario JSON file");
+  r->add_option("--scenario", ro.scenario, "paper|mild|severe|diagonal or a scenario JSON file");
   r->add_option("--trace", ro.trace, "write the trace CSV (one row per controller sample)");
   r->add_option("--metrics", ro.metrics, "write the metrics JSON");
   actions.emplace_back(r, &run);
@@ -213,7 +213,7 @@ const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>
   static Action cmp = [] { return doCompare(co); };
   CLI::App* c = app.add_subcommand("compare", "run every mode and print the paper's Fig. 14 table");
   c->add_option("--params", co.params, "parameter set (JSON); defaults if omitted");
-  c->add_option("--scenario", co.scenario, "paper|mild|severe or a scenario JSON file");
+  c->add_option("--scenario", co.scenario, "paper|mild|severe|diagonal or a scenario JSON file");
   c->add_option("--plant", co.plant, "ideal|model|bullet (default: the set's)");
   c->add_option("--json", co.json, "write the table as JSON");
   c->add_option("--normalize", co.normalize,
