@@ -200,6 +200,12 @@ void ControlLoop::handle(const LoopCommand& c) {
     case LoopCommandKind::kStart:
       try {
         run_ = std::make_unique<Trajectory>(Trajectory::fromScenario(set_->params.scenario, x_));
+        const ParamSet& p = set_->params;
+        gov_ = p.governor.enabled
+                   ? std::make_unique<Governor>(
+                         p.governor, *run_, Vec2(p.saturation.u_max[0], p.saturation.u_max[1]), Ts_)
+                   : nullptr;
+        govCursor_ = 0;
       } catch (const std::exception& ex) {
         std::snprintf(text, sizeof text, "START refused: %s", ex.what());
         refuse(c, text);
@@ -261,17 +267,21 @@ void ControlLoop::cycleOnce() {
   Reference ref;
   ref.x = hold_;
   double dist = 0;
+  double runT = -1;  // the run's time, while a run is on
   bool active = state_ == ControllerState::kArmed || state_ == ControllerState::kRunning ||
                 state_ == ControllerState::kSafeHold;
   if (state_ == ControllerState::kRunning && run_) {
     const double t = static_cast<double>(n - runStart_) * Ts_;
-    if (t > run_->duration()) {
+    runT = t;
+    // Governed: the run is complete when its path time (exactly t while sdot has stayed 1) has
+    // run through.
+    if ((gov_ ? gov_->tau(t) : t) > run_->duration()) {
       hold_ = run_->eval(run_->duration()).x;
       ref.x = hold_;
       run_.reset();
       setState(ControllerState::kArmed, StateReason::kRunComplete, -1, link::kNoRequest);
     } else {
-      ref = run_->eval(t);
+      ref = gov_ ? gov_->reference(t, govCursor_) : run_->eval(t);
       dist = run_->project(ref.part, x_).dist;
     }
   }
@@ -293,6 +303,7 @@ void ControlLoop::cycleOnce() {
         active = false;
       } else {
         tau = co.tau;
+        if (gov_ && run_ && runT >= 0) gov_->update(runT, co.u, co.u_max, err);
       }
     }
   }

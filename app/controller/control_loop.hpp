@@ -20,6 +20,7 @@
 #include "app/controller/robot_io.hpp"
 #include "app/controller/spsc_ring.hpp"
 #include "core/control/controller.hpp"
+#include "core/control/governor.hpp"
 #include "core/control/trajectory.hpp"
 #include "core/link/controller_state.hpp"
 #include "core/link/protocol.hpp"
@@ -128,6 +129,10 @@ class ControlLoop {
   Vec2 q_ = Vec2::Zero(), qd_ = Vec2::Zero(), x_ = Vec2::Zero(), xd_ = Vec2::Zero();
   Vec2 hold_ = Vec2::Zero();
   std::unique_ptr<Trajectory> run_;
+  /// The path-speed governor of the run (governor.enabled; docs/governor.md), on *run_: made
+  /// with it on START, used only while run_ is set.
+  std::unique_ptr<Governor> gov_;
+  std::size_t govCursor_ = 0;
   std::uint64_t runStart_ = 0;
   std::string faultWhy_;
 

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -27,6 +28,7 @@
 #include "core/link/frame.hpp"
 #include "core/link/telemetry_gap.hpp"
 #include "core/params/param_json.hpp"
+#include "core/sim/trace.hpp"
 #include "tests/app/controller_process.hpp"
 #include "tests/app/link_client.hpp"
 
@@ -488,6 +490,49 @@ TEST(Controller, SlowUploadIsJudgedOffTheNetworkThreadWithinItsBudget) {
   const auto k = std::chrono::steady_clock::now();
   EXPECT_NE(proc.terminate(3000), -1) << "SIGTERM did not stop the controller within 3 s";
   EXPECT_LT(std::chrono::steady_clock::now() - k, std::chrono::milliseconds(3000));
+}
+
+TEST(Controller, GovernedRunKeepsTheFeedForwardInTheBox) {
+  // severe at 2x asks 3.2 u_max of its dominant axis; with the governor (lookahead, reserve
+  // 0.2) the controller's reference keeps xddot_ref within 0.8 u_max = 20 m/s^2 (to the
+  // profile's grid: 2 % slack), completes, and ends at the scenario's end point.
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {});
+  LinkClient c;
+  connectController(c, proc.port());
+  const std::string sent = setText([](nlohmann::json& j) {
+    j["scenario"]["builtin"] = "severe";
+    j["scenario"]["speed_factor"] = 2.0;
+    j["governor"] = {{"enabled", true}};
+  });
+  c.send(link::SetParams{sent});
+  ASSERT_TRUE(c.waitFor<link::ParamsAccepted>(3000))
+      << (c.lastError() ? c.lastError()->text : "no answer");
+  command(c, link::Arm{});
+  c.send(link::Subscribe{1, 0});
+  ASSERT_TRUE(c.waitFor<link::Subscribed>(2000));
+  command(c, link::Start{});
+  double peak = 0, lastX = 0, lastY = 0;
+  std::uint64_t rows = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(2500);
+  while (std::chrono::steady_clock::now() < until) {
+    auto m = c.nextMessage(200);
+    if (!m) continue;
+    auto* t = std::get_if<link::Telemetry>(&*m);
+    if (!t) continue;
+    for (std::size_t i = 0; i < t->rowCount; ++i) {
+      const auto r = t->row(i);
+      peak = std::max({peak, std::abs(r[kAxRef]), std::abs(r[kAyRef])});
+      lastX = r[kXref];
+      lastY = r[kYref];
+      ++rows;
+    }
+  }
+  EXPECT_GT(rows, 5000u);
+  EXPECT_GT(peak, 10.0) << "the run did not move";
+  EXPECT_LE(peak, 20.0 * 1.02);
+  EXPECT_NEAR(lastX, 0.15, 1e-9);
+  EXPECT_NEAR(lastY, 0.40, 1e-9);
+  EXPECT_EQ(queryState(c).state, link::ControllerState::kArmed) << "the run did not complete";
 }
 
 TEST(Controller, ListeningBeyondLoopbackNeedsASecret) {
