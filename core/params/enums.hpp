@@ -31,13 +31,17 @@ enum class KSelect { Overload, Dominant };
 /// u_max as given, or eq. (24) from the torque limits.
 enum class SaturationMode { Static, Torque };
 /// The built-in scenarios, or custom segments.
-enum class ScenarioKind { Paper, Mild, Severe, Custom };
+enum class ScenarioKind { Paper, Mild, Severe, Diagonal, Custom };
 /// The plant: the linearized axes of eq. (10), the nonlinear robot of eq. (5a), Bullet.
 enum class PlantType { Ideal, Model, Bullet };
 /// A scenario segment.
 enum class SegmentType { Line, Arc, Rest };
 /// A segment's motion profile.
 enum class ProfileKind { Quintic, Cycloidal };
+/// The path-speed governor's method (docs/governor.md): online time scaling from the
+/// saturation depth and the path error, or a look-ahead over the known path (the feasible path
+/// speed from the u_max box minus a reserve, as time-optimal path parametrization computes it).
+enum class GovernorMethod { Online, Lookahead };
 
 /// The name table of each enum: EnumTable<E>::names[static_cast<int>(e)].
 template <class E>
@@ -52,10 +56,11 @@ FIVEBAR_ENUM_TABLE(Discretization, "tustin", "backward_euler");
 FIVEBAR_ENUM_TABLE(GammaRest, "zero", "last");
 FIVEBAR_ENUM_TABLE(KSelect, "overload", "dominant");
 FIVEBAR_ENUM_TABLE(SaturationMode, "static", "torque");
-FIVEBAR_ENUM_TABLE(ScenarioKind, "paper", "mild", "severe", "custom");
+FIVEBAR_ENUM_TABLE(ScenarioKind, "paper", "mild", "severe", "diagonal", "custom");
 FIVEBAR_ENUM_TABLE(PlantType, "ideal", "model", "bullet");
 FIVEBAR_ENUM_TABLE(SegmentType, "line", "arc", "rest");
 FIVEBAR_ENUM_TABLE(ProfileKind, "quintic", "cycloidal");
+FIVEBAR_ENUM_TABLE(GovernorMethod, "online", "lookahead");
 FIVEBAR_ENUM_TABLE(Body, "crank", "rod", "end_effector");
 #undef FIVEBAR_ENUM_TABLE
 

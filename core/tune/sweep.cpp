@@ -336,8 +336,8 @@ std::vector<std::string> sweepColumns(const SweepResult& r) {
   std::vector<std::string> c{"point"};
   c.insert(c.end(), r.paths.begin(), r.paths.end());
   for (const char* n : {"mode", "d_max", "area", "d_lat_max", "dxd_max", "delta_max", "u_peak",
-                        "cycle_time", "t_sat", "samples", "diverged", "reason", "t_diverged",
-                        "limit_cycle", "lc_w", "lc_uhat_rel", "lc_margin"})
+                        "cycle_time", "t_sat", "overshoot", "samples", "diverged", "reason",
+                        "t_diverged", "limit_cycle", "lc_w", "lc_uhat_rel", "lc_margin"})
     c.emplace_back(n);
   if (r.metric == SweepMetric::MaxOverload) c.emplace_back("max_overload");
   return c;
@@ -354,10 +354,10 @@ std::vector<std::string> cells(const SweepResult& r, const SweepRow& row) {
   for (double x : row.values) c.push_back(num(x));
   c.push_back(name(row.mode));
   if (m.diverged) {
-    c.insert(c.end(), 8, std::string());
+    c.insert(c.end(), 9, std::string());
   } else {
-    for (double x :
-         {m.d_max, m.area, m.d_lat_max, m.dxd_max, m.delta_max, m.u_max_abs, m.cycle_time, m.t_sat})
+    for (double x : {m.d_max, m.area, m.d_lat_max, m.dxd_max, m.delta_max, m.u_max_abs,
+                     m.cycle_time, m.t_sat, m.overshoot})
       c.push_back(num(x));
   }
   c.push_back(std::to_string(row.result.samples));
@@ -565,6 +565,7 @@ SweepRow rowFromCells(const Reader& rd, std::size_t line, const std::vector<std:
                                                      {"u_peak", &m.u_max_abs},
                                                      {"cycle_time", &m.cycle_time},
                                                      {"t_sat", &m.t_sat},
+                                                     {"overshoot", &m.overshoot},
                                                      {"t_diverged", &m.t_diverged},
                                                      {"lc_w", &v.w},
                                                      {"lc_uhat_rel", &v.uhat_rel},
@@ -601,7 +602,8 @@ SweepRow rowFromCells(const Reader& rd, std::size_t line, const std::vector<std:
   }
   if (m.diverged) {
     // A diverged run carries only its time and reason (as toJson(Metrics) says it).
-    m.d_max = m.area = m.d_lat_max = m.dxd_max = m.delta_max = m.u_max_abs = m.t_sat = 0;
+    m.d_max = m.area = m.d_lat_max = m.dxd_max = m.delta_max = m.u_max_abs = m.t_sat = m.overshoot =
+        0;
     m.cycle_time = std::numeric_limits<double>::quiet_NaN();
   }
   return row;

@@ -132,8 +132,8 @@ TEST(SweepCli, RowsEqualFivebarRunBitForBit) {
       continue;
     }
     sawRun = true;
-    for (const char* k :
-         {"d_max", "area", "d_lat_max", "dxd_max", "delta_max", "u_peak", "cycle_time", "t_sat"}) {
+    for (const char* k : {"d_max", "area", "d_lat_max", "dxd_max", "delta_max", "u_peak",
+                          "cycle_time", "t_sat", "overshoot"}) {
       ASSERT_FALSE(m.at(k).is_null()) << k;
       EXPECT_TRUE(sameBits(cellNumber(row.at(k)), m.at(k).get<double>()))
           << "point " << i << " " << k << ": " << row.at(k) << " vs " << m.at(k).dump();
