@@ -210,8 +210,11 @@ TEST(Golden, MetricsOnlyRunsGiveTheStoredMetrics) {
     const RunResult r = simulate(caseParams(cases[i]), {}, {}, true, metricsOnly);
     EXPECT_TRUE(r.trace.rows.empty()) << cases[i].name;
     EXPECT_EQ(r.samples, want.at("rows").get<long>()) << cases[i].name;
-    EXPECT_EQ(toJson(r.metrics), want["metrics"]) << cases[i].name;
-    EXPECT_EQ(sha256Hex(toJson(r.metrics).dump()), want["metrics_sha256"]) << cases[i].name;
+    EXPECT_EQ(goldenMetrics(r.metrics), want["metrics"]) << cases[i].name;
+    EXPECT_EQ(sha256Hex(goldenMetrics(r.metrics).dump()), want["metrics_sha256"]) << cases[i].name;
+    // The metrics the stored runs do not hold (overshoot): those of the traced run, bit for bit
+    // (for every tenth case: a traced run costs its memory).
+    if (i % 10 == 0) EXPECT_EQ(toJson(r.metrics), toJson(simulate(caseParams(cases[i])).metrics));
   }
 }
 
