@@ -151,7 +151,7 @@ const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>
                 "(geometric with :log); once (1-D) or twice (2-D)")
       ->take_all();
   s->add_option("--plant", so.plant, "ideal|model|bullet (default: the set's)");
-  s->add_option("--scenario", so.scenario, "paper|mild|severe or a scenario JSON file");
+  s->add_option("--scenario", so.scenario, "paper|mild|severe|diagonal or a scenario JSON file");
   s->add_option("--out", so.out, "FILE.csv or FILE.json (written atomically)");
   s->add_option("--metric", so.metric,
                 "run (the metrics of fivebar run, default) or max_overload (also the largest "

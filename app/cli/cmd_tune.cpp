@@ -80,7 +80,7 @@ void applyBoxes(tune::TuneSpec& s, const std::vector<std::string>& boxes) {
 
 /// The SI unit of a metric (the optimizer's objective and constraints are in SI units).
 std::string siUnit(const std::string& metric) {
-  if (metric == "d_max" || metric == "d_lat_max") return "m";
+  if (metric == "d_max" || metric == "d_lat_max" || metric == "overshoot") return "m";
   if (metric == "area") return "m^2";
   if (metric == "dxd_max") return "m/s";
   if (metric == "delta_max") return "m/s^2";
@@ -236,8 +236,9 @@ const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>
                 "units) or a weighted sum (0.7*cycle_time+300*d_max); minimized, worst case over "
                 "the scenarios")
       ->required();
-  t->add_option("--scenarios", to.scenarios,
-                "S1,S2,...: paper|mild|severe or scenario files (default: the set's scenario)");
+  t->add_option(
+      "--scenarios", to.scenarios,
+      "S1,S2,...: paper|mild|severe|diagonal or scenario files (default: the set's scenario)");
   t->add_option("--constraint", to.constraints,
                 "METRIC<=VALUE, METRIC>=VALUE, no_limit_cycle (harmonic balance) or "
                 "no_divergence (always implied); repeatable");

@@ -22,7 +22,7 @@ namespace fivebar::tune {
 
 /// An objective: sum of weight * metric ("cycle_time", "0.7*cycle_time+300*d_max"). Metric
 /// names: those of metricNames() (d_max, area, d_lat_max, dxd_max, delta_max, cycle_time,
-/// t_sat), in SI units.
+/// t_sat, overshoot), in SI units.
 struct Objective {
   std::vector<std::pair<double, std::string>> terms;
   std::string text() const;

@@ -27,12 +27,14 @@ namespace {
 constexpr double kValuesWidth = 66;
 constexpr double kSlantWidth = 58;
 
-// Display value and unit of a metric (metrics are SI; the tables use mm and mm^2).
+// Display value and unit of a metric (metrics are SI; the tables use the units of metricUnit:
+// mm for the distances, d_max, d_lat_max and overshoot, and mm² for the area).
 std::pair<double, QString> display(const std::string& name, double v) {
-  if (name == "d_max" || name == "d_lat_max") return {v * 1e3, QStringLiteral("mm")};
-  if (name == "area") return {v * 1e6, QStringLiteral("mm²")};
-  if (name == "delta_max") return {v, QStringLiteral("m/s²")};
-  return {v, QString::fromStdString(metricUnit(name))};
+  const std::string unit = metricUnit(name);
+  if (unit == "mm") return {v * 1e3, QStringLiteral("mm")};
+  if (unit == "mm^2") return {v * 1e6, QStringLiteral("mm²")};
+  if (unit == "m/s^2") return {v, QStringLiteral("m/s²")};
+  return {v, QString::fromStdString(unit)};
 }
 
 }  // namespace

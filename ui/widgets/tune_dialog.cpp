@@ -57,7 +57,7 @@ TuneDialog::TuneDialog(StudioDocument* doc, const QStringList& over, const QStri
   objective_->setObjectName("tune_objective");
   objective_->setToolTip(
       tr("A metric (cycle_time, area, d_max, d_lat_max, dxd_max, delta_max, "
-         "t_sat; SI units) or a weighted sum: 0.7*cycle_time+300*d_max"));
+         "t_sat, overshoot; SI units) or a weighted sum: 0.7*cycle_time+300*d_max"));
   form->addRow(tr("Objective"), objective_);
   constraints_ = new QLineEdit(QStringLiteral("no_divergence"), this);
   constraints_->setToolTip(
