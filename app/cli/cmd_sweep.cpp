@@ -33,7 +33,9 @@ struct MergeOpts {
 /// "K/N" with 0 <= K < N (N >= 1).
 void parseShard(const std::string& s, int& k, int& n) {
   const auto sl = s.find('/');
-  const ParamError bad("--shard", "K/N with 0 <= K < N (N <= 100000)", "\"" + shortText(s) + "\"");
+  const ParamError bad("--shard",
+                       "K/N with 0 <= K < N (N <= " + std::to_string(tune::kMaxShards) + ")",
+                       "\"" + shortText(s) + "\"");
   if (sl == std::string::npos) throw bad;
   try {
     std::size_t a = 0, b = 0;
@@ -43,7 +45,7 @@ void parseShard(const std::string& s, int& k, int& n) {
   } catch (const std::logic_error&) {
     throw bad;
   }
-  if (n < 1 || n > 100000 || k < 0 || k >= n) throw bad;
+  if (n < 1 || n > tune::kMaxShards || k < 0 || k >= n) throw bad;
 }
 
 /// A progress bar on stderr, redrawn in place: only when stderr is a terminal (a log file or
@@ -78,7 +80,8 @@ void printSummary(const tune::SweepResult& r, const std::string& out) {
   std::size_t diverged = 0;
   for (const tune::SweepRow& row : r.rows) diverged += row.result.metrics.diverged ? 1 : 0;
   os << ", " << r.rows.size() << " rows, " << diverged << " diverged, " << r.skipped
-     << " points left out (cross-field bounds)\n";
+     << " points left out (refused: a cross-field bound such as T2 < T1, the workspace, the run "
+        "length)\n";
   for (const std::string& w : r.skipped_why) os << "  left out: " << w << "\n";
   os << "wrote " << out << "\n";
 }

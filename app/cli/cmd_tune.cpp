@@ -232,7 +232,8 @@ const Registrar reg([](CLI::App& app, std::vector<std::pair<CLI::App*, Action*>>
                 "\"anti_windup.T1,anti_windup.T2\")")
       ->required();
   t->add_option("--objective", to.objective,
-                "a metric (d_max, area, d_lat_max, dxd_max, delta_max, cycle_time, t_sat; SI "
+                "a metric (d_max, area, d_lat_max, dxd_max, delta_max, cycle_time, t_sat, "
+                "overshoot; SI "
                 "units) or a weighted sum (0.7*cycle_time+300*d_max); minimized, worst case over "
                 "the scenarios")
       ->required();

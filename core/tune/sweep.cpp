@@ -245,7 +245,7 @@ SweepResult runSweep(const SweepSpec& s, const SweepCallbacks& cb, int threads) 
   const std::size_t nm = modes.size(), tasks = points.size() * nm;
   enum : unsigned char { kPending, kDone, kSkipped };
   std::vector<unsigned char> state(tasks, kPending);
-  std::vector<std::string> why(points.size());  // a skipped point's reason (mode 0 writes it)
+  std::vector<std::string> why(tasks);  // a skipped run's reason (each task writes its own)
   std::vector<SweepRow> rows(tasks);
 
   std::atomic<std::size_t> next{0};
@@ -288,7 +288,12 @@ SweepResult runSweep(const SweepSpec& s, const SweepCallbacks& cb, int threads) 
         // A cross-field bound (T2 < T1; the static bounds are the axes'), or a point that the
         // simulation refuses (the scenario leaves this robot's workspace): left out, counted.
         state[t] = kSkipped;
-        if (mi == 0) why[pi] = e.what();
+        why[t] = e.what();
+      } catch (const KinematicsError& e) {
+        // A robot the plant cannot assemble at this point (a rod length swept on the Bullet
+        // plant: rods aligned): the point is refused as the tuner refuses it, not the sweep.
+        state[t] = kSkipped;
+        why[t] = e.what();
       } catch (...) {
         const std::lock_guard<std::mutex> l(cbMutex);
         if (!failure) failure = std::current_exception();
@@ -315,16 +320,20 @@ SweepResult runSweep(const SweepSpec& s, const SweepCallbacks& cb, int threads) 
   res.cancelled = stop.load();
   for (std::size_t pi = 0; pi < points.size(); ++pi) {
     bool skipped = false;
+    std::string reason;
     for (std::size_t mi = 0; mi < nm; ++mi) {
       const std::size_t t = pi * nm + mi;
-      if (state[t] == kSkipped) skipped = true;
+      if (state[t] == kSkipped) {
+        if (!skipped && nm > 1) reason = std::string(name(modes[mi])) + ": ";
+        if (!skipped) reason += why[t];
+        skipped = true;
+      }
       if (state[t] == kDone) res.rows.push_back(std::move(rows[t]));
     }
     if (skipped) {
       ++res.skipped;
       if (res.skipped_why.size() < kMaxSkippedWhy)
-        res.skipped_why.push_back("point " + std::to_string(points[pi]) + ": " +
-                                  (why[pi].empty() ? std::string("refused") : why[pi]));
+        res.skipped_why.push_back("point " + std::to_string(points[pi]) + ": " + reason);
     }
   }
   return res;
@@ -622,8 +631,8 @@ void checkHead(const Reader& rd, SweepResult& r) {
   if (r.definition_hash.size() != 64 ||
       r.definition_hash.find_first_not_of("0123456789abcdef") != std::string::npos)
     rd.fail(0, "definition_hash", "64 hexadecimal digits", inQuotes(r.definition_hash));
-  if (r.shard_n < 1 || r.shard_k < 0 || r.shard_k >= r.shard_n)
-    rd.fail(0, "shard", "K/N with 0 <= K < N",
+  if (r.shard_n < 1 || r.shard_n > kMaxShards || r.shard_k < 0 || r.shard_k >= r.shard_n)
+    rd.fail(0, "shard", "K/N with 0 <= K < N <= " + std::to_string(kMaxShards),
             std::to_string(r.shard_k) + "/" + std::to_string(r.shard_n));
   if (r.paths.empty() || r.paths.size() > 2)
     rd.fail(0, "paths", "1 or 2 varied paths", std::to_string(r.paths.size()));
@@ -665,6 +674,9 @@ SweepResult readCsv(const Reader& rd, const std::string& text) {
     if (!l.empty() && l.back() == '\r') l.pop_back();
     if (l.empty()) continue;
     if (l[0] == '#') {
+      // The head's lines come before the column header: checkHead has judged them there.
+      if (!cols.empty())
+        rd.fail(line, "head", "\"# \" lines before the column header only", inQuotes(l));
       const std::string body = l.size() > 2 ? l.substr(2) : std::string();
       const auto sp = body.find(' ');
       const std::string key = body.substr(0, sp),
@@ -795,6 +807,13 @@ SweepResult readSweepFile(const std::string& path) {
 SweepResult mergeSweeps(const std::vector<SweepResult>& shards) {
   if (shards.empty()) throw ParamError("merge", "at least one shard", "none");
   const SweepResult& a = shards.front();
+  for (std::size_t i = 0; i < shards.size(); ++i) {
+    const SweepResult& s = shards[i];
+    if (s.shard_n < 1 || s.shard_n > kMaxShards || s.shard_k < 0 || s.shard_k >= s.shard_n)
+      throw ParamError("file " + std::to_string(i + 1) + " shard",
+                       "K/N with 0 <= K < N <= " + std::to_string(kMaxShards),
+                       std::to_string(s.shard_k) + "/" + std::to_string(s.shard_n));
+  }
   std::vector<int> seen(static_cast<std::size_t>(a.shard_n), -1);
   for (std::size_t i = 0; i < shards.size(); ++i) {
     const SweepResult& s = shards[i];

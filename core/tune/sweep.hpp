@@ -43,6 +43,8 @@ SweepAxis parseSweepAxis(const std::string& spec, const std::string& option = "-
 inline constexpr int kMaxAxisPoints = 1000;
 /// The most points of a grid (all axes), times the modes: refused beyond (ParamError "--vary").
 inline constexpr std::size_t kMaxSweepRuns = 1000000;
+/// The most shards a sweep is split into (`--shard K/N`, N <= kMaxShards; also when read).
+inline constexpr int kMaxShards = 100000;
 
 /// The harmonic-balance verdict of a set and mode (eq. 16, the describing function of eq. 15):
 /// whether a limit cycle is predicted, and the one that bounds the region of attraction (the

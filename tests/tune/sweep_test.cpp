@@ -238,4 +238,31 @@ TEST(Sweep, ReadRefusesOtherFiles) {
   EXPECT_THROW(readSweepFile("/dev/zero"), ParamError);  // not a regular file: bounded reader
 }
 
+TEST(Sweep, ReadRefusesAForgedShardHead) {
+  // A head line after the column header (it would escape the head's checks: "# shard 0/0"
+  // divided by zero, "7/2" wrote past the merge's table) and a shard count beyond the bound (a
+  // table of 2e9 entries) are refused as bad input, naming the field.
+  SweepSpec s = paperSpec("anti_windup.T2=0.005:0.15:3", 1);
+  const SweepResult r = runSweep(s, {}, 1);
+  const std::string csv = sweepCsv(r);
+  const fs::path f =
+      fs::temp_directory_path() / ("fivebar-sweep-forged-" + std::to_string(::getpid()));
+  const std::string c = f.string() + ".csv", j = f.string() + ".json";
+  for (const char* tail : {"# shard 0/0\n", "# shard 7/2\n", "# points 0\n"}) {
+    writeFileAtomic(c, csv + tail);
+    const ParamError e = errorOf([&] { readSweepFile(c); });
+    EXPECT_NE(std::string(e.field()).find("head"), std::string::npos) << e.what();
+  }
+  nlohmann::json big = sweepJson(r);
+  big["shard"] = {{"k", 0}, {"n", 2000000000}};
+  writeFileAtomic(j, big.dump());
+  const ParamError e = errorOf([&] { readSweepFile(j); });
+  EXPECT_NE(std::string(e.what()).find("shard"), std::string::npos) << e.what();
+  SweepResult forged = r;
+  forged.shard_n = 0;
+  EXPECT_THROW(mergeSweeps({forged}), ParamError);
+  fs::remove(c);
+  fs::remove(j);
+}
+
 }  // namespace

@@ -12,7 +12,9 @@ namespace fivebar::ui {
 namespace {
 
 bool nearlyEqual(double a, double b) {
-  if (!std::isfinite(a) || !std::isfinite(b)) return true;  // only finite values are compared
+  // Reached and not reached (a cycle time against NaN) differ; two NaN are the same outcome.
+  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+  if (!std::isfinite(a) || !std::isfinite(b)) return a == b;
   return std::abs(a - b) <= kFlatTolerance * std::max(std::abs(a), std::abs(b));
 }
 
