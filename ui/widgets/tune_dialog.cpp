@@ -210,6 +210,9 @@ bool TuneDialog::start(QString* error) {
         for (size_t k = 0; k < spec.over.size() && k < out->result.optimum.x.size(); ++k)
           setNumber(best, spec.over[k], out->result.optimum.x[k]);
         out->after = tune::evaluateSet(best, o);
+        // A Cancel during these two runs leaves their metrics partial: the tuning counts as
+        // cancelled then, and nothing is offered to apply.
+        if (cb.cancel && cb.cancel()) out->result.cancelled = true;
       }
     } catch (const std::exception& e) {
       out->error = QString::fromLocal8Bit(e.what());
