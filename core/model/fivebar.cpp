@@ -9,14 +9,8 @@
 namespace fivebar {
 namespace {
 
-inline double cross(const Vec2& a, const Vec2& b) {
-  return a.x() * b.y() - a.y() * b.x();
-}
 inline Vec2 perp(const Vec2& a) {
   return Vec2(-a.y(), a.x());
-}
-inline Vec2 unitE(int i) {
-  return i == 0 ? Vec2(1, 0) : Vec2(0, 1);
 }
 
 std::string fmtPose(const Vec2& v) {

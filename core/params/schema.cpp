@@ -205,7 +205,6 @@ Row<T> row(FieldSpec spec, std::function<bool(const T&)> written = {}) {
   return r;
 }
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 /// The shortest time constant or duration a field accepts: 1 us, the shortest controller.Ts.
 /// (A denormal T2 = 5e-324 would pass "> 0" and break the discretization later.)
 constexpr double kMinTimeConstant = 1e-6;
