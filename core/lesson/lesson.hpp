@@ -63,8 +63,9 @@ struct Exercise {
 
 /// One check: a claim (the expression, as written) evaluated by the engine at the step's set.
 /// Grammar (docs/lessons.md): `MODE diverges`, `MODE settles`, `MODE.METRIC OP EXPR` with OP one
-/// of < <= > >= and EXPR a number, `K * MODE.METRIC` or `MODE.METRIC`; `hb.VIEW.MODE.limit_cycle`
-/// and `not hb....`; `max_overload(MODE) in [LO, HI]`. MODE: linear, saturated, awcs, awca, ...
+/// of < <= > >= and EXPR a number, `K * MODE.METRIC` or `MODE.METRIC`; `hb.MODE.VIEW.limit_cycle`
+/// and `not hb....` (`hb.linear.full.limit_cycle`: mode, then view); `max_overload(MODE) in
+/// [LO, HI]`. MODE: linear, saturated, awcs, awca, ...
 /// METRIC: every name of metricNames() plus u_peak.
 struct Check {
   std::string expr;
