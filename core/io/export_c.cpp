@@ -25,10 +25,14 @@ std::string arrayInit(const std::vector<double>& c) {
   return s + "}";
 }
 
+/// An option's code macro: the prefix and the option's name in capitals.
+std::string codeMacro(std::string prefix, const std::string& option) {
+  for (char c : option) prefix += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return prefix;
+}
+
 std::string modeMacro(AwMode m) {
-  std::string s = "FIVEBAR_AW_";
-  for (char c : name(m)) s += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return s;
+  return codeMacro("FIVEBAR_AW_", name(m));
 }
 
 void define(std::ostringstream& o, const std::string& name, const std::string& value,
@@ -126,6 +130,11 @@ std::string cHeader(const ParamSet& p) {
        " *   then the torque of eq. (9) from v with the robot's model.\n"
        " * Or only the velocity loop: fivebar_aw_init(&aw, NULL); then every Ts\n"
        " *   k = fivebar_aw_step(&aw, e, a_ff, u_max, xd_ref, u, v);\n"
+       " * With the path-speed governor (docs/governor.md; the equations and the use stand before\n"
+       " * fivebar_gov_config): evaluate the nominal trajectory at tau = fivebar_gov_tau(&gov), "
+       "then\n"
+       " *   fivebar_gov_reference(&gov, x, xd, xdd, x_ref, xd_ref, xdd_ref);   (before the step)\n"
+       " *   fivebar_gov_update(&gov, u, u_max, fivebar_gov_error(x_ref, x));  (after it)\n"
        " */\n"
        "#ifndef FIVEBAR_CONTROLLER_H\n#define FIVEBAR_CONTROLLER_H\n\n"
        "#include <math.h>\n#include <stddef.h>\n\n"
@@ -147,6 +156,10 @@ std::string cHeader(const ParamSet& p) {
   define(o, "FIVEBAR_DISC_TUSTIN", "0", "s = (2/Ts)(1 - z^-1)/(1 + z^-1)");
   define(o, "FIVEBAR_DISC_BACKWARD_EULER", "1", "s = (1 - z^-1)/Ts");
   define(o, "FIVEBAR_FILTER_MAX_ORDER", "3", "K_A is third order");
+  // The codes are the methods' order in the name table (core/params/enums.hpp).
+  for (const GovernorMethod m : {GovernorMethod::Online, GovernorMethod::Lookahead})
+    define(o, codeMacro("FIVEBAR_GOV_", name(m)), std::to_string(static_cast<int>(m)),
+           "governor.method \"" + name(m) + "\"");
   o << "\n/* ---- continuous parameters ---- */\n";
   define(o, "FIVEBAR_D", lit(p.controller.D), "1      damping of the cascade, eq. (12)");
   define(o, "FIVEBAR_T_EL", lit(p.controller.T_el), "s      inverter delay, eq. (10)");
@@ -182,6 +195,18 @@ std::string cHeader(const ParamSet& p) {
       o, "FIVEBAR_K_SELECT",
       aw.k_select == KSelect::Dominant ? "FIVEBAR_K_SELECT_DOMINANT" : "FIVEBAR_K_SELECT_OVERLOAD",
       "anti_windup.k_select \"" + name(aw.k_select) + "\"");
+
+  const GovernorParams& g = p.governor;
+  o << "\n/* ---- the path-speed governor (docs/governor.md): fivebar_gov_* below ---- */\n";
+  define(o, "FIVEBAR_GOV_ENABLED", g.enabled ? "1" : "0", "governor.enabled");
+  define(o, "FIVEBAR_GOV_METHOD", codeMacro("FIVEBAR_GOV_", name(g.method)),
+         "governor.method \"" + name(g.method) + "\"");
+  define(o, "FIVEBAR_GOV_RESERVE", lit(g.reserve), "1      lookahead: share of u_max for feedback");
+  define(o, "FIVEBAR_GOV_SDDOT_MAX", lit(g.sddot_max), "1/s    |d sdot / dt| bound");
+  define(o, "FIVEBAR_GOV_SDOT_MIN", lit(g.sdot_min), "1      the slowest path speed");
+  define(o, "FIVEBAR_GOV_GAIN_SAT", lit(g.gain_sat), "1      online: per unit saturation depth");
+  define(o, "FIVEBAR_GOV_GAIN_ERR", lit(g.gain_err), "1/m    online: per m of position error");
+  define(o, "FIVEBAR_GOV_ERROR_FREE", lit(g.error_free), "m      online: error not counted");
 
   o << "\n/* ---- discrete filters at Ts: H(z) = (b[0] + b[1] z^-1 + ... + b[n] z^-n)/(a[0] + a[1] "
        "z^-1 + ...)\n"

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "core/control/anti_windup.hpp"
+#include "core/control/governor.hpp"
 #include "core/io/export.hpp"
 #include "core/params/param_json.hpp"
 #include "core/sim/simulator.hpp"
@@ -27,7 +28,14 @@ const char* const kCFlags = "-std=c99 -Wall -Wextra -Werror -pedantic";
 //   aw MODE GAMMA_REST K_SELECT N, then N lines e0 e1 a_ff0 a_ff1 u_max0 u_max1 xd_ref0 xd_ref1
 //   ctl MODE N, then N lines x_ref(2) xd_ref(2) xdd_ref(2) x(2) xd(2) u_max(2)
 //   cfg: the exported configuration
+//   grid D Ts: the governor's lookahead grid (count, h)
+//   gov METHOD MODE COUNT H N: the governed cascade (METHOD: the exported one's code). COUNT lines
+//   xd(2) xdd(2) motion of the path
+//     on the grid (lookahead; the profile is printed as one line "z ..."), then N lines
+//     x(2) xd(2) xdd(2) (the nominal reference at the governed tau) x(2) xd(2) u_max(2); per
+//     sample: tau x_ref(2) xd_ref(2) xdd_ref(2) sdot u(2) v(2) k
 const char* const kDriver = R"C(#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "fivebar_controller.h"
@@ -106,6 +114,64 @@ int main(void) {
       prTf(&pos.kpos[0].tf);
       printf(" %s %s %s %d\n", FIVEBAR_MODE_NAME, FIVEBAR_DISCRETIZATION, FIVEBAR_PARAMS_HASH,
              FIVEBAR_EXPORT_FORMAT_VERSION);
+    } else if (strcmp(cmd, "grid") == 0) {
+      double D, Ts, h = 0;
+      long count;
+      if (scanf("%lf %lf", &D, &Ts) != 2) return 2;
+      count = fivebar_gov_grid(D, Ts, &h);
+      printf("%ld", count);
+      pr(h);
+      printf("\n");
+    } else if (strcmp(cmd, "gov") == 0) {
+      int method, mode;
+      long count, n, j, k;
+      double h, um[2], *xd = NULL, *xdd = NULL, *z = NULL;
+      int* motion = NULL;
+      unsigned char* mask = NULL;
+      fivebar_gov_config gc;
+      fivebar_gov_state g;
+      fivebar_aw_config cfg;
+      fivebar_controller c;
+      if (scanf("%d %d %ld %lf %ld", &method, &mode, &count, &h, &n) != 5) return 2;
+      fivebar_gov_config_default(&gc); /* the exported set's governor */
+      if (gc.method != method) return 8;
+      if (count > 0) { /* the caller's buffers: the step itself allocates nothing */
+        xd = malloc(2 * (size_t)count * sizeof *xd);
+        xdd = malloc(2 * (size_t)count * sizeof *xdd);
+        z = malloc((size_t)count * sizeof *z);
+        motion = malloc((size_t)count * sizeof *motion);
+        mask = malloc((size_t)count);
+        if (!xd || !xdd || !z || !motion || !mask) return 5;
+        for (k = 0; k < count; ++k)
+          if (!rd(xd + 2 * k, 2) || !rd(xdd + 2 * k, 2) || scanf("%d", &motion[k]) != 1) return 3;
+        fivebar_u_max_static(um);
+        fivebar_gov_mark_overloaded(count, xdd, motion, um, mask);
+        if (fivebar_gov_profile(&gc, count, h, xd, xdd, mask, um, z) != 0) return 6;
+        printf("z");
+        for (k = 0; k < count; ++k) pr(z[k]);
+        printf("\n");
+      }
+      if (fivebar_gov_init(&g, &gc, z, count, h) != 0) return 7;
+      fivebar_aw_config_default(&cfg);
+      cfg.mode = mode;
+      fivebar_controller_init(&c, &cfg);
+      for (j = 0; j < n; ++j) {
+        double in[12], xr[2], vr[2], ar[2], u[2], v[2];
+        int kk;
+        if (!rd(in, 12)) return 3;
+        printf("%.17g", fivebar_gov_tau(&g));
+        fivebar_gov_reference(&g, in, in + 2, in + 4, xr, vr, ar);
+        kk = fivebar_controller_step(&c, xr, vr, ar, in + 6, in + 8, in + 10, u, v);
+        pr(xr[0]); pr(xr[1]); pr(vr[0]); pr(vr[1]); pr(ar[0]); pr(ar[1]); pr(g.sdot);
+        pr(u[0]); pr(u[1]); pr(v[0]); pr(v[1]);
+        printf(" %d\n", kk);
+        fivebar_gov_update(&g, u, in + 10, fivebar_gov_error(xr, in + 6));
+      }
+      free(xd);
+      free(xdd);
+      free(z);
+      free(motion);
+      free(mask);
     } else {
       return 4;
     }
@@ -598,6 +664,152 @@ TEST(ExportC, CascadeStepMatchesTheControllerInClosedLoop) {
     const Recording rec = record(p);
     // The trace's u, v, k are the controller's (position loop, velocity loop, anti-windup).
     expectMatch(drv.ctl(mode, rec.ctl), rec.out, std::string("closed loop ") + mode + " " + disc);
+  }
+}
+
+// The governed reference step (issue #15): severe at 2x, awca on the ideal plant (the trace holds
+// exactly what the controller measured), with lookahead and online. The C computes the profile
+// from the path sampled on its own grid and runs the governed cascade on the recorded
+// measurements, fed the nominal reference at the core's governed tau; its tau, x_ref, xd_ref,
+// xdd_ref, sdot, u, v and k (and the lookahead profile) are the core's, with exact equality.
+TEST(ExportC, GovernedReferenceMatchesTheCoreBitForBit) {
+  ASSERT_TRUE(test::haveCommand("cc"));
+  const fs::path root = test::scratchDir();
+  struct Case {
+    ScenarioKind scenario;
+    double speed;
+    GovernorMethod method;
+  };
+  // paper at 1x: its first motion stays inside the u_max box, so the profile leaves it free.
+  for (const auto& [scenario, speed, method] :
+       {Case{ScenarioKind::Severe, 2.0, GovernorMethod::Lookahead},
+        Case{ScenarioKind::Severe, 2.0, GovernorMethod::Online},
+        Case{ScenarioKind::Paper, 1.0, GovernorMethod::Lookahead}}) {
+    const std::string what =
+        name(scenario) + " at " + exactLiteral(speed) + "x, governor " + name(method);
+    ParamSet p;
+    p.scenario.builtin = scenario;
+    p.scenario.speed_factor = speed;
+    p.plant.type = PlantType::Ideal;
+    p.anti_windup.mode = AwMode::Awca;
+    p.governor.enabled = true;
+    p.governor.method = method;
+    // Away from the defaults, so that the exported macros are the ones that count.
+    // paper: a reserve large enough that the free first motion would be slowed if constrained.
+    p.governor.reserve = scenario == ScenarioKind::Paper ? 0.5 : 0.25;
+    p.governor.sddot_max = 15;
+    p.governor.sdot_min = 0.08;
+    p.governor.gain_sat = 5;
+    p.governor.gain_err = 1500;
+    p.governor.error_free = 2e-4;
+    const fs::path dir = root / (name(scenario) + "_" + name(method));
+    fs::create_directories(dir);
+    const CDriver drv(p, dir);
+    ASSERT_TRUE(drv.ok()) << drv.log();
+    Simulation sim(p);
+    sim.run();
+    ASSERT_FALSE(sim.diverged()) << sim.divergeReason();
+    const std::vector<Trace::Row>& rows = sim.trace().rows;
+    const Trajectory traj = Trajectory::fromScenario(p.scenario);
+    const double Ts = p.controller.Ts, D = traj.duration();
+    const Governor core(p.governor, traj, Vec2(p.saturation.u_max[0], p.saturation.u_max[1]), Ts);
+    std::ostringstream in;
+    in.precision(17);
+    // The path on the lookahead grid, as a controller samples its own trajectory.
+    const SpeedProfile& prof = core.profile();
+    const bool lookahead = method == GovernorMethod::Lookahead;
+    if (lookahead) {
+      std::istringstream g(drv.run("grid " + exactLiteral(D) + " " + exactLiteral(Ts) + "\n"));
+      long count = 0;
+      double h = 0;
+      g >> count >> h;
+      EXPECT_EQ(count, static_cast<long>(prof.z.size())) << "the grid's count";
+      EXPECT_EQ(h, prof.h) << "the grid's step";
+    }
+    const size_t count = lookahead ? prof.z.size() : 0;
+    in << "gov " << static_cast<int>(method) << " " << modeCode("awca") << " " << count << " "
+       << prof.h << " " << rows.size() << "\n";
+    std::size_t cursor = 0;
+    for (size_t k = 0; k < count; ++k) {
+      const Reference r = traj.eval(std::min(static_cast<double>(k) * prof.h, D), cursor);
+      const bool rest = traj.segments()[static_cast<size_t>(r.segment)].kind == SegmentType::Rest;
+      in << r.xd[0] << " " << r.xd[1] << " " << r.xdd[0] << " " << r.xdd[1] << " "
+         << (rest ? -1 : r.segment) << "\n";
+    }
+    // The core's governor replayed on the run's inputs: its tau and the nominal reference there.
+    Governor replay = core;
+    std::vector<double> tau(rows.size());
+    std::size_t c1 = 0, c2 = 0;
+    for (size_t n = 0; n < rows.size(); ++n) {
+      const Trace::Row& row = rows[n];
+      const double t = static_cast<double>(n) * Ts;
+      ASSERT_EQ(row[kT], t);
+      tau[n] = replay.tau(t);
+      const Reference nom = traj.eval(tau[n], c1);
+      const Reference gr = replay.reference(t, c2);
+      ASSERT_TRUE(gr.x == Vec2(row[kXref], row[kYref]) && gr.xd == Vec2(row[kVxRef], row[kVyRef]) &&
+                  gr.xdd == Vec2(row[kAxRef], row[kAyRef]))
+          << what << ": the replay does not reproduce the run at sample " << n;
+      const Vec2 x(row[kX], row[kY]), u(row[kUx], row[kUy]), um(row[kUmaxX], row[kUmaxY]);
+      for (const Vec2& v : {nom.x, nom.xd, nom.xdd, x, Vec2(row[kVx], row[kVy]), um})
+        in << v[0] << " " << v[1] << " ";
+      in << "\n";
+      replay.update(t, u, um, (x - gr.x).norm());
+    }
+    std::istringstream out(drv.run(in.str()));
+    if (scenario == ScenarioKind::Paper) {
+      // The free motion: part 0's motion keeps z = 1 (the mask's other branch is exercised).
+      const Trajectory::Segment& m0 = traj.partPath(0);
+      const auto k0 = static_cast<size_t>(std::ceil(m0.t0 / prof.h)),
+                 k1 = static_cast<size_t>(std::floor((m0.t0 + m0.T) / prof.h));
+      ASSERT_LT(k0, k1);
+      EXPECT_TRUE(std::all_of(prof.z.begin() + static_cast<long>(k0),
+                              prof.z.begin() + static_cast<long>(k1),
+                              [](double z) { return z == 1.0; }))
+          << what << ": the first motion is slowed";
+    }
+    if (lookahead) {
+      std::string tag;
+      out >> tag;
+      ASSERT_EQ(tag, "z");
+      size_t differ = 0, first = SIZE_MAX;
+      for (size_t k = 0; k < count; ++k) {
+        double z = -1;
+        out >> z;
+        if (z != prof.z[k] && differ++ == 0) first = k;
+      }
+      EXPECT_EQ(differ, 0u) << what << ": the C profile differs from the core's at " << differ
+                            << " of " << count << " points, first at " << first;
+    }
+    size_t differ = 0, first = SIZE_MAX, n = 0;
+    double sdot_low = 1;
+    for (; n < rows.size(); ++n) {
+      const Trace::Row& row = rows[n];
+      double tc = 0, sdot = 0, x[6], u[4];
+      int k = -2;
+      out >> tc;
+      for (double& v : x) out >> v;
+      out >> sdot;
+      for (double& v : u) out >> v;
+      out >> k;
+      if (!out) break;
+      const bool same = tc == tau[n] && x[0] == row[kXref] && x[1] == row[kYref] &&
+                        x[2] == row[kVxRef] && x[3] == row[kVyRef] && x[4] == row[kAxRef] &&
+                        x[5] == row[kAyRef] && sdot == row[kSdot] && u[0] == row[kUx] &&
+                        u[1] == row[kUy] && u[2] == row[kVxSat] && u[3] == row[kVySat] &&
+                        k == static_cast<int>(row[kK]);
+      if (!same && differ++ == 0) first = n;
+      sdot_low = std::min(sdot_low, sdot);
+    }
+    EXPECT_EQ(n, rows.size()) << what << ": the driver printed " << n << " samples";
+    EXPECT_EQ(differ, 0u) << what << ": " << differ << " of " << rows.size()
+                          << " samples differ from the core (exact equality), first at " << first;
+    // The case is governed: the path speed drops and tau falls behind t.
+    EXPECT_LT(sdot_low, scenario == ScenarioKind::Severe ? 0.8 : 1.0) << what;
+    EXPECT_TRUE(replay.lagging()) << what;
+    std::cout << "[ c export ] " << what << ": " << rows.size() << " samples"
+              << (lookahead ? ", profile of " + std::to_string(count) + " points" : "")
+              << ", lowest sdot " << sdot_low << ", " << differ << " differ\n";
   }
 }
 
