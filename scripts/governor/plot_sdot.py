@@ -4,12 +4,20 @@
 
     scripts/governor/plot_sdot.py OUT.svg TRACE.csv[:label] [TRACE.csv[:label] ...]
 
-Standard library only (no matplotlib). The input is bounded: at most 2e7 rows are read."""
+Two panels on a shared time axis: the positions (solid: the measured x, y; dashed: the governed
+reference x_ref, y_ref), and the path speed sdot below. Ticks at round values (steps 1, 2, 5
+times a power of ten); the legend stands above the plot, outside the curves' area; the curves of
+x and y are named at their end, right of the plot. Standard library only (no matplotlib). The
+input is bounded: at most 2e7 rows are read. The output is written atomically."""
 import csv
+import math
+import os
 import sys
 
 MAX_ROWS = 20_000_000
+MAX_POINTS = 1500  # polyline vertices per curve, about (the rows are thinned beyond that)
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"]
+FONT_TICK, FONT_LABEL, FONT_LEGEND = 13, 14, 13
 
 
 def read(path):
@@ -24,36 +32,107 @@ def read(path):
                 sys.exit(f"{path}: more than {MAX_ROWS} rows")
             for c in cols:
                 cols[c].append(float(row[c]))
+    if not cols["t"]:
+        sys.exit(f"{path}: no rows")
     return cols
 
 
-def polyline(ts, vs, t0, t1, v0, v1, box, color, width=1.5, dash=None, step=1):
-    x, y, w, h = box
-    pts = []
-    for i in range(0, len(ts), step):
-        px = x + (ts[i] - t0) / (t1 - t0) * w
-        py = y + h - (vs[i] - v0) / (v1 - v0) * h
-        pts.append(f"{px:.1f},{py:.1f}")
-    d = f' stroke-dasharray="{dash}"' if dash else ""
-    return (f'<polyline fill="none" stroke="{color}" stroke-width="{width}"{d} '
-            f'points="{" ".join(pts)}"/>')
+def nice_step(span, target):
+    """The step 1, 2 or 5 times a power of ten whose interval count over span is the nearest to
+    `target` (on a log scale)."""
+    raw = span / max(target, 1)
+    p = 10.0 ** math.floor(math.log10(raw))
+    return min((m * p for m in (1, 2, 5, 10)), key=lambda s: abs(math.log(s / raw)))
 
 
-def axes(box, t0, t1, v0, v1, ylabel, yticks):
-    x, y, w, h = box
-    out = [f'<rect x="{x}" y="{y}" width="{w}" height="{h}" fill="none" stroke="#444"/>']
-    for v in yticks:
-        py = y + h - (v - v0) / (v1 - v0) * h
-        out.append(f'<line x1="{x}" x2="{x + w}" y1="{py:.1f}" y2="{py:.1f}" stroke="#ddd"/>')
-        out.append(f'<text x="{x - 6}" y="{py + 4:.1f}" text-anchor="end" font-size="11">{v:g}</text>')
-    n = 10
-    for k in range(n + 1):
-        tv = t0 + (t1 - t0) * k / n
-        px = x + w * k / n
-        out.append(f'<line x1="{px:.1f}" x2="{px:.1f}" y1="{y}" y2="{y + h}" stroke="#eee"/>')
-        out.append(f'<text x="{px:.1f}" y="{y + h + 14}" text-anchor="middle" font-size="11">{tv:.2f}</text>')
-    out.append(f'<text x="{x - 44}" y="{y + h / 2}" font-size="12" transform="rotate(-90 {x - 44} {y + h / 2})" '
-               f'text-anchor="middle">{ylabel}</text>')
+def ticks(lo, hi, target):
+    """The round values within [lo, hi] and the number of decimals they need."""
+    step = nice_step(hi - lo, target)
+    k0, k1 = math.ceil(lo / step - 1e-9), math.floor(hi / step + 1e-9)
+    decimals = max(0, -math.floor(math.log10(step) + 1e-9))
+    return [k * step for k in range(k0, k1 + 1)], decimals
+
+
+def fmt(v, decimals):
+    s = f"{v:.{decimals}f}"
+    if float(s) == 0:
+        s = f"{0:.{decimals}f}"  # no "-0.0"
+    return s.replace("-", "\u2212")
+
+
+class Panel:
+    def __init__(self, x, y, w, h, t0, t1, v0, v1):
+        self.x, self.y, self.w, self.h = x, y, w, h
+        self.t0, self.t1, self.v0, self.v1 = t0, t1, v0, v1
+
+    def px(self, t):
+        return self.x + (t - self.t0) / (self.t1 - self.t0) * self.w
+
+    def py(self, v):
+        return self.y + self.h - (v - self.v0) / (self.v1 - self.v0) * self.h
+
+    def polyline(self, ts, vs, color, width, dash=None):
+        # Thinned to buckets of `step` rows, each drawn by its lowest and highest row (in their
+        # order), so that a fast oscillation shows as its envelope, not as an alias of it.
+        step = max(1, math.ceil(2 * len(ts) / MAX_POINTS))
+        idx = []
+        for b in range(0, len(ts), step):
+            rows = range(b, min(b + step, len(ts)))
+            lo, hi = min(rows, key=lambda i: vs[i]), max(rows, key=lambda i: vs[i])
+            idx += sorted({lo, hi})
+        idx = [0] + idx + [len(ts) - 1]
+        pts = " ".join(f"{self.px(ts[i]):.1f},{self.py(vs[i]):.1f}" for i in idx)
+        d = f' stroke-dasharray="{dash}"' if dash else ""
+        return (f'<polyline fill="none" stroke="{color}" stroke-width="{width}"{d} '
+                f'stroke-linejoin="round" points="{pts}"/>')
+
+    def frame(self, tticks, vticks, vdec, ylabel, tlabels=None):
+        out = []
+        for t in tticks[0]:
+            p = self.px(t)
+            out.append(f'<line x1="{p:.1f}" x2="{p:.1f}" y1="{self.y}" y2="{self.y + self.h}" '
+                       f'stroke="#e6e6e6"/>')
+        for v in vticks:
+            p = self.py(v)
+            out.append(f'<line x1="{self.x}" x2="{self.x + self.w}" y1="{p:.1f}" y2="{p:.1f}" '
+                       f'stroke="#e6e6e6"/>')
+            out.append(f'<line x1="{self.x - 5}" x2="{self.x}" y1="{p:.1f}" y2="{p:.1f}" '
+                       f'stroke="#444"/>')
+            out.append(f'<text x="{self.x - 8}" y="{p + FONT_TICK * 0.35:.1f}" text-anchor="end" '
+                       f'font-size="{FONT_TICK}">{fmt(v, vdec)}</text>')
+        for t in tticks[0]:
+            p = self.px(t)
+            out.append(f'<line x1="{p:.1f}" x2="{p:.1f}" y1="{self.y + self.h}" '
+                       f'y2="{self.y + self.h + 5}" stroke="#444"/>')
+            if tlabels:
+                out.append(f'<text x="{p:.1f}" y="{self.y + self.h + 8 + FONT_TICK}" '
+                           f'text-anchor="middle" font-size="{FONT_TICK}">'
+                           f'{fmt(t, tticks[1])}</text>')
+        out.append(f'<rect x="{self.x}" y="{self.y}" width="{self.w}" height="{self.h}" '
+                   f'fill="none" stroke="#444"/>')
+        lx, ly = self.x - 58, self.y + self.h / 2
+        out.append(f'<text x="{lx}" y="{ly}" font-size="{FONT_LABEL}" text-anchor="middle" '
+                   f'transform="rotate(-90 {lx} {ly})">{ylabel}</text>')
+        return out
+
+
+def legend(x, y, traces):
+    """One row above the plot: a swatch per trace, then the two line styles."""
+    out, cx = [], x
+    for i, (label, _) in enumerate(traces):
+        col = COLORS[i % len(COLORS)]
+        out.append(f'<line x1="{cx}" x2="{cx + 26}" y1="{y}" y2="{y}" stroke="{col}" '
+                   f'stroke-width="3"/>')
+        out.append(f'<text x="{cx + 32}" y="{y + FONT_LEGEND * 0.35:.1f}" '
+                   f'font-size="{FONT_LEGEND}">{label}</text>')
+        cx += 32 + 0.6 * FONT_LEGEND * len(label) + 22
+    for text, dash in (("measured x, y", None), ("governed reference x_ref, y_ref", "5 3")):
+        d = f' stroke-dasharray="{dash}"' if dash else ""
+        out.append(f'<line x1="{cx}" x2="{cx + 26}" y1="{y}" y2="{y}" stroke="#555" '
+                   f'stroke-width="1.6"{d}/>')
+        out.append(f'<text x="{cx + 32}" y="{y + FONT_LEGEND * 0.35:.1f}" '
+                   f'font-size="{FONT_LEGEND}">{text}</text>')
+        cx += 32 + 0.6 * FONT_LEGEND * len(text) + 22
     return out
 
 
@@ -65,33 +144,42 @@ def main():
     for arg in inputs:
         path, _, label = arg.partition(":")
         traces.append((label or path, read(path)))
-    t0 = 0.0
-    t1 = max(tr["t"][-1] for _, tr in traces)
-    W, H = 760, 520
-    top = (70, 40, 660, 230)
-    bot = (70, 330, 660, 140)
+    t0, t1 = 0.0, max(tr["t"][-1] for _, tr in traces)
     allp = [v for _, tr in traces for c in ("x", "y", "x_ref", "y_ref") for v in tr[c]]
-    p0, p1 = min(allp) - 0.01, max(allp) + 0.01
+    lo, hi = min(allp), max(allp)
+    pad = 0.05 * (hi - lo or 1.0)
+    p0, p1 = lo - pad, hi + pad
+    W, H = 900, 640
+    left, right = 96, 44
+    top = Panel(left, 64, W - left - right, 300, t0, t1, p0, p1)
+    bot = Panel(left, 392, W - left - right, 170, t0, t1, 0.0, 1.08)
+    tt = ticks(t0, t1, 8)
     svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" '
-           f'font-family="sans-serif">', f'<rect width="{W}" height="{H}" fill="white"/>']
-    pt = [round(p0 + (p1 - p0) * k / 4, 3) for k in range(5)]
-    svg += axes(top, t0, t1, p0, p1, "position (m)", pt)
-    svg += axes(bot, t0, t1, 0, 1.05, "sdot", [0, 0.25, 0.5, 0.75, 1])
-    for i, (label, tr) in enumerate(traces):
+           f'viewBox="0 0 {W} {H}" font-family="DejaVu Sans, Verdana, sans-serif" fill="#222">',
+           f'<rect width="{W}" height="{H}" fill="white"/>']
+    pt, pdec = ticks(p0, p1, 6)
+    st, sdec = ticks(0.0, 1.0, 5)
+    svg += top.frame(tt, pt, pdec, "position (m)")
+    svg += bot.frame(tt, st, sdec, "path speed \u1e61 (1)", tlabels=True)
+    for i, (_, tr) in enumerate(traces):
         col = COLORS[i % len(COLORS)]
-        step = max(1, len(tr["t"]) // 800)
-        for c, dash in (("x", None), ("y", None), ("x_ref", "4 3"), ("y_ref", "4 3")):
-            svg.append(polyline(tr["t"], tr[c], t0, t1, p0, p1, top, col, 1.2, dash, step))
-        svg.append(polyline(tr["t"], tr["sdot"], t0, t1, 0, 1.05, bot, col, 1.8, None, step))
-        svg.append(f'<text x="{top[0] + 10}" y="{top[1] + 16 + 16 * i}" font-size="12" fill="{col}">'
-                   f'{label} (solid: x, y; dashed: x_ref, y_ref)</text>')
-    svg.append(f'<text x="{bot[0] + bot[2] / 2}" y="{bot[1] + bot[3] + 32}" text-anchor="middle" '
-               f'font-size="12">t (s)</text>')
+        for c, dash in (("x", None), ("y", None), ("x_ref", "5 3"), ("y_ref", "5 3")):
+            svg.append(top.polyline(tr["t"], tr[c], col, 1.4, dash))
+        svg.append(bot.polyline(tr["t"], tr["sdot"], col, 1.8))
+    # x and y named at the end of the longest trace, right of the plot area.
+    longest = max((tr for _, tr in traces), key=lambda tr: tr["t"][-1])
+    for c in ("x", "y"):
+        py = top.py(longest[c][-1])
+        svg.append(f'<text x="{top.x + top.w + 8}" y="{py + FONT_LABEL * 0.35:.1f}" '
+                   f'font-size="{FONT_LABEL}" font-style="italic">{c}</text>')
+    svg += legend(left, 34, traces)
+    svg.append(f'<text x="{bot.x + bot.w / 2}" y="{bot.y + bot.h + 48}" text-anchor="middle" '
+               f'font-size="{FONT_LABEL}">time t (s)</text>')
     svg.append("</svg>")
-    with open(out_path + ".tmp", "w") as f:
+    tmp = f"{out_path}.tmp{os.getpid()}"
+    with open(tmp, "w") as f:
         f.write("\n".join(svg) + "\n")
-    import os
-    os.replace(out_path + ".tmp", out_path)
+    os.replace(tmp, out_path)
 
 
 if __name__ == "__main__":
