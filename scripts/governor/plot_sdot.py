@@ -116,24 +116,25 @@ class Panel:
         return out
 
 
-def legend(x, y, traces):
-    """One row above the plot: a swatch per trace, then the two line styles."""
-    out, cx = [], x
-    for i, (label, _) in enumerate(traces):
-        col = COLORS[i % len(COLORS)]
-        out.append(f'<line x1="{cx}" x2="{cx + 26}" y1="{y}" y2="{y}" stroke="{col}" '
-                   f'stroke-width="3"/>')
-        out.append(f'<text x="{cx + 32}" y="{y + FONT_LEGEND * 0.35:.1f}" '
-                   f'font-size="{FONT_LEGEND}">{label}</text>')
-        cx += 32 + 0.6 * FONT_LEGEND * len(label) + 22
-    for text, dash in (("measured x, y", None), ("governed reference x_ref, y_ref", "5 3")):
+def legend(x, y, right, traces):
+    """Rows above the plot: a swatch per trace, then the two line styles; an item that would
+    pass `right` starts a new row. Returns the SVG elements and the number of rows."""
+    items = [(label, COLORS[i % len(COLORS)], 3, None) for i, (label, _) in enumerate(traces)]
+    items += [("measured x, y", "#555", 1.6, None),
+              ("governed reference x_ref, y_ref", "#555", 1.6, "5 3")]
+    out, cx, row = [], x, 0
+    for text, col, width, dash in items:
+        w = 32 + 0.6 * FONT_LEGEND * len(text)
+        if cx > x and cx + w > right:
+            cx, row = x, row + 1
+        ly = y + row * (FONT_LEGEND + 8)
         d = f' stroke-dasharray="{dash}"' if dash else ""
-        out.append(f'<line x1="{cx}" x2="{cx + 26}" y1="{y}" y2="{y}" stroke="#555" '
-                   f'stroke-width="1.6"{d}/>')
-        out.append(f'<text x="{cx + 32}" y="{y + FONT_LEGEND * 0.35:.1f}" '
+        out.append(f'<line x1="{cx}" x2="{cx + 26}" y1="{ly}" y2="{ly}" stroke="{col}" '
+                   f'stroke-width="{width}"{d}/>')
+        out.append(f'<text x="{cx + 32}" y="{ly + FONT_LEGEND * 0.35:.1f}" '
                    f'font-size="{FONT_LEGEND}">{text}</text>')
-        cx += 32 + 0.6 * FONT_LEGEND * len(text) + 22
-    return out
+        cx += w + 22
+    return out, row + 1
 
 
 def main():
@@ -149,10 +150,12 @@ def main():
     lo, hi = min(allp), max(allp)
     pad = 0.05 * (hi - lo or 1.0)
     p0, p1 = lo - pad, hi + pad
-    W, H = 900, 640
-    left, right = 96, 44
-    top = Panel(left, 64, W - left - right, 300, t0, t1, p0, p1)
-    bot = Panel(left, 392, W - left - right, 170, t0, t1, 0.0, 1.08)
+    W, left, right = 900, 96, 44
+    leg, rows = legend(left, 34, W - right, traces)
+    y0 = 64 + (rows - 1) * (FONT_LEGEND + 8)
+    H = y0 + 576
+    top = Panel(left, y0, W - left - right, 300, t0, t1, p0, p1)
+    bot = Panel(left, y0 + 328, W - left - right, 170, t0, t1, 0.0, 1.08)
     tt = ticks(t0, t1, 8)
     svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" '
            f'viewBox="0 0 {W} {H}" font-family="DejaVu Sans, Verdana, sans-serif" fill="#222">',
@@ -172,7 +175,7 @@ def main():
         py = top.py(longest[c][-1])
         svg.append(f'<text x="{top.x + top.w + 8}" y="{py + FONT_LABEL * 0.35:.1f}" '
                    f'font-size="{FONT_LABEL}" font-style="italic">{c}</text>')
-    svg += legend(left, 34, traces)
+    svg += leg
     svg.append(f'<text x="{bot.x + bot.w / 2}" y="{bot.y + bot.h + 48}" text-anchor="middle" '
                f'font-size="{FONT_LABEL}">time t (s)</text>')
     svg.append("</svg>")
