@@ -122,6 +122,18 @@ int main(void) {
       printf("%ld", count);
       pr(h);
       printf("\n");
+    } else if (strcmp(cmd, "govbad") == 0) {
+      /* bad arguments are refused, not run: grid counts, then the init and profile codes */
+      fivebar_gov_config gc;
+      fivebar_gov_state g;
+      double h = 0, z[2] = {0, 0}, xd[4] = {0, 0, 0, 0};
+      fivebar_gov_config_default(&gc);
+      gc.method = FIVEBAR_GOV_LOOKAHEAD;
+      printf("%ld %ld %ld %ld", fivebar_gov_grid(-1.0, 2.5e-4, &h), fivebar_gov_grid(1.0, 0.0, &h),
+             fivebar_gov_grid(sqrt(-1.0), 2.5e-4, &h), fivebar_gov_grid(0.0, 2.5e-4, &h));
+      printf(" %d %d", fivebar_gov_init(&g, &gc, NULL, 0, 0.0), fivebar_gov_init(&g, &gc, z, 2, 0.0));
+      printf(" %d %d\n", fivebar_gov_profile(&gc, 0, 1e-3, xd, xd, NULL, xd, z),
+             fivebar_gov_profile(&gc, 2, -1.0, xd, xd, NULL, xd, z));
     } else if (strcmp(cmd, "gov") == 0) {
       int method, mode;
       long count, n, j, k;
@@ -811,6 +823,15 @@ TEST(ExportC, GovernedReferenceMatchesTheCoreBitForBit) {
               << (lookahead ? ", profile of " + std::to_string(count) + " points" : "")
               << ", lowest sdot " << sdot_low << ", " << differ << " differ\n";
   }
+}
+
+TEST(ExportC, GovernedStepRefusesBadArguments) {
+  ASSERT_TRUE(test::haveCommand("cc"));
+  const CDriver drv(ParamSet{}, test::scratchDir());
+  ASSERT_TRUE(drv.ok()) << drv.log();
+  // grid: a negative, NaN duration or a zero Ts give no grid; D = 0 a single point. init:
+  // lookahead without a profile or with h = 0 is refused; profile: no points, a negative h.
+  EXPECT_EQ(drv.run("govbad\n"), "0 0 0 1 -1 -1 -1 -1\n");
 }
 
 }  // namespace
