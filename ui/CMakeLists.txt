@@ -9,3 +9,6 @@ if(FIVEBAR_UI_SOURCES)
   target_link_libraries(fivebar_ui PUBLIC fivebar_core Qt6::Widgets Qt6::PrintSupport Qt6::Svg
     Qt6::Network Qt6::Concurrent QCustomPlotQt6::QCustomPlotQt6 PRIVATE fivebar_warnings)
 endif()
+# The version and application id the studio announces (the top CMakeLists.txt), on one file only.
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/studio_app.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  FIVEBAR_VERSION="${PROJECT_VERSION}" FIVEBAR_APP_ID="${FIVEBAR_APP_ID}")

@@ -59,7 +59,10 @@ void initStudioApplication() {
   QCoreApplication::setOrganizationName("FIVEBAR");
   QCoreApplication::setOrganizationDomain("fivebar.example");
   QCoreApplication::setApplicationName("FIVEBAR Anti-Windup Studio");
-  QCoreApplication::setApplicationVersion("0.1.0");
+  QCoreApplication::setApplicationVersion(FIVEBAR_VERSION);  // the project's (CMakeLists.txt)
+  // The application id of the installed desktop entry and AppStream metainfo (resources/desktop):
+  // lets the window system tie the window to the entry and its icon.
+  QGuiApplication::setDesktopFileName(QStringLiteral(FIVEBAR_APP_ID));
   if (auto* app = qobject_cast<QApplication*>(QCoreApplication::instance())) {
     if (QStyle* fusion = QStyleFactory::create("Fusion")) app->setStyle(fusion);
     app->setWindowIcon(QIcon(":/icons/fivebar-studio.svg"));

@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "fivebar: simulate, compare, analyze and export anti-windup control of the FIVEBAR "
       "parallel robot (Wobbe, Nguyen, Schumacher)"};
+  app.set_version_flag("--version", "fivebar " FIVEBAR_VERSION, "Print the version and exit");
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, cli::Action*>> actions;
   for (auto& reg : cli::Registry::all()) reg(app, actions);
@@ -80,6 +81,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);

@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
   using namespace fivebar::controller;
   checkStdoutAtExit("fivebar-controller");  // stdout that cannot be written: exit 1, the reason
   CLI::App app{"fivebar-controller: the real-time FIVEBAR controller behind the link protocol"};
+  app.get_formatter()->column_width(32);  // "--plant TEXT:{model,bullet}" and its text apart
+  app.set_version_flag("--version", "fivebar-controller " FIVEBAR_VERSION,
+                       "Print the version and exit");
   std::string plant = "model", paramsFile, envelopeFile, listen = "127.0.0.1", secretFile;
   std::string robotId = "fivebar-sim-01";
   int port = link::kDefaultPort, priority = 80;
