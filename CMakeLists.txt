@@ -21,6 +21,10 @@ include(Sanitizers)
 include(Dependencies)
 include(EmbedFile)
 
+# The studio's application id: the desktop entry, the AppStream metainfo and the icon are named
+# after it, and the studio announces it (QGuiApplication::setDesktopFileName).
+set(FIVEBAR_APP_ID io.github.fivebar.Studio)
+
 enable_testing()
 add_subdirectory(core)
 if(NOT FIVEBAR_CORE_ONLY)
@@ -31,3 +35,4 @@ add_subdirectory(tests)
 if(FIVEBAR_BENCH)
   add_subdirectory(bench)
 endif()
+include(Install)

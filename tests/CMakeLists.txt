@@ -72,6 +72,16 @@ set_tests_properties(CoreLayering PROPERTIES LABELS "layers")
 # The code follows .clang-format (tests/format; scripts/format rewrites it).
 add_test(NAME Formatting COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(Formatting PROPERTIES LABELS "format")
+# `cmake --install` into a temporary prefix, the installed programs started away from the trees
+# (tests/install, cmake/Install.cmake). It builds nothing: the build must be complete.
+if(TARGET fivebar-studio)
+  set(_has_studio ON)
+else()
+  set(_has_studio OFF)
+endif()
+add_test(NAME Install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh
+  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${_has_studio} ${FIVEBAR_APP_ID})
+set_tests_properties(Install PROPERTIES LABELS "install" TIMEOUT 120)
 # The sweeps of issue #18 (core/tune/sweep.hpp and `fivebar sweep`): test_tune_sweep, from
 # tests/tune/sweep*.cpp (the tuner's tests in tests/tune are a binary of their own).
 file(GLOB _tune_sweep_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tune/sweep*.cpp)
