@@ -14,6 +14,8 @@ option(FIVEBAR_CORE_ONLY "Build only the Qt-free core, its tests and the command
 option(FIVEBAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FIVEBAR_BENCH "Build the fivebar-bench Google Benchmark executable" ON)
 option(FIVEBAR_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(FIVEBAR_INSTALL_DATA
+  "Install the desktop entry, icons, man pages, presets, lessons (cmake/Install.cmake)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Warnings)

@@ -16,6 +16,7 @@
 #
 # The generated pieces (PNG icons, presets, man pages) are built by the target fivebar_install_data,
 # part of ALL, in ${PROJECT_BINARY_DIR}/install-data; nothing generated lands in the repository.
+# -DFIVEBAR_INSTALL_DATA=OFF installs the programs alone and needs none of the tools below.
 include(GNUInstallDirs)
 # The documentation under the package's name (Debian: /usr/share/doc/<package>).
 set(_docdir ${CMAKE_INSTALL_DATADIR}/doc/fivebar-studio)
@@ -23,6 +24,15 @@ set(_docdir ${CMAKE_INSTALL_DATADIR}/doc/fivebar-studio)
 set(_data ${PROJECT_BINARY_DIR}/install-data)
 set(_gen ${PROJECT_SOURCE_DIR}/cmake/GenerateInstallData.cmake)
 set(_share ${CMAKE_INSTALL_DATADIR}/fivebar)
+
+set(_programs fivebar fivebar-controller)
+if(TARGET fivebar-studio)
+  list(APPEND _programs fivebar-studio)
+endif()
+install(TARGETS ${_programs} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(NOT FIVEBAR_INSTALL_DATA)
+  return()  # a build for tests only (scripts/fuzz): the programs alone
+endif()
 
 # Build-time tools, all Debian packages (scripts/setup).
 foreach(_tool RSVG_CONVERT:rsvg-convert:librsvg2-bin HELP2MAN:help2man:help2man GZIP:gzip:gzip)
@@ -32,15 +42,10 @@ foreach(_tool RSVG_CONVERT:rsvg-convert:librsvg2-bin HELP2MAN:help2man:help2man 
   list(GET _t 2 _pkg)
   find_program(FIVEBAR_${_var} ${_exe})
   if(NOT FIVEBAR_${_var})
-    message(FATAL_ERROR "${_exe} not found: install the Debian package ${_pkg} (scripts/setup)")
+    message(FATAL_ERROR "${_exe} not found: install the Debian package ${_pkg} (scripts/setup), "
+                        "or configure with -DFIVEBAR_INSTALL_DATA=OFF")
   endif()
 endforeach()
-
-set(_programs fivebar fivebar-controller)
-if(TARGET fivebar-studio)
-  list(APPEND _programs fivebar-studio)
-endif()
-install(TARGETS ${_programs} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Icons: the SVG as it is, PNGs rendered from it.
 set(_svg ${PROJECT_SOURCE_DIR}/resources/icons/fivebar-studio.svg)
@@ -122,12 +127,13 @@ set(CPACK_PACKAGE_VENDOR "FIVEBAR maintainers")
 set(CPACK_PACKAGE_CONTACT "FIVEBAR maintainers <maintainers@fivebar.example>")
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "anti-windup tuning studio for the FIVEBAR parallel robot")
-set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "anti-windup tuning studio for the FIVEBAR parallel robot
- A Qt desktop application, a command line tool (fivebar) and a controller process
- (fivebar-controller) for anti-windup control of the FIVEBAR planar parallel robot,
- after Wobbe, Nguyen and Schumacher: the robot model, the cascade with exact feedback
- linearization, general and multi-axis anti-windup, Nyquist analysis with the describing
- function, the paper's benchmarks, and exports for a real controller.")
+# The summary is the Description's first line; CPack indents the rest.
+set(CPACK_PACKAGE_DESCRIPTION "A Qt desktop application, a command line tool (fivebar) and a
+controller process (fivebar-controller) for anti-windup control of the FIVEBAR
+planar parallel robot, after Wobbe, Nguyen and Schumacher: the robot model, the
+cascade with exact feedback linearization, general and multi-axis anti-windup,
+Nyquist analysis with the describing function, the paper's benchmarks, and
+exports for a real controller.")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_GENERATOR DEB)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)

@@ -79,9 +79,11 @@ if(TARGET fivebar-studio)
 else()
   set(_has_studio OFF)
 endif()
-add_test(NAME Install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh
-  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${_has_studio} ${FIVEBAR_APP_ID})
-set_tests_properties(Install PROPERTIES LABELS "install" TIMEOUT 120)
+if(FIVEBAR_INSTALL_DATA)
+  add_test(NAME Install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh
+    ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${_has_studio} ${FIVEBAR_APP_ID})
+  set_tests_properties(Install PROPERTIES LABELS "install" TIMEOUT 120)
+endif()
 # The sweeps of issue #18 (core/tune/sweep.hpp and `fivebar sweep`): test_tune_sweep, from
 # tests/tune/sweep*.cpp (the tuner's tests in tests/tune are a binary of their own).
 file(GLOB _tune_sweep_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tune/sweep*.cpp)
