@@ -14,12 +14,18 @@ option(FIVEBAR_CORE_ONLY "Build only the Qt-free core, its tests and the command
 option(FIVEBAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FIVEBAR_BENCH "Build the fivebar-bench Google Benchmark executable" ON)
 option(FIVEBAR_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(FIVEBAR_INSTALL_DATA
+  "Install the desktop entry, icons, man pages, presets, lessons (cmake/Install.cmake)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Warnings)
 include(Sanitizers)
 include(Dependencies)
 include(EmbedFile)
+
+# The studio's application id: the desktop entry, the AppStream metainfo and the icon are named
+# after it, and the studio announces it (QGuiApplication::setDesktopFileName).
+set(FIVEBAR_APP_ID io.github.fivebar.Studio)
 
 enable_testing()
 add_subdirectory(core)
@@ -31,3 +37,4 @@ add_subdirectory(tests)
 if(FIVEBAR_BENCH)
   add_subdirectory(bench)
 endif()
+include(Install)
