@@ -12,6 +12,7 @@
 // or removed.
 
 #include <atomic>
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
@@ -91,6 +92,11 @@ struct Lesson {
   std::vector<Step> steps;
 };
 
+/// The largest lesson file read (checked before parsing): 1 MiB.
+inline constexpr std::size_t kMaxLessonBytes = std::size_t{1} << 20;
+/// The most steps of a lesson, and checks of a step (a lesson's checks are engine time).
+inline constexpr std::size_t kMaxLessonSteps = 64, kMaxStepChecks = 32;
+
 /// Parses and validates a lesson file's text (JSON; bounded before parsing). Throws ParamError
 /// naming the step and field ("steps[2].params.anti_windup.T2"), the bound and the value, for an
 /// unknown field, a bad parameter path, a value out of its schema bounds, an unknown plot, mode
@@ -116,6 +122,7 @@ struct CheckResult {
   std::string expr;
   bool passed = false;
   std::string reason;  ///< what the engine found ("awca.d_lat_max = 3.1e-06 m, bound 1.2e-05 m")
+  bool cancelled = false;  ///< the runs were cancelled before the check could be decided
 };
 
 /// Evaluates every check of step step_index at applyStep(base, lesson, step_index) (runs the needed

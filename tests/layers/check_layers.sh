@@ -19,9 +19,10 @@ declare -A below=(
   [sim]="sim control params model common"
   [io]="io sim analysis control params model common"
   [tune]="tune io sim analysis control params model common"
+  [lesson]="lesson tune io sim analysis control params model common"
   [link]="link common"
 )
-layers=(common model params control analysis sim io tune link)
+layers=(common model params control analysis sim io tune lesson link)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0 checked=0
