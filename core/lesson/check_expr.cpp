@@ -52,6 +52,12 @@ const std::vector<std::string>& marginNames() {
   return n;
 }
 
+const std::vector<std::string>& normNames() {
+  static const std::vector<std::string> n{"Hdelta_L1", "Hdelta_Hinf", "Lv_feedthrough",
+                                          "eq21_factor"};
+  return n;
+}
+
 namespace {
 
 /// A recursive-descent reader over the expression's characters.
@@ -236,6 +242,13 @@ ParsedCheck parseCheck(const std::string& expr, const std::string& field) {
     c.view = r.oneOf(marginLoops(), "a loop");
     r.expect('.');
     c.quantity = r.oneOf(marginNames(), "a margin");
+    c.op = r.op();
+    c.number = r.number();
+  } else if (head == "norms") {
+    r.ident();
+    r.expect('.');
+    c.kind = ParsedCheck::Kind::Norm;
+    c.quantity = r.oneOf(normNames(), "a norm");
     c.op = r.op();
     c.number = r.number();
   } else if (head == "max_overload") {

@@ -9,6 +9,7 @@
 //            | "max_overload" "(" MODE ")" "in" "[" NUMBER "," NUMBER "]"
 //            | "hb" "." MODE "." VIEW "." HBVALUE OP NUMBER
 //            | "margins" "." LOOP "." MARGIN OP NUMBER
+//            | "norms" "." NORM OP NUMBER
 //   rhs     := NUMBER [UNIT] | NUMBER "*" MODE "." METRIC | MODE "." METRIC
 //   OP      := "<" | "<=" | ">" | ">="
 //
@@ -20,6 +21,7 @@
 // -L_v); a value that does not exist (no limit cycle: no uhat_rel) fails the check. LOOP:
 // velocity | position | cascade_u (the nominal loops of `fivebar analyze`); MARGIN:
 // phase_margin_deg | gain_margin_db | gain_reduction_margin_db | w_c | w_180 | w_180_low.
+// NORM: Hdelta_L1 (eq. 17, s), Hdelta_Hinf (s), Lv_feedthrough (1 - T2/T1), eq21_factor (s).
 
 #include <optional>
 #include <string>
@@ -35,7 +37,7 @@ struct MetricRef {
 };
 
 struct ParsedCheck {
-  enum class Kind { Diverges, Settles, Compare, LimitCycle, MaxOverloadIn, HbValue, Margin };
+  enum class Kind { Diverges, Settles, Compare, LimitCycle, MaxOverloadIn, HbValue, Margin, Norm };
   Kind kind = Kind::Diverges;
   bool negated = false;
   AwMode mode = AwMode::Awca;    ///< Diverges, Settles, LimitCycle, MaxOverloadIn
@@ -56,6 +58,7 @@ ParsedCheck parseCheck(const std::string& expr, const std::string& field);
 const std::vector<std::string>& hbValueNames();
 const std::vector<std::string>& marginLoops();
 const std::vector<std::string>& marginNames();
+const std::vector<std::string>& normNames();
 
 /// Every mode the check needs a run of (Diverges, Settles, Compare).
 std::vector<AwMode> runModesOf(const ParsedCheck& c);

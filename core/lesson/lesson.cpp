@@ -340,6 +340,13 @@ double marginValue(const analysis::LoopMargins& m, const std::string& q) {
   return m.w_180_low;
 }
 
+double normValue(const analysis::Norms& n, const std::string& q) {
+  if (q == "Hdelta_L1") return n.Hdelta_L1;
+  if (q == "Hdelta_Hinf") return n.Hdelta_Hinf;
+  if (q == "Lv_feedthrough") return n.Lv_feedthrough;
+  return n.eq21_factor;
+}
+
 }  // namespace
 
 const std::vector<std::string>& plotIds() {
@@ -509,7 +516,8 @@ std::vector<CheckResult> evaluateChecks(const ParamSet& base, const Lesson& less
     if (c.kind == ParsedCheck::Kind::LimitCycle || c.kind == ParsedCheck::Kind::HbValue)
       hbModes.insert(c.mode);
     needAnalysis = needAnalysis || c.kind == ParsedCheck::Kind::LimitCycle ||
-                   c.kind == ParsedCheck::Kind::HbValue || c.kind == ParsedCheck::Kind::Margin;
+                   c.kind == ParsedCheck::Kind::HbValue || c.kind == ParsedCheck::Kind::Margin ||
+                   c.kind == ParsedCheck::Kind::Norm;
   }
   bool stopped = false;
   const auto isCancelled = [&] { return stopped || (cancel && (stopped = cancel())); };
@@ -634,7 +642,8 @@ std::vector<CheckResult> evaluateChecks(const ParamSet& base, const Lesson& less
         break;
       }
       case ParsedCheck::Kind::HbValue:
-      case ParsedCheck::Kind::Margin: {
+      case ParsedCheck::Kind::Margin:
+      case ParsedCheck::Kind::Norm: {
         double value = std::numeric_limits<double>::quiet_NaN();
         std::string what;
         if (c.kind == ParsedCheck::Kind::HbValue) {
@@ -646,6 +655,9 @@ std::vector<CheckResult> evaluateChecks(const ParamSet& base, const Lesson& less
             if (c.quantity == "margin") value = v->margin;
             if (c.quantity == "min_re") value = v->min_re;
           }
+        } else if (c.kind == ParsedCheck::Kind::Norm) {
+          what = "norms." + c.quantity;
+          value = normValue(an.norms, c.quantity);
         } else {
           what = "margins." + c.view + "." + c.quantity;
           const analysis::LoopMargins& lm = c.view == "velocity"   ? an.velocity
