@@ -86,3 +86,24 @@ if(_tune_sweep_src AND TARGET fivebar)
   add_dependencies(test_tune_sweep fivebar)
   gtest_discover_tests(test_tune_sweep DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "tune")
 endif()
+# The lessons of issue #16 (core/lesson and `fivebar lesson`): test_lesson, label lesson; and
+# `fivebar lesson check ID` for every built-in lesson, so that no lesson's story can drift from
+# the engine unnoticed (LessonCheck.<id>).
+if(TARGET fivebar AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lesson/lesson_test.cpp)
+  file(GLOB _lesson_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lesson/*.cpp)
+  add_executable(test_lesson ${_lesson_src})
+  target_link_libraries(test_lesson PRIVATE fivebar_core GTest::gtest GTest::gtest_main
+    fivebar_warnings)
+  target_compile_definitions(test_lesson PRIVATE
+    FIVEBAR_CLI="$<TARGET_FILE:fivebar>"
+    FIVEBAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FIVEBAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(test_lesson fivebar)
+  gtest_discover_tests(test_lesson DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "lesson")
+  file(GLOB _lesson_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/resources/lessons/*.json)
+  foreach(_lesson ${_lesson_files})
+    get_filename_component(_lesson_id ${_lesson} NAME_WE)
+    add_test(NAME LessonCheck.${_lesson_id} COMMAND fivebar lesson check ${_lesson_id})
+    set_tests_properties(LessonCheck.${_lesson_id} PROPERTIES LABELS "lesson" TIMEOUT 120)
+  endforeach()
+endif()
