@@ -15,6 +15,20 @@ function(fivebar_area_test area)
     PROPERTIES LABELS "${area}" ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 endfunction()
 
+# A test binary that also runs the command line tool: fivebar_cli_test(NAME LABEL SOURCES...),
+# FIVEBAR_CLI naming the built fivebar.
+function(fivebar_cli_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE fivebar_core GTest::gtest GTest::gtest_main
+    fivebar_warnings)
+  target_compile_definitions(${name} PRIVATE
+    FIVEBAR_CLI="$<TARGET_FILE:fivebar>"
+    FIVEBAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FIVEBAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(${name} fivebar)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${label}")
+endfunction()
+
 foreach(area model params control analysis sim io link)
   fivebar_area_test(${area} fivebar_core)
 endforeach()
@@ -38,15 +52,7 @@ endif()
 # The tuner of issue #18 (core/tune/optimizer.hpp and `fivebar tune`): a binary of its own,
 # label tune.
 if(TARGET fivebar AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tune/optimizer_test.cpp)
-  add_executable(test_tune_optimizer ${CMAKE_CURRENT_SOURCE_DIR}/tune/optimizer_test.cpp)
-  target_link_libraries(test_tune_optimizer PRIVATE fivebar_core GTest::gtest GTest::gtest_main
-    fivebar_warnings)
-  target_compile_definitions(test_tune_optimizer PRIVATE
-    FIVEBAR_CLI="$<TARGET_FILE:fivebar>"
-    FIVEBAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    FIVEBAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  add_dependencies(test_tune_optimizer fivebar)
-  gtest_discover_tests(test_tune_optimizer DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "tune")
+  fivebar_cli_test(test_tune_optimizer tune ${CMAKE_CURRENT_SOURCE_DIR}/tune/optimizer_test.cpp)
 endif()
 # Tests that run the installed programs (CLI, controller) live in tests/app.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
@@ -76,30 +82,14 @@ set_tests_properties(Formatting PROPERTIES LABELS "format")
 # tests/tune/sweep*.cpp (the tuner's tests in tests/tune are a binary of their own).
 file(GLOB _tune_sweep_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tune/sweep*.cpp)
 if(_tune_sweep_src AND TARGET fivebar)
-  add_executable(test_tune_sweep ${_tune_sweep_src})
-  target_link_libraries(test_tune_sweep PRIVATE fivebar_core GTest::gtest GTest::gtest_main
-    fivebar_warnings)
-  target_compile_definitions(test_tune_sweep PRIVATE
-    FIVEBAR_CLI="$<TARGET_FILE:fivebar>"
-    FIVEBAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    FIVEBAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  add_dependencies(test_tune_sweep fivebar)
-  gtest_discover_tests(test_tune_sweep DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "tune")
+  fivebar_cli_test(test_tune_sweep tune ${_tune_sweep_src})
 endif()
 # The lessons of issue #16 (core/lesson and `fivebar lesson`): test_lesson, label lesson; and
 # `fivebar lesson check ID` for every built-in lesson, so that no lesson's story can drift from
 # the engine unnoticed (LessonCheck.<id>).
 if(TARGET fivebar AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lesson/lesson_test.cpp)
   file(GLOB _lesson_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lesson/*.cpp)
-  add_executable(test_lesson ${_lesson_src})
-  target_link_libraries(test_lesson PRIVATE fivebar_core GTest::gtest GTest::gtest_main
-    fivebar_warnings)
-  target_compile_definitions(test_lesson PRIVATE
-    FIVEBAR_CLI="$<TARGET_FILE:fivebar>"
-    FIVEBAR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    FIVEBAR_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  add_dependencies(test_lesson fivebar)
-  gtest_discover_tests(test_lesson DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "lesson")
+  fivebar_cli_test(test_lesson lesson ${_lesson_src})
   file(GLOB _lesson_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/resources/lessons/*.json)
   foreach(_lesson ${_lesson_files})
     get_filename_component(_lesson_id ${_lesson} NAME_WE)
