@@ -43,7 +43,7 @@ int doShow(const ShowOpts& o) {
   std::cout << l.id << ": " << l.title << "\n";
   for (std::size_t i = 0; i < l.steps.size(); ++i) {
     const lesson::Step& s = l.steps[i];
-    std::cout << "  step " << i + 1 << ": " << s.title << " (" << s.checks.size() << " checks"
+    std::cout << "  steps[" << i << "] " << s.title << " (" << s.checks.size() << " checks"
               << (s.exercise ? ", an exercise" : "") << ")\n";
     for (const lesson::Check& c : s.checks) std::cout << "    " << c.expr << "\n";
   }

@@ -391,3 +391,31 @@ TEST(LessonCli, AnInvalidFileExitsTwoNamingFileStepAndField) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Lesson, EveryKindOfCheckIsEvaluated) {
+  json j = smallLesson();
+  j["steps"][0]["params"] = {{"scenario.speed_factor", 1.1}};
+  j["steps"][0]["checks"] = {"saturated diverges",
+                             "not saturated.d_max < 1 m",  // a diverged mode: no metric
+                             "hb.linear.full.limit_cycle",
+                             "hb.linear.full.uhat_rel > 1",
+                             "not hb.awca.velocity.limit_cycle",
+                             "hb.awca.velocity.uhat_rel > 1",  // no limit cycle: no value
+                             "margins.velocity.phase_margin_deg > 0",
+                             "norms.Hdelta_L1 > 0.00699",
+                             "max_overload(awcs) in [1, 4]"};
+  const Lesson l = parseLesson(j.dump(), "my.json");
+  const std::vector<CheckResult> r = evaluateChecks(lessonBaseSet(), l, 0);
+  ASSERT_EQ(r.size(), 9u);
+  const std::vector<bool> expected{true, false, true, true, true, false, true, true, true};
+  for (std::size_t i = 0; i < r.size(); ++i)
+    EXPECT_EQ(r[i].passed, expected[i]) << r[i].expr << ": " << r[i].reason;
+  EXPECT_NE(r[1].reason.find("saturated diverged"), std::string::npos) << r[1].reason;
+  EXPECT_NE(r[2].reason.find("u^/u_max = "), std::string::npos) << r[2].reason;
+  EXPECT_NE(r[5].reason.find("none"), std::string::npos) << r[5].reason;
+  EXPECT_NE(r[8].reason.find("max_overload(awcs) = "), std::string::npos) << r[8].reason;
+}
+
+}  // namespace
