@@ -419,3 +419,22 @@ TEST(Lesson, EveryKindOfCheckIsEvaluated) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(LessonCli, HostileFilesAreRefusedBounded) {
+  fivebar::robustness::Scratch s;
+  const Result dev = cli(s, "lesson check /dev/zero");  // not a regular file: not read
+  EXPECT_EQ(dev.code, 2) << dev.err;
+  s.write("big.json", "[" + std::string(2 << 20, ' ') + "]");
+  const Result big = cli(s, "lesson check big.json");
+  EXPECT_EQ(big.code, 2) << big.err;
+  EXPECT_NE(big.err.find("1 MiB"), std::string::npos) << big.err;
+  s.write("deep.json", std::string(100000, '[') + std::string(100000, ']'));
+  const Result deep = cli(s, "lesson check deep.json");
+  EXPECT_EQ(deep.code, 2) << deep.err;
+  s.write("notjson.json", "{\"title\": ");
+  EXPECT_EQ(cli(s, "lesson check notjson.json").code, 2);
+}
+
+}  // namespace
