@@ -38,7 +38,7 @@ std::string checkMetricUnit(const std::string& m) {
 }
 
 const std::vector<std::string>& hbValueNames() {
-  static const std::vector<std::string> n{"uhat_rel", "w", "margin", "min_re"};
+  static const std::vector<std::string> n{"uhat_rel", "w", "re", "margin", "min_re"};
   return n;
 }
 const std::vector<std::string>& marginLoops() {

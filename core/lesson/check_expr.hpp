@@ -17,11 +17,12 @@
 // name of metricNames() or u_peak (SI units: m, m^2, m/s, m/s^2, s). VIEW: velocity | full. UNIT
 // (optional, after a number): one of unitSuffixes(), of the metric's dimension ("< 1 mm").
 // HBVALUE: uhat_rel (u^/u_max of the limit cycle bounding the region of attraction), w (its
-// frequency, rad/s), margin (the closest approach of -L_v to the -1/N ray), min_re (min Re of
-// -L_v); a value that does not exist (no limit cycle: no uhat_rel) fails the check. LOOP:
-// velocity | position | cascade_u (the nominal loops of `fivebar analyze`); MARGIN:
-// phase_margin_deg | gain_margin_db | gain_reduction_margin_db | w_c | w_180 | w_180_low.
-// NORM: Hdelta_L1 (eq. 17, s), Hdelta_Hinf (s), Lv_feedthrough (1 - T2/T1), eq21_factor (s).
+// frequency, rad/s), re (the real part of -L_v there, = -1/N(u^)), margin (the closest approach of
+// -L_v to the -1/N ray), min_re (min Re of -L_v); a value that does not exist (no limit cycle: no
+// uhat_rel) fails the check. LOOP: velocity | position | cascade_u (the nominal loops of `fivebar
+// analyze`); MARGIN: phase_margin_deg | gain_margin_db | gain_reduction_margin_db | w_c | w_180 |
+// w_180_low. NORM: Hdelta_L1 (eq. 17, s), Hdelta_Hinf (s), Lv_feedthrough (1 - T2/T1), eq21_factor
+// (s).
 
 #include <optional>
 #include <string>

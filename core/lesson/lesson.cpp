@@ -652,6 +652,7 @@ std::vector<CheckResult> evaluateChecks(const ParamSet& base, const Lesson& less
             const analysis::Intersection* x = boundingCycle(*v);
             if (c.quantity == "uhat_rel" && x) value = x->uhat_rel;
             if (c.quantity == "w" && x) value = x->w;
+            if (c.quantity == "re" && x) value = x->point.real();
             if (c.quantity == "margin") value = v->margin;
             if (c.quantity == "min_re") value = v->min_re;
           }
