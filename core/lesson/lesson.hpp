@@ -67,7 +67,10 @@ struct Exercise {
 /// of < <= > >= and EXPR a number, `K * MODE.METRIC` or `MODE.METRIC`; `hb.MODE.VIEW.limit_cycle`
 /// and `not hb....` (`hb.linear.full.limit_cycle`: mode, then view); `max_overload(MODE) in
 /// [LO, HI]`. MODE: linear, saturated, awcs, awca, ...
-/// METRIC: every name of metricNames() plus u_peak.
+/// METRIC: every name of metricNames() plus u_peak, in SI units; a number may carry a unit
+/// suffix of the metric's dimension (`awca.overshoot <= 1 mm`). Also (core/lesson/check_expr.hpp):
+/// `hb.MODE.VIEW.VALUE OP NUMBER` (uhat_rel, w, re, margin, min_re), `margins.LOOP.MARGIN OP
+/// NUMBER` (the nominal loops' margins), `norms.NORM OP NUMBER` (Hdelta_L1 of eq. 17, ...).
 struct Check {
   std::string expr;
 };
