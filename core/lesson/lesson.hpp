@@ -12,6 +12,7 @@
 // or removed.
 
 #include <atomic>
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
@@ -66,7 +67,10 @@ struct Exercise {
 /// of < <= > >= and EXPR a number, `K * MODE.METRIC` or `MODE.METRIC`; `hb.MODE.VIEW.limit_cycle`
 /// and `not hb....` (`hb.linear.full.limit_cycle`: mode, then view); `max_overload(MODE) in
 /// [LO, HI]`. MODE: linear, saturated, awcs, awca, ...
-/// METRIC: every name of metricNames() plus u_peak.
+/// METRIC: every name of metricNames() plus u_peak, in SI units; a number may carry a unit
+/// suffix of the metric's dimension (`awca.overshoot <= 1 mm`). Also (core/lesson/check_expr.hpp):
+/// `hb.MODE.VIEW.VALUE OP NUMBER` (uhat_rel, w, re, margin, min_re), `margins.LOOP.MARGIN OP
+/// NUMBER` (the nominal loops' margins), `norms.NORM OP NUMBER` (Hdelta_L1 of eq. 17, ...).
 struct Check {
   std::string expr;
 };
@@ -90,6 +94,11 @@ struct Lesson {
   nlohmann::json params;  ///< a partial set applied to the base before every step's own params
   std::vector<Step> steps;
 };
+
+/// The largest lesson file read (checked before parsing): 1 MiB.
+inline constexpr std::size_t kMaxLessonBytes = std::size_t{1} << 20;
+/// The most steps of a lesson, and checks of a step (a lesson's checks are engine time).
+inline constexpr std::size_t kMaxLessonSteps = 64, kMaxStepChecks = 32;
 
 /// Parses and validates a lesson file's text (JSON; bounded before parsing). Throws ParamError
 /// naming the step and field ("steps[2].params.anti_windup.T2"), the bound and the value, for an
@@ -116,6 +125,7 @@ struct CheckResult {
   std::string expr;
   bool passed = false;
   std::string reason;  ///< what the engine found ("awca.d_lat_max = 3.1e-06 m, bound 1.2e-05 m")
+  bool cancelled = false;  ///< the runs were cancelled before the check could be decided
 };
 
 /// Evaluates every check of step step_index at applyStep(base, lesson, step_index) (runs the needed
