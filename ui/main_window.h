@@ -36,6 +36,7 @@ class LinkPanel;
 class NyquistPlot;
 class ParamPanel;
 class PlotPanel;
+class GovernorAction;
 class PositionPlot;
 class RealtimeRunner;
 class SimulationWorker;
@@ -208,6 +209,7 @@ class MainWindow : public QMainWindow {
   QAction* playAct_ = nullptr;
   QAction* stepAct_ = nullptr;
   QAction* resetAct_ = nullptr;
+  GovernorAction* governorAct_ = nullptr;  ///< governor.enabled
   QActionGroup* speedGroup_ = nullptr;
   QMap<std::string, QAction*> modeActs_;
   QComboBox* speedCombo_ = nullptr;

@@ -13,6 +13,7 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QScrollArea>
+#include <QStatusBar>
 #include <QStyle>
 #include <QToolBar>
 #include <QUndoView>
@@ -33,6 +34,7 @@
 #include "ui/plots/position_plot.h"
 #include "ui/plots/velocity_locus_plot.h"
 #include "ui/plots/workspace_plot.h"
+#include "ui/widgets/governor_action.h"
 #include "ui/widgets/metrics_table.h"
 #include "ui/widgets/param_panel.h"
 #include "ui/widgets/sweep_panel.h"
@@ -270,6 +272,10 @@ void MainWindow::buildActions() {
     if (runMode_ == RunMode::Realtime) configureRealtime();
   });
 
+  governorAct_ = new GovernorAction(doc_, this);
+  connect(governorAct_, &GovernorAction::refused, this,
+          [this](const QString& why) { statusBar()->showMessage(why, 30000); });
+
   speedGroup_ = new QActionGroup(this);
   for (const auto& [label, speed] :
        std::vector<std::pair<QString, double>>{{tr("0.1×"), 0.1},
@@ -354,6 +360,8 @@ void MainWindow::buildMenus() {
   run->addAction(playAct_);
   run->addAction(stepAct_);
   run->addAction(resetAct_);
+  run->addSeparator();
+  run->addAction(governorAct_);
   QMenu* speed = run->addMenu(tr("&Speed"));
   speed->addActions(speedGroup_->actions());
   run->addSeparator();
@@ -431,6 +439,8 @@ void MainWindow::buildToolbars() {
       if (a->data().toDouble() == s) a->setChecked(true);
   });
   tb->addWidget(speedCombo_);
+  tb->addSeparator();
+  tb->addAction(governorAct_);
 
   addToolBarBreak();
   QToolBar* mt = addToolBar(tr("Modes"));

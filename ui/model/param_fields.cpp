@@ -179,6 +179,22 @@ std::vector<ParamField> build() {
                      false, 4));
   v.push_back(
       number("plant.mismatch.coulomb_passive", P, "Elbow Coulomb", "N m", 1, 0, 2, false, 3));
+
+  // ---- Governor (beyond the paper: docs/governor.md) ----
+  const QString G = kGovernorGroup;
+  v.push_back(flag("governor.enabled", G, "Path-speed governor",
+                   "Run > Governor switches it too; the reference then runs along the same path "
+                   "at the path speed sdot(t) plotted under the positions"));
+  v.push_back(choice("governor.method", G, "Method",
+                     {"online (saturation depth, error)", "look-ahead (known path)"}));
+  v.push_back(number("governor.reserve", G, "Reserve", "", 1, 0, 0.6, false, 3, "look-ahead only"));
+  v.push_back(number("governor.sddot_max", G, "s̈<sub>max</sub>", "1/s", 1, 1, 200, true, 2));
+  v.push_back(number("governor.sdot_min", G, "ṡ<sub>min</sub>", "", 1, 0.01, 1, true, 3));
+  v.push_back(number("governor.gain_sat", G, "Gain, depth", "", 1, 0, 20, false, 2, "online only"));
+  v.push_back(
+      number("governor.gain_err", G, "Gain, error", "1/m", 1, 0, 10000, false, 0, "online only"));
+  v.push_back(
+      number("governor.error_free", G, "Free error", "mm", 1e3, 0, 5, false, 3, "online only"));
   return v;
 }
 
@@ -218,6 +234,7 @@ QString fieldForError(const QString& errorField) {
   if (errorField.startsWith("saturation.")) return "saturation.mode";
   if (errorField.startsWith("anti_windup.")) return "anti_windup.mode";
   if (errorField.startsWith("controller.")) return "controller.D";
+  if (errorField.startsWith("governor.")) return "governor.enabled";
   return {};
 }
 
@@ -231,13 +248,13 @@ QString plainLabel(const ParamField& f) {
 }
 
 QStringList paramGroups() {
-  return {"Controller", "Anti-windup", "Saturation", "Scenario", "Plant"};
+  return {"Controller", "Anti-windup", "Saturation", "Scenario", "Plant", kGovernorGroup};
 }
 
 QString friendlyError(const QString& message) {
   QString out = message;
   static const QRegularExpression path(
-      R"(\b(controller|anti_windup|saturation|robot|scenario|plant)(\.[A-Za-z0-9_]+)+(\[\d+\])?)");
+      R"(\b(controller|anti_windup|saturation|robot|scenario|plant|governor)(\.[A-Za-z0-9_]+)+(\[\d+\])?)");
   // Replace every dotted path that names a field with its plain label.
   QRegularExpressionMatchIterator it = path.globalMatch(message);
   QList<QPair<QString, QString>> repl;

@@ -17,7 +17,7 @@ enum class FieldKind { Number, Choice, Flag };
 struct ParamField {
   FieldKind kind = FieldKind::Number;
   QString key;      ///< dotted path, as in ParamError::field()
-  QString group;    ///< Controller, Anti-windup, Saturation, Scenario, Plant
+  QString group;    ///< Controller, Anti-windup, Saturation, Scenario, Plant, Governor (…)
   QString label;    ///< rich text ("T<sub>1</sub>")
   QString tooltip;  ///< names the equation
   // Number: the panel shows value * scale in `unit`.
@@ -48,6 +48,8 @@ QString fieldForError(const QString& errorField);
 QString plainLabel(const ParamField& f);
 /// The group names in panel order.
 QStringList paramGroups();
+/// The group of the path-speed governor's fields (governor.*), enabled with governor.enabled.
+inline constexpr const char* kGovernorGroup = "Governor (beyond the paper)";
 /// A ParamError text with dotted paths replaced by the fields' plain labels.
 QString friendlyError(const QString& message);
 

@@ -46,12 +46,66 @@ void TimeSeriesPlot::buildRects() {
   refSeen_.assign(rects_.size(), {kInf, -kInf});
   seen_.assign(rects_.size(), {});
   floor_.assign(rects_.size(), {0.0, 0.0});
+  fixed_.assign(rects_.size(), {0.0, 0.0});
+  shown_.assign(rects_.size(), true);
+  stretch_.assign(rects_.size(), 1.0);
   setLegendOnTop();
 }
 
+void TimeSeriesPlot::layoutRects() {
+  // The first rect stays (it is the plot's axisRect()); the others are taken out and the shown
+  // ones put back below it, in order.
+  QCPLayoutGrid* layout = plot()->plotLayout();
+  const QList<QCPLayoutElement*> placed = layout->elements(false);
+  for (size_t i = 1; i < rects_.size(); ++i)
+    if (placed.contains(rects_[i])) layout->take(rects_[i]);
+  layout->simplify();
+  int last = 0;
+  for (size_t i = 0; i < rects_.size(); ++i) {
+    rects_[i]->setVisible(shown_[i]);
+    if (!shown_[i]) continue;
+    int row = 0;
+    if (i > 0) {
+      row = layout->rowCount();
+      layout->addElement(row, 0, rects_[i]);
+    } else {
+      for (int r = 0; r < layout->rowCount(); ++r)
+        if (layout->element(r, 0) == rects_[0]) row = r;
+    }
+    layout->setRowStretchFactor(row, stretch_[i]);
+    last = static_cast<int>(i);
+  }
+  for (size_t i = 0; i < rects_.size(); ++i)
+    rects_[i]
+        ->axis(QCPAxis::atBottom)
+        ->setLabel(static_cast<int>(i) == last ? tr("t [s]") : QString());
+}
+
+void TimeSeriesPlot::setRectShown(int rect, bool shown) {
+  if (rect <= 0 || rect >= static_cast<int>(rects_.size())) return;  // the first always shows
+  if (shown_[static_cast<size_t>(rect)] == shown) return;
+  shown_[static_cast<size_t>(rect)] = shown;
+  layoutRects();
+}
+
+bool TimeSeriesPlot::rectShown(int rect) const {
+  return rect >= 0 && rect < static_cast<int>(shown_.size()) && shown_[static_cast<size_t>(rect)];
+}
+
+void TimeSeriesPlot::setRectStretch(int rect, double factor) {
+  if (rect < 0 || rect >= static_cast<int>(rects_.size())) return;
+  stretch_[static_cast<size_t>(rect)] = factor;
+  layoutRects();
+}
+
+void TimeSeriesPlot::setFixedValueRange(int rect, double lo, double hi) {
+  if (rect >= 0 && rect < static_cast<int>(fixed_.size()))
+    fixed_[static_cast<size_t>(rect)] = {lo, hi};
+}
+
 void TimeSeriesPlot::addReference(int rect, std::function<double(const fivebar::Reference&)> value,
-                                  QString name, bool legend) {
-  refs_.push_back({rect, std::move(value), std::move(name), legend});
+                                  QString name, bool legend, QPen pen) {
+  refs_.push_back({rect, std::move(value), std::move(name), legend, std::move(pen)});
 }
 
 void TimeSeriesPlot::setValueFloor(int rect, double lo, double hi) {
@@ -77,9 +131,10 @@ void TimeSeriesPlot::setScene(const PlotScene& scene) {
     const Trajectory& traj = *scene.trajectory;
     const int n = 1200;
     for (const RefSignal& r : refs_) {
+      if (!rectShown(r.rect)) continue;
       QCPAxisRect* rect = rects_[static_cast<size_t>(r.rect)];
       QCPGraph* g = p->addGraph(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
-      g->setPen(QPen(referenceColor(), 1.0, Qt::DashLine));
+      g->setPen(r.pen.style() == Qt::NoPen ? QPen(referenceColor(), 1.0, Qt::DashLine) : r.pen);
       g->setName(r.name);
       if (!r.legend) g->removeFromLegend();
       QVector<double> k(n + 1), v(n + 1);
@@ -97,13 +152,17 @@ void TimeSeriesPlot::setScene(const PlotScene& scene) {
   const int f = focus();
   for (size_t c = 0; c < channels_.size(); ++c) {
     const Channel& ch = channels_[c];
+    if (!rectShown(ch.rect)) continue;
     QCPAxisRect* rect = rects_[static_cast<size_t>(ch.rect)];
     for (size_t l = 0; l < scene.lanes.size(); ++l) {
       const PlotLane& lane = scene.lanes[l];
       if (!lane.trace) continue;
       if (ch.focusOnly && static_cast<int>(l) != f) continue;
+      if (ch.othersOnly && static_cast<int>(l) == f) continue;
       const QString base = laneName(static_cast<int>(l));
-      const QString name = ch.suffix.isEmpty() ? base : base + " " + ch.suffix;
+      const QString name = !ch.name.isEmpty()    ? ch.name
+                           : ch.suffix.isEmpty() ? base
+                                                 : base + " " + ch.suffix;
       QCPGraph* g = addLaneGraph(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft),
                                  static_cast<int>(l), name, ch.laneStyle ? lane.pen : ch.style,
                                  ch.width, ch.legend);
@@ -154,7 +213,7 @@ void TimeSeriesPlot::laneFinished(int lane) {
   // A diverged lane says so in the legend (and no longer decides the value range).
   if (lane < 0 || lane >= static_cast<int>(scene_.lanes.size())) return;
   for (size_t c = 0; c < channels_.size(); ++c)
-    if (QCPGraph* g = graphs_[c][static_cast<size_t>(lane)]) {
+    if (QCPGraph* g = graphs_[c][static_cast<size_t>(lane)]; g && channels_[c].name.isEmpty()) {
       const QString base = laneName(lane);
       g->setName(channels_[c].suffix.isEmpty() ? base : base + " " + channels_[c].suffix);
     }
@@ -171,15 +230,21 @@ TimeSeriesPlot::Extent TimeSeriesPlot::extent(size_t rect) const {
   return e;
 }
 
+TimeSeriesPlot::Extent TimeSeriesPlot::valueRange(size_t rect, double pad) const {
+  if (fixed_[rect].first < fixed_[rect].second) return fixed_[rect];
+  const Extent e = extent(rect);
+  const double d = pad * (e.second - e.first);
+  return {e.first - d, e.second + d};
+}
+
 void TimeSeriesPlot::followTime(double t) {
   const double T = scene_.trajectory ? scene_.trajectory->duration() : t;
   const double w = std::min(kWindow, std::max(T, 1e-3));
   const double hi = std::max(w, t);
   for (QCPAxisRect* r : rects_) r->axis(QCPAxis::atBottom)->setRange(hi - w, hi);
   for (size_t i = 0; i < rects_.size(); ++i) {
-    const Extent e = extent(i);
-    const double pad = 0.08 * (e.second - e.first);
-    rects_[i]->axis(QCPAxis::atLeft)->setRange(e.first - pad, e.second + pad);
+    const Extent e = valueRange(i, 0.08);
+    rects_[i]->axis(QCPAxis::atLeft)->setRange(e.first, e.second);
   }
 }
 
@@ -190,9 +255,8 @@ void TimeSeriesPlot::fitAll() {
   if (!(T > 0)) T = 1;
   for (QCPAxisRect* r : rects_) r->axis(QCPAxis::atBottom)->setRange(0, T);
   for (size_t i = 0; i < rects_.size(); ++i) {
-    const Extent e = extent(i);
-    const double pad = 0.06 * (e.second - e.first);
-    rects_[i]->axis(QCPAxis::atLeft)->setRange(e.first - pad, e.second + pad);
+    const Extent e = valueRange(i, 0.06);
+    rects_[i]->axis(QCPAxis::atLeft)->setRange(e.first, e.second);
   }
 }
 

@@ -3,6 +3,7 @@
 // channel is one signal of the trace, drawn for every lane (or only the focus lane), plus the
 // reference signals of the trajectory. In real time the time axis scrolls.
 
+#include <QPen>
 #include <QStringList>
 #include <functional>
 #include <vector>
@@ -21,9 +22,11 @@ class TimeSeriesPlot : public PlotPanel {
     RowFn value;
     QString suffix;  ///< appended to the lane label in the legend ("" = the label)
     Qt::PenStyle style = Qt::SolidLine;
-    bool laneStyle = true;   ///< use the lane's pen style instead of `style`
-    double width = 1.0;      ///< > 1 px takes Qt's slow stroker: keep dense curves at 1
-    bool focusOnly = false;  ///< only the focus lane (or the first lane without one)
+    bool laneStyle = true;    ///< use the lane's pen style instead of `style`
+    double width = 1.0;       ///< > 1 px takes Qt's slow stroker: keep dense curves at 1
+    bool focusOnly = false;   ///< only the focus lane (or the first lane without one)
+    bool othersOnly = false;  ///< only the lanes other than the focus lane
+    QString name;             ///< non-empty: the legend name instead of the lane's label
     bool legend = true;
     QColor color;        ///< valid: this colour instead of the lane's
     bool extent = true;  ///< counts for the value range (limits do not)
@@ -37,6 +40,9 @@ class TimeSeriesPlot : public PlotPanel {
   void followTime(double t) override;
   void fitAll() override;
 
+  /// The axis rect of value label `rect` (in the layout or not).
+  QCPAxisRect* axisRectAt(int rect) const { return rects_.at(static_cast<size_t>(rect)); }
+
   /// Seconds of simulated time visible while scrolling.
   static constexpr double kWindow = 0.6;
 
@@ -45,9 +51,18 @@ class TimeSeriesPlot : public PlotPanel {
   void clearChannels() { channels_.clear(); }
   /// A reference signal drawn from the trajectory (black), in rect `rect`.
   void addReference(int rect, std::function<double(const fivebar::Reference&)> value, QString name,
-                    bool legend = true);
+                    bool legend = true, QPen pen = QPen(Qt::NoPen));
+  void clearReferences() { refs_.clear(); }
   /// Symmetric extra span to keep visible in rect (e.g. the saturation limits).
   void setValueFloor(int rect, double lo, double hi);
+  /// Rect `rect` always shows [lo, hi] (instead of following its data).
+  void setFixedValueRange(int rect, double lo, double hi);
+  /// Shows or hides rect `rect` (out of the layout: the others take its height; the last
+  /// shown rect carries the time label). Call before setScene: a hidden rect gets no graphs.
+  void setRectShown(int rect, bool shown);
+  bool rectShown(int rect) const;
+  /// The height of rect `rect` relative to the others (1 by default).
+  void setRectStretch(int rect, double factor);
 
  private:
   struct RefSignal {
@@ -55,6 +70,7 @@ class TimeSeriesPlot : public PlotPanel {
     std::function<double(const fivebar::Reference&)> value;
     QString name;
     bool legend;
+    QPen pen;  ///< Qt::NoPen: the reference's black dashes
   };
   void buildRects();
   int focus() const;
@@ -69,6 +85,11 @@ class TimeSeriesPlot : public PlotPanel {
   std::vector<Extent> refSeen_;            // per rect: the references
   std::vector<std::vector<Extent>> seen_;  // per rect, per lane
   std::vector<Extent> floor_;
+  std::vector<Extent> fixed_;    // per rect: a fixed value range (lo < hi) or none
+  std::vector<bool> shown_;      // per rect
+  std::vector<double> stretch_;  // per rect
+  void layoutRects();
+  Extent valueRange(size_t rect, double pad) const;
 };
 
 }  // namespace fivebar::ui

@@ -28,6 +28,15 @@ bool isFriction(const QString& key) {
   return key.startsWith("plant.mismatch.viscous") || key.startsWith("plant.mismatch.coulomb");
 }
 
+/// A governor field matters: the governor is on and the field is its method's (or both's).
+bool governorFieldActive(const QString& key, const GovernorParams& g) {
+  if (!g.enabled) return false;
+  if (key == "governor.reserve") return g.method == GovernorMethod::Lookahead;
+  if (key == "governor.gain_sat" || key == "governor.gain_err" || key == "governor.error_free")
+    return g.method == GovernorMethod::Online;
+  return true;
+}
+
 QString panelStyleSheet() {
   return QStringLiteral(
       "QFrame[invalid=\"true\"] { border: 2px solid #d62728; border-radius: 4px; background-color: "
@@ -341,6 +350,10 @@ void ParamPanel::syncFromDocument() {
                              (bullet ? QString() : tr("\n(only the Bullet plant has friction)")));
     }
   if (auto* y = numbers_.value("saturation.u_max[1]")) y->setEnabled(!linkedUmax());
+  // The governor's fields follow its switch, and each method's own fields its method.
+  for (auto it = rows_.begin(); it != rows_.end(); ++it)
+    if (it.key().startsWith("governor.") && it.key() != "governor.enabled")
+      it.value()->setEnabled(governorFieldActive(it.key(), p.governor));
   const bool file = !p.scenario.file.empty();
   if (scenarioFile_) {
     scenarioFile_->setText(file ? QFileInfo(QString::fromStdString(p.scenario.file)).fileName()

@@ -1,0 +1,162 @@
+// Issue #15, the studio: the governor switch (one undo step, the governor's group follows it),
+// sdot(t) under the positions and the reference drawn as governed (the trace's x_ref, y_ref).
+#include <gtest/gtest.h>
+#include <qcustomplot.h>
+#include <QAction>
+#include <QComboBox>
+#include <QUndoStack>
+#include <cmath>
+
+#include "tests/ui/ui_test_support.h"
+#include "ui/model/param_fields.h"
+#include "ui/plots/position_plot.h"
+#include "ui/widgets/number_editor.h"
+#include "ui/widgets/param_panel.h"
+
+namespace fivebar::ui::test {
+namespace {
+
+QAction* governorSwitch(MainWindow& w) {
+  return w.findChild<QAction*>("governor_action");
+}
+
+std::vector<QCPGraph*> graphsIn(PositionPlot* p, int rect) {
+  std::vector<QCPGraph*> out;
+  QCPAxis* value = p->axisRectAt(rect)->axis(QCPAxis::atLeft);
+  for (int i = 0; i < p->plot()->graphCount(); ++i)
+    if (p->plot()->graph(i)->valueAxis() == value) out.push_back(p->plot()->graph(i));
+  return out;
+}
+
+QCPGraph* graphNamed(PlotPanel* p, const QString& name, int rectIndex) {
+  auto* pp = qobject_cast<PositionPlot*>(p);
+  for (QCPGraph* g : graphsIn(pp, rectIndex))
+    if (g->name() == name) return g;
+  return nullptr;
+}
+
+ParamSet severeAt2x(const ParamSet& base, bool governor) {
+  ParamSet p = base;
+  p.scenario.builtin = ScenarioKind::Severe;
+  p.scenario.speed_factor = 2.0;
+  p.governor.enabled = governor;
+  return p;
+}
+
+TEST(Governor, TheSwitchTogglesGovernorEnabledAsOneUndoStep) {
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  QAction* sw = governorSwitch(*w);
+  ASSERT_NE(sw, nullptr);
+  EXPECT_TRUE(sw->isCheckable());
+  EXPECT_FALSE(sw->isChecked());
+  EXPECT_FALSE(sw->toolTip().isEmpty());
+  QUndoStack* stack = w->document()->undoStack();
+  const int steps = stack->count();
+  // The governor's fields are greyed while it is off.
+  auto* method = w->paramPanel()->findChild<QComboBox*>("combo_governor.method");
+  ASSERT_NE(method, nullptr);
+  EXPECT_FALSE(method->isEnabled());
+  const auto gen0 = w->worker()->latest();
+
+  sw->trigger();
+  EXPECT_TRUE(w->document()->params().governor.enabled);
+  EXPECT_TRUE(sw->isChecked());
+  EXPECT_EQ(stack->count(), steps + 1) << "one undo step";
+  EXPECT_GT(w->worker()->latest(), gen0) << "the switch re-runs the study";
+  EXPECT_TRUE(method->isEnabled());
+  // lookahead (the default): its reserve is enabled, online's gains are not.
+  EXPECT_TRUE(w->paramPanel()->numberEditor("governor.reserve")->isEnabled());
+  EXPECT_FALSE(w->paramPanel()->numberEditor("governor.gain_sat")->isEnabled());
+  ASSERT_TRUE(w.waitCurrent());
+  EXPECT_TRUE(w->currentStudy()->params.governor.enabled);
+
+  stack->undo();
+  EXPECT_FALSE(w->document()->params().governor.enabled);
+  EXPECT_FALSE(sw->isChecked()) << "an undo sets the switch back";
+  EXPECT_FALSE(method->isEnabled());
+  stack->redo();
+  EXPECT_TRUE(w->document()->params().governor.enabled);
+  EXPECT_TRUE(sw->isChecked());
+  sw->trigger();
+  EXPECT_FALSE(w->document()->params().governor.enabled);
+  EXPECT_EQ(stack->count(), steps + 2);
+  ASSERT_TRUE(w.waitCurrent());
+}
+
+TEST(Governor, PositionsShowSdotAndTheGovernedReference) {
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  auto* pos = qobject_cast<PositionPlot*>(w->plot("positions"));
+  ASSERT_NE(pos, nullptr);
+  EXPECT_FALSE(pos->sdotShown()) << "without the governor the plot is the paper's";
+  EXPECT_EQ(pos->plot()->axisRects().size(), 2);
+
+  w->document()->change(severeAt2x(w->document()->params(), true), "severe 2x, governed");
+  ASSERT_TRUE(w.waitCurrent(60000));
+  const auto study = w->currentStudy();
+  ASSERT_TRUE(pos->sdotShown());
+  ASSERT_TRUE(pos->governedReference());
+  EXPECT_EQ(pos->plot()->axisRects().size(), 3);
+  // sdot of every lane, below 1 somewhere (severe at 2x overloads both parts).
+  int lanes = 0;
+  for (QCPGraph* g : graphsIn(pos, PositionPlot::kSdotRect)) {
+    if (g->property("nocursor").toBool()) continue;  // the dashed line at 1
+    ++lanes;
+    double lo = 2;
+    for (auto it = g->data()->constBegin(); it != g->data()->constEnd(); ++it)
+      if (std::isfinite(it->value)) lo = std::min(lo, it->value);
+    EXPECT_LT(lo, 0.9) << g->name().toStdString();
+    EXPECT_GT(lo, 0.0);
+  }
+  EXPECT_EQ(lanes, static_cast<int>(study->runs.size()));
+  QCPAxis* sAxis = pos->axisRectAt(PositionPlot::kSdotRect)->axis(QCPAxis::atLeft);
+  EXPECT_DOUBLE_EQ(sAxis->range().lower, 0.0);
+  EXPECT_DOUBLE_EQ(sAxis->range().upper, 1.05);
+
+  // The reference drawn is the focus lane's x_ref / y_ref column, not the nominal timing.
+  const int focus = runIndex(*study, name(study->params.anti_windup.mode));
+  ASSERT_GE(focus, 0);
+  const Trace& tr = *study->runs[static_cast<size_t>(focus)].trace;
+  for (int rect = 0; rect < 2; ++rect) {
+    QCPGraph* ref = graphNamed(pos, "reference (governed)", rect);
+    ASSERT_NE(ref, nullptr);
+    ASSERT_EQ(static_cast<size_t>(ref->data()->size()), tr.size());
+    const int col = rect == 0 ? kXref : kYref;
+    double lag = 0;  // the largest distance to the nominal reference at the same time
+    size_t i = 0;
+    for (auto it = ref->data()->constBegin(); it != ref->data()->constEnd(); ++it, ++i) {
+      ASSERT_EQ(it->key, tr.rows[i][kT]);
+      ASSERT_EQ(it->value, tr.rows[i][col]);
+      const Vec2 nominal = study->trajectory->eval(tr.rows[i][kT]).x;
+      lag = std::max(lag, std::abs(it->value - (rect == 0 ? nominal.x() : nominal.y())));
+    }
+    EXPECT_GT(lag, 0.01) << "the governed reference lags the nominal one (rect " << rect << ")";
+  }
+
+  // Off again: the sdot rect goes, the reference is the nominal one.
+  w->document()->change(severeAt2x(w->document()->params(), false), "severe 2x");
+  ASSERT_TRUE(w.waitCurrent(60000));
+  EXPECT_FALSE(pos->sdotShown());
+  EXPECT_FALSE(pos->governedReference());
+  EXPECT_EQ(pos->plot()->axisRects().size(), 2);
+  EXPECT_TRUE(graphsIn(pos, PositionPlot::kSdotRect).empty());
+  EXPECT_EQ(graphNamed(pos, "reference (governed)", 0), nullptr);
+  EXPECT_NE(graphNamed(pos, "reference", 0), nullptr);
+}
+
+TEST(Governor, TheGovernorGroupHoldsTheGovernorFields) {
+  EXPECT_TRUE(paramGroups().contains(kGovernorGroup));
+  for (const char* key :
+       {"governor.enabled", "governor.method", "governor.reserve", "governor.sddot_max",
+        "governor.sdot_min", "governor.gain_sat", "governor.gain_err", "governor.error_free"}) {
+    const ParamField* f = findField(key);
+    ASSERT_NE(f, nullptr) << key;
+    EXPECT_EQ(f->group, kGovernorGroup) << key;
+  }
+  EXPECT_EQ(fieldForError("governor.sdot_min"), "governor.sdot_min");
+  EXPECT_EQ(friendlyError("governor.sdot_min: expected >= 0.01"), "ṡ_min: expected >= 0.01");
+}
+
+}  // namespace
+}  // namespace fivebar::ui::test
