@@ -116,7 +116,15 @@ void MainWindow::buildDocks() {
   sweepPanel_ = new SweepPanel(doc_);
   sweepDock_ = new QDockWidget(tr("Sweep"), this);
   sweepDock_->setObjectName("dock_sweep");
-  sweepDock_->setWidget(sweepPanel_);
+  {
+    // Its controls need 836 px: scrolled sideways when the dock is narrower, so that they do
+    // not widen the window beyond the screen (2249 px at any --size).
+    auto* sweepScroll = new QScrollArea;
+    sweepScroll->setWidget(sweepPanel_);
+    sweepScroll->setWidgetResizable(true);
+    sweepScroll->setFrameShape(QFrame::NoFrame);
+    sweepDock_->setWidget(sweepScroll);
+  }
   metricsTable_ = new MetricsTable;
   metricsTable_->setMinimumWidth(340);
   metricsDock_ = new QDockWidget(tr("Metrics (absolute)"), this);

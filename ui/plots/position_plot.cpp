@@ -98,6 +98,12 @@ void PositionPlot::setScene(const PlotScene& scene) {
   governed_ = sceneIsGoverned(scene);
   buildChannels(governed_, governed_ && scene.params.governor.method == GovernorMethod::Online);
   setRectShown(kSdotRect, governed_);
+  // Three rects share the height of two: the time ticks only under the last, fewer value ticks.
+  for (int rect = 0; rect < 2; ++rect) {
+    QCPAxisRect* r = axisRectAt(rect);
+    r->axis(QCPAxis::atBottom)->setTickLabels(!governed_);
+    r->axis(QCPAxis::atLeft)->ticker()->setTickCount(governed_ ? 3 : 5);
+  }
   TimeSeriesPlot::setScene(scene);
   if (!governed_) return;
   // The full path speed, dashed.
