@@ -188,7 +188,7 @@ std::vector<ParamField> build() {
   v.push_back(choice("governor.method", G, "Method",
                      {"online (saturation depth, error)", "look-ahead (known path)"}));
   v.push_back(number("governor.reserve", G, "Reserve", "", 1, 0, 0.6, false, 3, "look-ahead only"));
-  v.push_back(number("governor.sddot_max", G, "s̈<sub>max</sub>", "1/s", 1, 1, 200, true, 2));
+  v.push_back(number("governor.sddot_max", G, "dṡ/dt<sub>max</sub>", "1/s", 1, 1, 200, true, 2));
   v.push_back(number("governor.sdot_min", G, "ṡ<sub>min</sub>", "", 1, 0.01, 1, true, 3));
   v.push_back(number("governor.gain_sat", G, "Gain, depth", "", 1, 0, 20, false, 2, "online only"));
   v.push_back(
