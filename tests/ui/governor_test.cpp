@@ -145,6 +145,73 @@ TEST(Governor, PositionsShowSdotAndTheGovernedReference) {
   EXPECT_NE(graphNamed(pos, "reference", 0), nullptr);
 }
 
+TEST(Governor, OnlineDrawsEveryLanesOwnGovernedReference) {
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  ParamSet p = severeAt2x(w->document()->params(), true);
+  p.governor.method = GovernorMethod::Online;
+  w->document()->change(p, "severe 2x, online");
+  ASSERT_TRUE(w.waitCurrent(60000));
+  auto* pos = qobject_cast<PositionPlot*>(w->plot("positions"));
+  const auto study = w->currentStudy();
+  const int focus = runIndex(*study, name(study->params.anti_windup.mode));
+  int others = 0;
+  for (size_t l = 0; l < study->runs.size(); ++l) {
+    if (static_cast<int>(l) == focus) continue;
+    const QString label = pos->scene().lanes[l].label;
+    QCPGraph* g = graphNamed(pos, label + " reference", 0);
+    if (!g) g = graphNamed(pos, label + " (diverged) reference", 0);
+    ASSERT_NE(g, nullptr) << label.toStdString();
+    const Trace& tr = *study->runs[l].trace;
+    ASSERT_EQ(static_cast<size_t>(g->data()->size()), tr.size());
+    EXPECT_EQ((g->data()->constEnd() - 1)->value, tr.rows.back()[kXref]);
+    ++others;
+  }
+  EXPECT_GE(others, 1);
+}
+
+TEST(Governor, TelemetryWithoutSdotDrawsNothingAndDoesNotShowTheAxis) {
+  // A lane whose rows carry sdot NaN (a controller's telemetry) and a set without the governor:
+  // no sdot axis; with a lane at sdot 0.5 the axis shows, and the NaN lane's curve is all gaps.
+  Trace nan, slow;
+  for (int i = 0; i < 50; ++i) {
+    Trace::Row r{};
+    r[kT] = i * 1e-3;
+    r[kSdot] = std::nan("");
+    nan.rows.push_back(r);
+    r[kSdot] = 0.5;
+    slow.rows.push_back(r);
+  }
+  PlotScene scene;
+  PlotLane lane;
+  lane.label = "controller";
+  lane.trace = &nan;
+  lane.finished = true;
+  scene.lanes.push_back(lane);
+  EXPECT_FALSE(sceneIsGoverned(scene));
+  PositionPlot plot;
+  plot.setScene(scene);
+  EXPECT_FALSE(plot.sdotShown());
+  lane.label = "other run";
+  lane.trace = &slow;
+  scene.lanes.push_back(lane);
+  EXPECT_TRUE(sceneIsGoverned(scene));
+  plot.setScene(scene);
+  plot.appendRows(0, 0, nan.size());
+  plot.appendRows(1, 0, slow.size());
+  plot.fitAll();
+  ASSERT_TRUE(plot.sdotShown());
+  std::vector<QCPGraph*> lanes;
+  for (QCPGraph* g : graphsIn(&plot, PositionPlot::kSdotRect))
+    if (!g->property("nocursor").toBool()) lanes.push_back(g);
+  ASSERT_EQ(lanes.size(), 2u);
+  for (auto it = lanes[0]->data()->constBegin(); it != lanes[0]->data()->constEnd(); ++it)
+    EXPECT_TRUE(std::isnan(it->value));
+  EXPECT_EQ(lanes[1]->data()->constBegin()->value, 0.5);
+  QCPAxis* sAxis = plot.axisRectAt(PositionPlot::kSdotRect)->axis(QCPAxis::atLeft);
+  EXPECT_DOUBLE_EQ(sAxis->range().upper, 1.05);
+}
+
 TEST(Governor, TheGovernorGroupHoldsTheGovernorFields) {
   EXPECT_TRUE(paramGroups().contains(kGovernorGroup));
   for (const char* key :
