@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "core/params/param_json.hpp"
@@ -17,10 +19,14 @@ namespace fivebar::controller {
 
 namespace {
 
-std::int64_t nowNs() {
+std::int64_t clockNs(clockid_t clock) {
   timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
+  clock_gettime(clock, &ts);
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+std::int64_t nowNs() {
+  return clockNs(CLOCK_MONOTONIC);
 }
 
 timespec toTimespec(std::int64_t ns) {
@@ -54,12 +60,21 @@ ControlLoop::ControlLoop(std::unique_ptr<RobotIo> io, double Ts, ActiveSet* init
 
 ControlLoop::~ControlLoop() {
   stop();
+  // The loop is gone: what it still owned, and what the preparation thread handed over.
+  delete plan_;
+  plan_ = nullptr;
+  PreparedRun* r = nullptr;
+  while (prepared_.pop(r)) delete r;
+  while (retired_.pop(r)) delete r;
+  PrepareRequest q;
+  while (prepareRequests_.pop(q)) q.set->preparing.fetch_sub(1, std::memory_order_acq_rel);
 }
 
 std::string ControlLoop::start(int priority) {
   std::string log;
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
     log += "mlockall not permitted (" + std::string(std::strerror(errno)) + "); ";
+  preparer_ = std::thread([this] { prepareLoop(); });
   thread_ = std::thread([this] { run(); });
   sched_param sp{};
   sp.sched_priority = priority;
@@ -76,11 +91,145 @@ std::string ControlLoop::start(int priority) {
 void ControlLoop::stop() {
   quit_.store(true);
   if (thread_.joinable()) thread_.join();
+  prepareQuit_.store(true, std::memory_order_release);
+  wakePreparer();
+  if (preparer_.joinable()) preparer_.join();
+}
+
+void ControlLoop::wakePreparer() {
+  prepareWake_.fetch_add(1, std::memory_order_release);
+  prepareWake_.notify_one();
+}
+
+PreparedRun* ControlLoop::prepare(const ActiveSet& set, std::uint64_t ticket,
+                                  const Vec2& from) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto r = std::make_unique<PreparedRun>();
+  r->ticket = ticket;
+  try {
+    const ParamSet& p = set.params;
+    r->trajectory = Trajectory::fromScenario(p.scenario, from);
+    r->governor = std::make_unique<Governor>(
+        p.governor, r->trajectory, Vec2(p.saturation.u_max[0], p.saturation.u_max[1]), Ts_);
+  } catch (const std::exception& e) {
+    r->governor.reset();
+    r->error = e.what();
+  }
+  r->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r.release();
+}
+
+void ControlLoop::prepareLoop() {
+  // Not real-time: builds what START asked for, frees what the loop is done with. Never blocks
+  // the loop: everything passes through SPSC rings, and this thread sleeps on prepareWake_.
+  while (true) {
+    const std::uint32_t seen = prepareWake_.load(std::memory_order_acquire);
+    PreparedRun* old = nullptr;
+    while (retired_.pop(old)) delete old;
+    PrepareRequest q;
+    while (prepareRequests_.pop(q)) {
+      // A request the loop has cancelled since (STOP, DISARM, link loss, fault) is skipped; one
+      // cancelled while it is being built is dropped by the loop at the hand-over.
+      PreparedRun* r = nullptr;
+      if (q.ticket == wantedTicket_.load(std::memory_order_acquire) &&
+          !prepareQuit_.load(std::memory_order_acquire)) {
+        try {
+          r = prepare(*q.set, q.ticket, q.from);
+          if (r->error.empty()) {
+            std::fprintf(stderr,
+                         "fivebar-controller: governed run prepared in %.1f ms (%.3f s of path, "
+                         "%zu profile points)\n",
+                         r->seconds * 1e3, r->trajectory.duration(),
+                         r->governor->profile().z.size());
+          } else {
+            std::fprintf(stderr, "fivebar-controller: preparing the governed run failed: %s\n",
+                         r->error.c_str());
+          }
+        } catch (const std::bad_alloc&) {
+          r = nullptr;  // no memory even for the failure: the loop holds until STOP
+        }
+      }
+      q.set->preparing.fetch_sub(1, std::memory_order_acq_rel);
+      if (r && !prepared_.push(r)) delete r;  // the loop takes one per cycle: cannot be full
+      while (retired_.pop(old)) delete old;
+    }
+    if (prepareQuit_.load(std::memory_order_acquire)) return;
+    prepareWake_.wait(seen, std::memory_order_acquire);
+  }
+}
+
+bool ControlLoop::requestPreparation(const LoopCommand& c) {
+  // The request carries no allocation: the set (kept alive by its `preparing` count) and the
+  // start pose; the preparation thread builds the run from them.
+  const std::uint64_t ticket = ++nextTicket_;
+  set_->preparing.fetch_add(1, std::memory_order_acq_rel);
+  wantedTicket_.store(ticket, std::memory_order_release);
+  if (!prepareRequests_.push({ticket, set_, x_})) {
+    set_->preparing.fetch_sub(1, std::memory_order_acq_rel);
+    wantedTicket_.store(0, std::memory_order_release);
+    refuse(c, "START refused: earlier runs are still being prepared (try again)");
+    return false;
+  }
+  preparing_ = ticket;
+  preparingFlag_.store(true, std::memory_order_release);
+  wakePreparer();
+  return true;
+}
+
+void ControlLoop::adoptPrepared(std::uint64_t n) {
+  PreparedRun* r = nullptr;
+  while (prepared_.pop(r)) {
+    if (preparing_ == 0 || r->ticket != preparing_ || state_ != ControllerState::kRunning) {
+      retire(r);  // a START cancelled during its preparation
+      continue;
+    }
+    preparing_ = 0;
+    wantedTicket_.store(0, std::memory_order_release);
+    preparingFlag_.store(false, std::memory_order_release);
+    if (!r->error.empty()) {
+      faultWhy_ = "preparing the governed run failed";
+      retire(r);
+      holdHere();
+      setState(ControllerState::kFault, StateReason::kFaultDetected, -1, link::kNoRequest);
+      continue;
+    }
+    // The run starts now, from the pose measured at START (the robot held it meanwhile).
+    retire(plan_);
+    plan_ = r;
+    traj_ = &r->trajectory;
+    gov_ = r->governor.get();
+    govCursor_ = 0;
+    runStart_ = n;
+    set_->controller->reset();
+  }
+}
+
+void ControlLoop::retire(PreparedRun* r) {
+  if (!r) return;
+  if (!retired_.push(r)) {
+    delete r;  // the ring is full (cannot happen at one run per START): free it here
+    return;
+  }
+  wakePreparer();
+}
+
+void ControlLoop::endRun() {
+  run_.reset();
+  traj_ = nullptr;
+  gov_ = nullptr;
+  retire(plan_);
+  plan_ = nullptr;
+  if (preparing_ != 0) {
+    preparing_ = 0;
+    wantedTicket_.store(0, std::memory_order_release);
+    preparingFlag_.store(false, std::memory_order_release);
+  }
 }
 
 void ControlLoop::startJitterWindow(std::size_t cycles) {
   jitterDone_.store(false, std::memory_order_release);
   overruns_.store(0, std::memory_order_relaxed);
+  longestCpu_.store(0, std::memory_order_relaxed);
   jitterWanted_.store(std::min(cycles, periods_.capacity()), std::memory_order_release);
 }
 
@@ -103,6 +252,7 @@ JitterStats ControlLoop::jitterStats() const {
   s.min = static_cast<double>(v.front());
   s.max = static_cast<double>(v.back());
   s.overruns = overruns_.load();
+  s.longestCycleCpu = static_cast<double>(longestCpu_.load());
   return s;
 }
 
@@ -124,7 +274,12 @@ void ControlLoop::run() {
       }
     }
     lastWake_ = wake;
+    const std::int64_t cpu0 = clockNs(CLOCK_THREAD_CPUTIME_ID);
     cycleOnce();
+    const std::int64_t cpu = clockNs(CLOCK_THREAD_CPUTIME_ID) - cpu0;
+    if (jitterCount_ > 0 && !jitterDone_.load(std::memory_order_relaxed) &&
+        cpu > longestCpu_.load(std::memory_order_relaxed))
+      longestCpu_.store(cpu, std::memory_order_relaxed);
     deadline += period;
     const std::int64_t after = nowNs();
     if (after > deadline) {
@@ -171,7 +326,7 @@ void ControlLoop::handle(const LoopCommand& c) {
   if (c.kind == LoopCommandKind::kLinkLost) {
     if (state_ == ControllerState::kArmed || state_ == ControllerState::kRunning) {
       holdHere();
-      run_.reset();
+      endRun();
       setState(ControllerState::kSafeHold, c.reason, -1, link::kNoRequest);
     }
     return;
@@ -198,13 +353,16 @@ void ControlLoop::handle(const LoopCommand& c) {
       holdHere();
       break;
     case LoopCommandKind::kStart:
+      endRun();
+      if (set_->params.governor.enabled) {
+        // Built off the loop (the lookahead profile takes milliseconds per second of path):
+        // the run is preparing, the loop holds the pose until the hand-over (adoptPrepared).
+        if (!requestPreparation(c)) return;
+        break;
+      }
       try {
         run_ = std::make_unique<Trajectory>(Trajectory::fromScenario(set_->params.scenario, x_));
-        const ParamSet& p = set_->params;
-        gov_ = p.governor.enabled
-                   ? std::make_unique<Governor>(
-                         p.governor, *run_, Vec2(p.saturation.u_max[0], p.saturation.u_max[1]), Ts_)
-                   : nullptr;
+        traj_ = run_.get();
         govCursor_ = 0;
       } catch (const std::exception& ex) {
         std::snprintf(text, sizeof text, "START refused: %s", ex.what());
@@ -215,7 +373,7 @@ void ControlLoop::handle(const LoopCommand& c) {
       set_->controller->reset();
       break;
     case LoopCommandKind::kStop:
-      run_.reset();
+      endRun();
       holdHere();
       break;
     case LoopCommandKind::kResetFault:
@@ -228,7 +386,7 @@ void ControlLoop::handle(const LoopCommand& c) {
       }
       break;
     case LoopCommandKind::kDisarm:
-      run_.reset();
+      endRun();
       break;
     case LoopCommandKind::kLinkLost:
       break;
@@ -254,6 +412,7 @@ void ControlLoop::cycleOnce() {
     if (!commands_.pop(c)) break;
     handle(c);
   }
+  adoptPrepared(n);
   // 3. Measure.
   io_->read(q_, qd_);
   const Controller& ctl = *set_->controller;
@@ -268,21 +427,24 @@ void ControlLoop::cycleOnce() {
   ref.x = hold_;
   double dist = 0;
   double runT = -1;  // the run's time, while a run is on
+  double sdot = 1;   // the reference's path speed (0: a governed run being prepared)
   bool active = state_ == ControllerState::kArmed || state_ == ControllerState::kRunning ||
                 state_ == ControllerState::kSafeHold;
-  if (state_ == ControllerState::kRunning && run_) {
+  if (state_ == ControllerState::kRunning && preparing_ != 0) sdot = 0;  // holding meanwhile
+  if (state_ == ControllerState::kRunning && traj_) {
     const double t = static_cast<double>(n - runStart_) * Ts_;
     runT = t;
     // Governed: the run is complete when its path time (exactly t while sdot has stayed 1) has
     // run through.
-    if ((gov_ ? gov_->tau(t) : t) > run_->duration()) {
-      hold_ = run_->eval(run_->duration()).x;
+    if ((gov_ ? gov_->tau(t) : t) > traj_->duration()) {
+      hold_ = traj_->eval(traj_->duration()).x;
       ref.x = hold_;
-      run_.reset();
+      endRun();
       setState(ControllerState::kArmed, StateReason::kRunComplete, -1, link::kNoRequest);
     } else {
-      ref = gov_ ? gov_->reference(t, govCursor_) : run_->eval(t);
-      dist = run_->project(ref.part, x_).dist;
+      ref = gov_ ? gov_->reference(t, govCursor_) : traj_->eval(t);
+      if (gov_) sdot = gov_->sdot();
+      dist = traj_->project(ref.part, x_).dist;
     }
   }
   ControllerOutput co;
@@ -290,7 +452,7 @@ void ControlLoop::cycleOnce() {
   if (active) {
     if (!io_->ok() || !kinOk) {
       faultWhy_ = io_->ok() ? "direct kinematics failed" : io_->error();
-      run_.reset();
+      endRun();
       setState(ControllerState::kFault, StateReason::kFaultDetected, -1, link::kNoRequest);
       active = false;
     } else {
@@ -298,12 +460,12 @@ void ControlLoop::cycleOnce() {
       const double err = (x_ - ref.x).norm();
       if (!co.ok || !co.tau.allFinite() || !(err <= set_->params.simulation.diverge_error)) {
         faultWhy_ = "tracking error or non-finite controller output";
-        run_.reset();
+        endRun();
         setState(ControllerState::kFault, StateReason::kFaultDetected, -1, link::kNoRequest);
         active = false;
       } else {
         tau = co.tau;
-        if (gov_ && run_ && runT >= 0) gov_->update(runT, co.u, co.u_max, err);
+        if (gov_ && traj_ && runT >= 0) gov_->update(runT, co.u, co.u_max, err);
       }
     }
   }
@@ -333,6 +495,7 @@ void ControlLoop::cycleOnce() {
   v[kTau1] = active ? tau.x() : 0.0;
   v[kTau2] = active ? tau.y() : 0.0;
   v[kK] = active ? co.k : -1;
+  v[kRowSdot] = sdot;
   if (!rows_.push(row)) dropped_.fetch_add(1, std::memory_order_relaxed);
   cycle_.store(n + 1, std::memory_order_release);
 }

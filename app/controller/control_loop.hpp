@@ -7,7 +7,12 @@
 //    set is applied whole at a cycle boundary or not at all;
 //  - commands (ARM, START, ..., link loss) and their results: SPSC rings;
 //  - telemetry rows: an SPSC ring of 2 s of rows; when it is full, rows are dropped (the row
-//    sequence numbers of the subscriptions show the gap).
+//    sequence numbers of the subscriptions show the gap);
+//  - governed runs (governor.enabled): START hands the start pose to a preparation thread that
+//    builds the run's trajectory and governor (the lookahead profile) off the loop and hands
+//    the ready run back through an SPSC ring; the loop holds its pose meanwhile (the run is
+//    "preparing": state running, sdot 0 in the telemetry) and never waits for it. Finished or
+//    cancelled runs go back to that thread to be freed.
 
 #include <array>
 #include <atomic>
@@ -38,9 +43,23 @@ struct ActiveSet {
   Trajectory trajectory;
   /// Set by the loop: the first cycle computed with this set (-1 until then).
   std::atomic<std::int64_t> appliedCycle{-1};
+  /// Runs being prepared from this set (the network thread frees a set only at 0).
+  std::atomic<int> preparing{0};
+};
+
+/// A governed run built off the loop: the trajectory from the start pose (the approach first)
+/// and its governor on it. Not movable: the governor refers to the trajectory.
+struct PreparedRun {
+  std::uint64_t ticket = 0;  ///< the START it was built for
+  Trajectory trajectory;
+  std::unique_ptr<Governor> governor;
+  std::string error;   ///< non-empty: the preparation failed (why)
+  double seconds = 0;  ///< how long the preparation took (wall clock)
 };
 
 inline constexpr std::size_t kRowColumns = link::kTraceColumns.size();
+/// The row's sdot column (link::kTraceColumns: the one after the 21 of version 1.0/1.1).
+inline constexpr std::size_t kRowSdot = link::kTraceColumnsV1;
 struct TelemetryRow {
   std::uint64_t cycle = 0;
   std::array<double, kRowColumns> values{};
@@ -71,6 +90,9 @@ struct JitterStats {
   std::size_t samples = 0;
   double median = 0, p99 = 0, p999 = 0, min = 0, max = 0;
   std::uint64_t overruns = 0;
+  /// The most CPU time (CLOCK_THREAD_CPUTIME_ID, ns) one cycle's computation took in the window:
+  /// unlike the period, not lengthened by preemption on a loaded machine.
+  double longestCycleCpu = 0;
 };
 
 class ControlLoop {
@@ -95,6 +117,8 @@ class ControlLoop {
   double Ts() const { return Ts_; }
   const std::string& robotKind() const { return robotKind_; }
   std::uint64_t rowsDropped() const { return dropped_.load(std::memory_order_relaxed); }
+  /// Whether a governed run's START is waiting for its preparation.
+  bool preparing() const { return preparingFlag_.load(std::memory_order_acquire); }
 
   /// Starts recording `cycles` loop periods (network thread); jitterReady() once full.
   void startJitterWindow(std::size_t cycles);
@@ -108,6 +132,14 @@ class ControlLoop {
   void setState(link::ControllerState s, link::StateReason reason, int client, std::uint32_t seq);
   void refuse(const LoopCommand& c, const char* what);
   void holdHere();
+  // Governed runs (the preparation thread and the hand-overs).
+  bool requestPreparation(const LoopCommand& c);
+  void adoptPrepared(std::uint64_t n);
+  void endRun();
+  void retire(PreparedRun* r);
+  void wakePreparer();
+  void prepareLoop();
+  PreparedRun* prepare(const ActiveSet& set, std::uint64_t ticket, const Vec2& from) const;
 
   std::unique_ptr<RobotIo> io_;
   double Ts_;
@@ -128,10 +160,17 @@ class ControlLoop {
   link::ControllerState state_ = link::ControllerState::kIdle;
   Vec2 q_ = Vec2::Zero(), qd_ = Vec2::Zero(), x_ = Vec2::Zero(), xd_ = Vec2::Zero();
   Vec2 hold_ = Vec2::Zero();
+  /// The run's trajectory while a run is on: run_ (ungoverned: built on START) or
+  /// plan_->trajectory (governed: built by the preparation thread).
+  const Trajectory* traj_ = nullptr;
   std::unique_ptr<Trajectory> run_;
-  /// The path-speed governor of the run (governor.enabled; docs/governor.md), on *run_: made
-  /// with it on START, used only while run_ is set.
-  std::unique_ptr<Governor> gov_;
+  /// A governed run (governor.enabled; docs/governor.md): its trajectory and governor, owned
+  /// by the loop from the hand-over on, freed by the preparation thread.
+  PreparedRun* plan_ = nullptr;
+  Governor* gov_ = nullptr;
+  /// The ticket of the START being prepared (0: none).
+  std::uint64_t preparing_ = 0;
+  std::uint64_t nextTicket_ = 0;
   std::size_t govCursor_ = 0;
   std::uint64_t runStart_ = 0;
   std::string faultWhy_;
@@ -142,7 +181,23 @@ class ControlLoop {
   std::size_t jitterCount_ = 0;
   std::atomic<bool> jitterDone_{false};
   std::atomic<std::uint64_t> overruns_{0};
+  std::atomic<std::int64_t> longestCpu_{0};
   std::int64_t lastWake_ = 0;
+
+  // The preparation thread of governed runs.
+  struct PrepareRequest {
+    std::uint64_t ticket = 0;
+    ActiveSet* set = nullptr;  ///< its `preparing` count held for the request
+    Vec2 from = Vec2::Zero();
+  };
+  SpscRing<PrepareRequest> prepareRequests_{4};
+  SpscRing<PreparedRun*> prepared_{4};
+  SpscRing<PreparedRun*> retired_{64};
+  std::atomic<std::uint64_t> wantedTicket_{0};  ///< the loop's preparing_: stale requests skipped
+  std::atomic<bool> preparingFlag_{false};
+  std::atomic<std::uint32_t> prepareWake_{0};
+  std::atomic<bool> prepareQuit_{false};
+  std::thread preparer_;
 };
 
 }  // namespace fivebar::controller

@@ -309,8 +309,12 @@ void Server::checkApplying() {
   if (!applying_) return;
   const std::int64_t cycle = applying_->set->appliedCycle.load(std::memory_order_acquire);
   if (cycle >= 0) {
-    // The loop now uses this set only: the older ones can go.
-    while (sets_.size() > 1 && sets_.front().get() != applying_->set) sets_.erase(sets_.begin());
+    // The loop now uses this set only: the older ones can go, once no run is being prepared
+    // from them (a governed START's preparation reads its set off the loop).
+    const ActiveSet* keep = applying_->set;
+    std::erase_if(sets_, [keep](const std::unique_ptr<ActiveSet>& s) {
+      return s.get() != keep && s->preparing.load(std::memory_order_acquire) == 0;
+    });
     core_.uploadAccepted(applying_->session, applying_->requestSeq,
                          static_cast<std::uint64_t>(cycle), applying_->set->hash,
                          applying_->set->json);
@@ -342,10 +346,11 @@ void Server::reportJitter() {
   const JitterStats s = loop_.jitterStats();
   std::printf(
       "jitter: %zu periods at %.0f Hz: median %.2f us, p99 %.2f us, p99.9 %.2f us, "
-      "min %.2f us, max %.2f us, overruns %llu, telemetry rows dropped %llu\n",
+      "min %.2f us, max %.2f us, overruns %llu, telemetry rows dropped %llu, "
+      "longest cycle %.2f us of cpu\n",
       s.samples, 1.0 / loop_.Ts(), s.median / 1e3, s.p99 / 1e3, s.p999 / 1e3, s.min / 1e3,
       s.max / 1e3, static_cast<unsigned long long>(s.overruns),
-      static_cast<unsigned long long>(loop_.rowsDropped()));
+      static_cast<unsigned long long>(loop_.rowsDropped()), s.longestCycleCpu / 1e3);
   std::fflush(stdout);
 }
 

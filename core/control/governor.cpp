@@ -69,14 +69,19 @@ SpeedProfile feasibleSpeedProfile(const Trajectory& traj, const Vec2& U, double 
   std::vector<Vec2> a(N + 1), v(N + 1);
   std::vector<double> cap(N + 1), zb(N + 1);
   std::vector<Vec2> box(N + 1);
+  // Whether the box applies, once per segment (`only` may be costly: the governor's samples
+  // the segment's whole reference).
+  std::vector<signed char> boxed(traj.segments().size(), -1);
   std::size_t cursor = 0;
   for (std::size_t k = 0; k <= N; ++k) {
     const Reference r = traj.eval(std::min(static_cast<double>(k) * p.h, D), cursor);
     a[k] = r.xdd;
     v[k] = r.xd;
-    const Trajectory::Segment& g = traj.segments()[static_cast<std::size_t>(r.segment)];
+    const auto seg = static_cast<std::size_t>(r.segment);
+    const Trajectory::Segment& g = traj.segments()[seg];
     cap[k] = g.kind == SegmentType::Rest ? std::min(zcap, 1.0) : zcap;
-    box[k] = only && !only(g) ? Vec2::Constant(std::numeric_limits<double>::infinity()) : U;
+    if (boxed[seg] < 0) boxed[seg] = !only || only(g) ? 1 : 0;
+    box[k] = boxed[seg] ? U : Vec2::Constant(std::numeric_limits<double>::infinity());
   }
   double lo = 0, hi = 0;
   // The velocity limit curve, then the backward pass: the largest z_k from which the most
@@ -106,8 +111,8 @@ Governor::Governor(const GovernorParams& g, const Trajectory& traj, const Vec2& 
   if (g_.method == GovernorMethod::Lookahead) {
     // Only the motions whose nominal reference leaves the u_max box are governed; the others
     // keep their timing (and a run where no motion leaves the box, its every bit).
-    const auto overloaded = [&traj, u_max](const Trajectory::Segment& g) {
-      return g.kind != SegmentType::Rest && segmentPeak(traj, g, u_max) > 1;
+    const auto overloaded = [&traj, u_max](const Trajectory::Segment& seg) {
+      return seg.kind != SegmentType::Rest && segmentPeak(traj, seg, u_max) > 1;
     };
     profile_ = feasibleSpeedProfile(traj, (1 - g_.reserve) * u_max, g_.sddot_max, Ts,
                                     g_.sdot_min * g_.sdot_min, 1.0, overloaded);

@@ -39,8 +39,9 @@ struct ClientConfig {
   std::uint32_t watchdogTimeoutMs = kDefaultWatchdogTimeoutMs;
   /// Telemetry decimation subscribed after WELCOME; 0: none.
   std::uint16_t decimation = 4;
-  /// The minor protocol version sent in HELLO (1: roles, CONTROL).
-  std::uint16_t protocolMinor = 1;
+  /// The minor protocol version sent in HELLO (1: roles, CONTROL; 2: the telemetry column
+  /// `sdot`).
+  std::uint16_t protocolMinor = kProtocolMinor;
 };
 
 /// Why a configuration cannot be used, before anything is sent (a secret under 16 bytes, an

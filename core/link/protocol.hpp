@@ -13,9 +13,10 @@ namespace fivebar::link {
 /// First four bytes of every frame: 'F' 'B' 'L' 'K'.
 inline constexpr std::array<std::uint8_t, 4> kMagic{0x46, 0x42, 0x4C, 0x4B};
 inline constexpr std::uint8_t kProtocolVersion = 1;
-/// Minor version of this implementation (1.1: roles, CONTROL and CONTROL_STATE). HELLO and
-/// WELCOME carry it as `protocol_minor`; a peer without it speaks 1.0.
-inline constexpr std::uint16_t kProtocolMinor = 1;
+/// Minor version of this implementation (1.1: roles, CONTROL and CONTROL_STATE; 1.2: the
+/// trailing telemetry column `sdot`). HELLO and WELCOME carry it as `protocol_minor`; a peer
+/// without it speaks 1.0.
+inline constexpr std::uint16_t kProtocolMinor = 2;
 /// magic(4) version(1) type(1) flags(2) sequence(4) payload_length(4) crc32(4).
 inline constexpr std::size_t kHeaderSize = 20;
 /// Largest frame, header included.

@@ -37,9 +37,9 @@ bool isStateCommand(MessageType type) {
 }
 
 const std::vector<std::string>& engineTraceUnits() {
-  static const std::vector<std::string> units{"s",     "m", "m",   "m/s", "m/s",   "m/s^2", "m/s^2",
-                                              "m",     "m", "m/s", "m/s", "m/s^2", "m/s^2", "m/s^2",
-                                              "m/s^2", "m", "rad", "rad", "N*m",   "N*m",   "1"};
+  static const std::vector<std::string> units{
+      "s",     "m",     "m",     "m/s",   "m/s", "m/s^2", "m/s^2", "m",   "m",   "m/s", "m/s",
+      "m/s^2", "m/s^2", "m/s^2", "m/s^2", "m",   "rad",   "rad",   "N*m", "N*m", "1",   "1"};
   return units;
 }
 
@@ -49,6 +49,7 @@ ServerConfig ServerConfig::withEngineColumns() {
   ServerConfig c;
   for (std::string_view column : kTraceColumns) c.traceColumns.emplace_back(column);
   c.traceUnits = engineTraceUnits();
+  c.legacyColumns = kTraceColumnsV1;
   return c;
 }
 
@@ -430,8 +431,11 @@ void ServerSession::welcome(const std::optional<Mac>& proof) {
   w.units = cfg.units;
   w.capabilities = cfg.capabilities;
   w.sampleTime = cfg.sampleTime;
-  w.traceColumns = cfg.traceColumns;
-  w.traceUnits = cfg.traceUnits;
+  const auto n = static_cast<std::ptrdiff_t>(columns());
+  w.traceColumns.assign(cfg.traceColumns.begin(), cfg.traceColumns.begin() + n);
+  w.traceUnits.assign(
+      cfg.traceUnits.begin(),
+      cfg.traceUnits.begin() + std::min(n, static_cast<std::ptrdiff_t>(cfg.traceUnits.size())));
   w.heartbeatPeriodMs = timing_.periodMs;
   w.watchdogTimeoutMs = timing_.timeoutMs;
   w.maxFrameSize = static_cast<std::uint32_t>(kMaxFrameSize);
@@ -561,8 +565,7 @@ void ServerSession::subscribe(std::uint32_t seq, const Subscribe& s) {
   pending_.clear();
   pendingRows_ = 0;
   pendingFirst_ = 0;
-  send(Subscribed{seq, decimation_, rowsPerFrame_,
-                  static_cast<std::uint16_t>(cfg.traceColumns.size())});
+  send(Subscribed{seq, decimation_, rowsPerFrame_, static_cast<std::uint16_t>(columns())});
   core_.emit(server_event::Subscribed{id_, decimation_});
 }
 
@@ -652,11 +655,18 @@ void ServerSession::telemetryRow(std::uint64_t cycle, std::span<const double> va
     pendingFirst_ = seq;
     pendingSince_ = now;
   }
-  const std::size_t columns = core_.config_.traceColumns.size();
-  for (std::size_t i = 0; i < columns; ++i) {
+  const std::size_t n = columns();
+  for (std::size_t i = 0; i < n; ++i) {
     pending_.push_back(i < values.size() ? values[i] : 0.0);
   }
   if (++pendingRows_ >= rowsPerFrame_) flushTelemetry();
+}
+
+std::size_t ServerSession::columns() const {
+  const ServerConfig& cfg = core_.config_;
+  const std::size_t all = cfg.traceColumns.size();
+  if (minor_ >= kSdotMinor || cfg.legacyColumns == 0) return all;
+  return std::min(cfg.legacyColumns, all);
 }
 
 void ServerSession::flushTelemetry() {
@@ -664,7 +674,7 @@ void ServerSession::flushTelemetry() {
   if (out_.size() - outPos_ < core_.config_.maxTelemetryBacklog) {
     Telemetry t;
     t.firstRowSeq = pendingFirst_;
-    t.columnCount = static_cast<std::uint16_t>(core_.config_.traceColumns.size());
+    t.columnCount = static_cast<std::uint16_t>(columns());
     t.rowCount = pendingRows_;
     t.values = std::move(pending_);
     send(t);
@@ -687,6 +697,7 @@ ServerCore::ServerCore(ServerConfig config) : config_(std::move(config)) {
     const ServerConfig engine = ServerConfig::withEngineColumns();
     config_.traceColumns = engine.traceColumns;
     config_.traceUnits = engine.traceUnits;
+    config_.legacyColumns = engine.legacyColumns;
   }
   if (config_.maxSessions == 0) config_.maxSessions = 1;
 }

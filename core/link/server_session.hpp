@@ -55,6 +55,9 @@ struct ServerConfig {
   double sampleTime = 0.00025;
   std::vector<std::string> traceColumns;  ///< default: kTraceColumns
   std::vector<std::string> traceUnits;    ///< one per column
+  /// How many of the leading traceColumns a session below minor version 2 (kSdotMinor) gets, in
+  /// WELCOME, SUBSCRIBED and TELEMETRY (0: all of them). Default: kTraceColumnsV1.
+  std::size_t legacyColumns = 0;
   /// Set: every client must authenticate (section 6.3).
   std::optional<Bytes> secret;
   /// Connection limit (--max-sessions): the connection above it is answered ERROR(BUSY).
@@ -156,6 +159,8 @@ class ServerSession {
   SessionRole role() const;
   /// protocol_minor in force (0 until WELCOME, and for a 1.0 client).
   std::uint16_t minor() const { return minor_; }
+  /// The trace columns this session gets (the leading ones of the server's; section 10).
+  std::size_t columns() const;
   const std::string& clientName() const { return name_; }
   /// Name for messages: "session 2 (fivebar-studio 0.1.0)".
   std::string label() const;

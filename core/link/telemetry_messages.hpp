@@ -17,10 +17,15 @@
 
 namespace fivebar::link {
 
-/// The trace columns of the engine, in order, as the controller names them in WELCOME.
-inline constexpr std::array<std::string_view, 21> kTraceColumns{
+/// The trace columns of the engine, in order, as the controller names them in WELCOME: the 21
+/// of version 1.0/1.1, then (from minor version 2 on) `sdot`, the governor's path speed.
+inline constexpr std::array<std::string_view, 22> kTraceColumns{
     "t",   "x_ref", "y_ref", "vx_ref", "vy_ref", "ax_ref", "ay_ref", "x",    "y",    "vx", "vy",
-    "u_x", "u_y",   "v_x",   "v_y",    "d",      "q1",     "q2",     "tau1", "tau2", "k"};
+    "u_x", "u_y",   "v_x",   "v_y",    "d",      "q1",     "q2",     "tau1", "tau2", "k",  "sdot"};
+/// How many of kTraceColumns a session below minor version 2 gets (the leading ones).
+inline constexpr std::size_t kTraceColumnsV1 = 21;
+/// The first minor version whose sessions get every column of kTraceColumns (`sdot`).
+inline constexpr std::uint16_t kSdotMinor = 2;
 
 /// Most rows in one TELEMETRY frame.
 inline constexpr std::uint16_t kMaxTelemetryRows = 4096;

@@ -16,6 +16,7 @@
 #include <functional>
 #include <optional>
 #include <random>
+#include <span>
 #include <string>
 #include <thread>
 #include <vector>
@@ -46,18 +47,21 @@ std::string tempFile(const std::string& name, const std::string& text) {
 }
 
 /// Connects an observer (every session starts as one).
+/// `minor`: HELLO's protocol_minor (1: a 1.1 client, 21 telemetry columns; 2: with `sdot`).
 link::Welcome connect(LinkClient& c, std::uint16_t port, const std::string& name = "test",
-                      std::uint32_t periodMs = 100, std::uint32_t timeoutMs = 500) {
+                      std::uint32_t periodMs = 100, std::uint32_t timeoutMs = 500,
+                      std::uint16_t minor = 1) {
   c.connect(port);
-  auto r = c.handshake(name, {}, periodMs, timeoutMs);
+  auto r = c.handshake(name, {}, periodMs, timeoutMs, minor);
   if (!std::holds_alternative<link::Welcome>(r)) throw std::runtime_error("handshake refused");
   return std::get<link::Welcome>(r);
 }
 
 /// Connects and takes control (the session may upload, ARM, START).
 link::Welcome connectController(LinkClient& c, std::uint16_t port, const std::string& name = "test",
-                                std::uint32_t periodMs = 100, std::uint32_t timeoutMs = 500) {
-  link::Welcome w = connect(c, port, name, periodMs, timeoutMs);
+                                std::uint32_t periodMs = 100, std::uint32_t timeoutMs = 500,
+                                std::uint16_t minor = 1) {
+  link::Welcome w = connect(c, port, name, periodMs, timeoutMs, minor);
   c.takeControl();
   return w;
 }
@@ -78,6 +82,12 @@ link::State command(LinkClient& c, const link::Message& m) {
     if (!s) throw std::runtime_error("no STATE in answer to a command");
     if (s->requestSeq == seq) return *s;
   }
+}
+
+/// The index of a telemetry column by its WELCOME name (clients use names, link section 6.2).
+std::size_t columnOf(const link::Welcome& w, const std::string& name) {
+  const auto it = std::find(w.traceColumns.begin(), w.traceColumns.end(), name);
+  return static_cast<std::size_t>(it - w.traceColumns.begin());
 }
 
 std::string setText(const std::function<void(nlohmann::json&)>& edit) {
@@ -498,9 +508,13 @@ TEST(Controller, GovernedRunKeepsTheFeedForwardInTheBox) {
   // severe at 2x asks 3.2 u_max of its dominant axis; with the governor (lookahead, reserve
   // 0.2) the controller's reference keeps xddot_ref within 0.8 u_max = 20 m/s^2 (to the
   // profile's grid: 2 % slack), completes, and ends at the scenario's end point.
+  // A 1.2 client: the telemetry carries sdot, the governor's path speed.
   ControllerProcess proc(FIVEBAR_CONTROLLER, {});
   LinkClient c;
-  connectController(c, proc.port());
+  const link::Welcome w = connectController(c, proc.port(), "test", 100, 500, 2);
+  EXPECT_EQ(w.protocolMinor, 2);
+  const std::size_t sdotColumn = columnOf(w, "sdot");
+  ASSERT_EQ(sdotColumn, 21u) << "sdot is the trailing column";
   const std::string sent = setText([](nlohmann::json& j) {
     j["scenario"]["builtin"] = "severe";
     j["scenario"]["speed_factor"] = 2.0;
@@ -511,9 +525,11 @@ TEST(Controller, GovernedRunKeepsTheFeedForwardInTheBox) {
       << (c.lastError() ? c.lastError()->text : "no answer");
   command(c, link::Arm{});
   c.send(link::Subscribe{1, 0});
-  ASSERT_TRUE(c.waitFor<link::Subscribed>(2000));
-  command(c, link::Start{});
-  double peak = 0, lastX = 0, lastY = 0;
+  const auto sub = c.waitFor<link::Subscribed>(2000);
+  ASSERT_TRUE(sub);
+  EXPECT_EQ(sub->columnCount, 22);
+  const std::uint64_t startCycle = command(c, link::Start{}).cycle;
+  double peak = 0, lastX = 0, lastY = 0, sdotMin = 2, sdotMax = -1, lastSdot = 0;
   std::uint64_t rows = 0;
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(2500);
   while (std::chrono::steady_clock::now() < until) {
@@ -521,11 +537,18 @@ TEST(Controller, GovernedRunKeepsTheFeedForwardInTheBox) {
     if (!m) continue;
     auto* t = std::get_if<link::Telemetry>(&*m);
     if (!t) continue;
+    ASSERT_EQ(t->columnCount, 22);
     for (std::size_t i = 0; i < t->rowCount; ++i) {
       const auto r = t->row(i);
       peak = std::max({peak, std::abs(r[kAxRef]), std::abs(r[kAyRef])});
       lastX = r[kXref];
       lastY = r[kYref];
+      lastSdot = r[sdotColumn];
+      // The run's rows, once it moves (sdot 0: the run is being prepared, the pose held).
+      if (std::llround(r[kT] / 0.00025) >= static_cast<long long>(startCycle) && lastSdot > 0) {
+        sdotMin = std::min(sdotMin, lastSdot);
+        sdotMax = std::max(sdotMax, lastSdot);
+      }
       ++rows;
     }
   }
@@ -535,6 +558,144 @@ TEST(Controller, GovernedRunKeepsTheFeedForwardInTheBox) {
   EXPECT_NEAR(lastX, 0.15, 1e-9);
   EXPECT_NEAR(lastY, 0.40, 1e-9);
   EXPECT_EQ(queryState(c).state, link::ControllerState::kArmed) << "the run did not complete";
+  // The governor slowed the run down (2x asks 3.2 u_max: sdot well below 1), within [sdot_min, 1];
+  // after the run (armed, holding the end point) sdot is 1 again.
+  EXPECT_LT(sdotMin, 0.8);
+  EXPECT_GE(sdotMin, ParamSet{}.governor.sdot_min);
+  EXPECT_LE(sdotMax, 1.0);
+  EXPECT_EQ(lastSdot, 1.0);
+}
+
+/// A custom scenario of `lines` lines between two points at peak acceleration `accel`
+/// (u_max is 25 m/s^2 by default: above it, the governor slows the motions down).
+void longScenario(nlohmann::json& j, int lines, double accel) {
+  j["scenario"]["builtin"] = "custom";
+  j["scenario"]["start"] = {0.10, 0.30};
+  nlohmann::json segs = nlohmann::json::array();
+  for (int i = 0; i < lines; ++i) {
+    segs.push_back(
+        {{"type", "line"},
+         {"to", i % 2 == 0 ? std::vector<double>{0.15, 0.40} : std::vector<double>{0.10, 0.30}},
+         {"peak_accel", accel}});
+  }
+  j["scenario"]["segments"] = segs;
+  j["governor"] = {{"enabled", true}};
+}
+
+/// The number after `key` in a line ("... key 12.5 ..."), NaN if absent.
+double numberAfter(const std::string& line, const std::string& key) {
+  const std::size_t at = line.find(key);
+  if (at == std::string::npos) return std::nan("");
+  return std::strtod(line.c_str() + at + key.size(), nullptr);
+}
+
+/// Calls f with every telemetry row that comes within `ms` milliseconds.
+void forEachRow(LinkClient& c, int ms, const std::function<void(std::span<const double>)>& f) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
+  while (std::chrono::steady_clock::now() < until) {
+    auto m = c.nextMessage(200);
+    if (!m) continue;
+    if (auto* t = std::get_if<link::Telemetry>(&*m)) {
+      for (std::size_t i = 0; i < t->rowCount; ++i) f(t->row(i));
+    }
+  }
+}
+
+/// Connects as a 1.2 client, uploads longScenario(40 lines at 60 m/s^2) governed, ARMs and
+/// subscribes to every cycle. Returns the sdot column (throws on a refusal).
+std::size_t armWithALongGovernedRun(LinkClient& c, std::uint16_t port) {
+  const link::Welcome w = connectController(c, port, "test", 100, 500, 2);
+  c.send(link::SetParams{setText([](nlohmann::json& j) { longScenario(j, 40, 60.0); })});
+  if (!c.waitFor<link::ParamsAccepted>(5000))
+    throw std::runtime_error(c.lastError() ? c.lastError()->text : "no answer to SET_PARAMS");
+  command(c, link::Arm{});
+  c.send(link::Subscribe{1, 0});
+  if (!c.waitFor<link::Subscribed>(2000)) throw std::runtime_error("no SUBSCRIBED");
+  return columnOf(w, "sdot");
+}
+
+TEST(Controller, AGovernedStartBuildsItsProfileOffTheLoop) {
+  // A long overloaded scenario (40 lines at 2.4 u_max: 4.5 s of path): its lookahead
+  // profile takes tens of milliseconds, a hundred periods and more. START is answered at
+  // once; the run is "preparing" (state running, sdot 0, the pose held) until the preparation
+  // thread hands the governor over; no cycle of the loop computes it: the longest cycle's CPU
+  // time stays far below the period.
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {"--report-jitter", "3"});
+  LinkClient c;
+  const std::size_t sdotColumn = armWithALongGovernedRun(c, proc.port());  // the jitter window
+  ASSERT_EQ(sdotColumn, 21u);                                              // starts here
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto asked = std::chrono::steady_clock::now();
+  const link::State started = command(c, link::Start{});
+  EXPECT_EQ(started.state, link::ControllerState::kRunning);
+  EXPECT_LT(std::chrono::steady_clock::now() - asked, std::chrono::milliseconds(500));
+  std::uint64_t preparing = 0, moving = 0;
+  double sdotMin = 2, x0 = std::nan(""), y0 = std::nan(""), held = 0;
+  forEachRow(c, 1500, [&](std::span<const double> r) {
+    if (std::llround(r[kT] / 0.00025) < static_cast<long long>(started.cycle)) return;
+    if (r[sdotColumn] == 0) {
+      // Preparing: the reference holds the pose of START.
+      if (preparing++ == 0) {
+        x0 = r[kXref];
+        y0 = r[kYref];
+      }
+      held = std::max(held, std::hypot(r[kXref] - x0, r[kYref] - y0));
+    } else {
+      ++moving;
+      sdotMin = std::min(sdotMin, r[sdotColumn]);
+    }
+  });
+  std::printf("preparing for %llu cycles (%.1f ms), then %llu cycles of motion, sdot >= %.3f\n",
+              static_cast<unsigned long long>(preparing), static_cast<double>(preparing) * 0.25,
+              static_cast<unsigned long long>(moving), sdotMin);
+  EXPECT_GT(preparing, 0u) << "the preparation took no cycle: the test does not test it";
+  EXPECT_EQ(held, 0.0) << "the reference moved while the run was being prepared";
+  EXPECT_GT(moving, 1000u) << "the prepared run did not start";
+  EXPECT_LT(sdotMin, 1.0);
+  EXPECT_EQ(queryState(c).state, link::ControllerState::kRunning);
+  EXPECT_EQ(command(c, link::Stop{}).state, link::ControllerState::kArmed);
+  const std::string jitter = proc.readLine(5000);
+  std::printf("%s\n", jitter.c_str());
+  const double longest = numberAfter(jitter, "longest cycle ");
+  ASSERT_TRUE(std::isfinite(longest)) << jitter;
+  // The period is 250 us; the profile alone takes over 10 ms of CPU.
+  EXPECT_LT(longest, 1000.0) << jitter;
+  EXPECT_GT(static_cast<double>(preparing) * 0.25, 2.0) << "the profile took under 2 ms";
+}
+
+TEST(Controller, AStopWhileTheGovernedRunIsPreparedCancelsIt) {
+  ControllerProcess proc(FIVEBAR_CONTROLLER, {});
+  LinkClient c;
+  const std::size_t sdotColumn = armWithALongGovernedRun(c, proc.port());
+  ASSERT_EQ(sdotColumn, 21u);
+  // START, STOP at once (the STOP waits for START's answer only), START again, DISARM at once.
+  const link::State started = command(c, link::Start{});
+  const link::State stopped = command(c, link::Stop{});
+  EXPECT_EQ(stopped.state, link::ControllerState::kArmed);
+  EXPECT_EQ(command(c, link::Start{}).state, link::ControllerState::kRunning);
+  const link::State disarmed = command(c, link::Disarm{});
+  EXPECT_EQ(disarmed.state, link::ControllerState::kIdle);
+  // ... and the controller serves a new run as before.
+  const link::State armed = command(c, link::Arm{});
+  const link::State again = command(c, link::Start{});
+  std::uint64_t between = 0, cancelledMoving = 0, moving = 0;
+  forEachRow(c, 1500, [&](std::span<const double> r) {
+    const auto cycle = static_cast<std::uint64_t>(std::llround(r[kT] / 0.00025));
+    if (cycle >= started.cycle && cycle < again.cycle) {
+      ++between;
+      // The cancelled runs never moved: preparing (sdot 0) or holding (sdot 1, no feed-forward).
+      if (r[sdotColumn] != 0 && (r[kVxRef] != 0 || r[kVyRef] != 0)) ++cancelledMoving;
+      if (cycle >= disarmed.cycle && cycle < armed.cycle) {
+        EXPECT_EQ(r[kTau1], 0.0);
+      }
+    } else if (cycle >= again.cycle && r[sdotColumn] > 0 && r[sdotColumn] < 1) {
+      ++moving;
+    }
+  });
+  EXPECT_GT(between, 0u);
+  EXPECT_EQ(cancelledMoving, 0u);
+  EXPECT_GT(moving, 100u) << "the run after the cancelled ones did not go";
+  EXPECT_EQ(queryState(c).state, link::ControllerState::kRunning);
 }
 
 TEST(Controller, ListeningBeyondLoopbackNeedsASecret) {

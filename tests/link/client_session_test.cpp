@@ -128,7 +128,7 @@ TEST(ClientSession, HandshakeWithoutSecret) {
   EXPECT_EQ(h->clientName, "fivebar-studio 0.1.0");
   EXPECT_EQ(h->heartbeatPeriodMs, 50u);
   EXPECT_EQ(h->watchdogTimeoutMs, 300u);
-  EXPECT_EQ(h->protocolMinor, 1) << "the studio speaks protocol 1.1";
+  EXPECT_EQ(h->protocolMinor, 2) << "the studio speaks protocol 1.2";
   EXPECT_EQ(c.phase(), ClientSession::Phase::kHandshake);
 
   c.receive(s.frame(welcome()), t0 + 2ms);

@@ -333,13 +333,23 @@ TEST(LinkFrameDecoder, RandomCorruptionNeverCrashesAndKeepsLaterFrames) {
     const auto frames = framesOf(events);
     if (!decoder.failed()) {
       // A frame of up to 1 MiB may still be awaited if a length field was damaged into a
-      // large value; feed that much padding of zeros and the trailer again.
+      // large value; feed that much padding of zeros and the trailer again, once per damaged
+      // length (after the resynchronisation the next damaged one may be waited for in turn).
+      // The bytes it had swallowed are scanned again then: a damaged version byte among them
+      // ends the stream (fatal, section 4), later frames are not read.
       if (frames.empty() || frames.back().sequence != 999) {
-        decoder.feed(Bytes(kMaxFrameSize, 0));
-        decoder.feed(trailer);
-        const auto more = framesOf(drain(decoder));
-        ASSERT_FALSE(more.empty()) << "round " << round;
-        EXPECT_EQ(more.back().sequence, 999u);
+        std::vector<Frame> more;
+        for (int pad = 0;
+             pad < flips && !decoder.failed() && (more.empty() || more.back().sequence != 999);
+             ++pad) {
+          decoder.feed(Bytes(kMaxFrameSize, 0));
+          decoder.feed(trailer);
+          for (Frame& f : framesOf(drain(decoder))) more.push_back(std::move(f));
+        }
+        if (!decoder.failed()) {
+          ASSERT_FALSE(more.empty()) << "round " << round;
+          EXPECT_EQ(more.back().sequence, 999u) << "round " << round;
+        }
       }
     }
     for (const Frame& f : frames) {

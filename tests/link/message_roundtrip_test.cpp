@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <set>
 #include <stdexcept>
 
@@ -156,8 +157,8 @@ TEST(LinkMessages, WelcomeChecksItsFields) {
   w.traceUnits.pop_back();
   ASSERT_TRUE(w.check().has_value());
   EXPECT_EQ(w.check()->message,
-            "WELCOME payload: field 'trace_units' expected 21 units (one per trace column), "
-            "got 20");
+            "WELCOME payload: field 'trace_units' expected 22 units (one per trace column), "
+            "got 21");
   EXPECT_THROW(w.encode(0), std::invalid_argument);
 
   w = test::sampleWelcome();
@@ -253,6 +254,48 @@ TEST(LinkMessages, TelemetryLayoutIsCheckedBeforeAllocating) {
   EXPECT_EQ(t.value().row(0).size(), kTraceColumns.size());
   EXPECT_TRUE(std::isnan(t.value().row(0)[1]));
   EXPECT_TRUE(std::signbit(t.value().row(0)[3]));
+}
+
+TEST(LinkMessages, TelemetryOfVersion1AndWithSdotBothDecode) {
+  // A TELEMETRY payload as a 1.0/1.1 server writes it, byte by byte: 21 columns, one row.
+  Bytes old = {7, 0, 0, 0, 0, 0, 0, 0, 21, 0, 1, 0, 0, 0, 0, 0};
+  for (int c = 0; c < 21; ++c) {
+    const double v = 0.5 * c;
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &v, sizeof v);
+    for (int b = 0; b < 8; ++b) old.push_back(static_cast<std::uint8_t>(bits >> (8 * b)));
+  }
+  Decoded<Message> d = decodeMessage(frameOf(MessageType::kTelemetry, old));
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  const auto& v1 = std::get<Telemetry>(d.value());
+  EXPECT_EQ(v1.firstRowSeq, 7u);
+  ASSERT_EQ(v1.columnCount, kTraceColumnsV1);
+  for (std::size_t c = 0; c < kTraceColumnsV1; ++c) EXPECT_EQ(v1.row(0)[c], 0.5 * c);
+
+  // 1.2: the 22 columns of kTraceColumns, sdot the last, round trip bit for bit.
+  ASSERT_EQ(kTraceColumns.size(), kTraceColumnsV1 + 1);
+  EXPECT_EQ(kTraceColumns.back(), "sdot");
+  Telemetry t = test::sampleTelemetry(9, 2);
+  ASSERT_EQ(t.columnCount, 22);
+  t.values[21] = 0.375;  // row 0's sdot
+  t.values[43] = 1.0;    // row 1's
+  d = decodeMessage(singleFrame(t.encode(11)));
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  const auto& v2 = std::get<Telemetry>(d.value());
+  EXPECT_EQ(v2, t);
+  EXPECT_EQ(v2.row(0)[21], 0.375);
+  EXPECT_EQ(v2.row(1)[21], 1.0);
+
+  // WELCOME lists the columns a session gets: 21 (1.1) or 22 (1.2); both decode.
+  for (const std::size_t n : {kTraceColumnsV1, kTraceColumns.size()}) {
+    Welcome w = test::sampleWelcome();
+    w.traceColumns.resize(n);
+    w.traceUnits.resize(n);
+    w.protocolMinor = n == kTraceColumnsV1 ? 1 : 2;
+    Decoded<Message> dw = decodeMessage(singleFrame(w.encode(3)));
+    ASSERT_TRUE(dw.ok()) << dw.error().message;
+    EXPECT_EQ(std::get<Welcome>(dw.value()).traceColumns, w.traceColumns);
+  }
 }
 
 TEST(LinkMessages, FullRateTelemetryFitsTheFrameLimit) {

@@ -500,6 +500,32 @@ TEST(LinkServerSession, TelemetryIsBatchedAndDroppedWhenTheClientLags) {
   EXPECT_LE(a.session().output().size(), 4000u + 21 * 8 * 3 + 40);
 }
 
+TEST(LinkServerSession, TheSdotColumnGoesToSessionsOfMinorVersion2Only) {
+  // 1.0 and 1.1 clients see the 21 columns of version 1 as before (WELCOME, SUBSCRIBED,
+  // TELEMETRY); a 1.2 client gets the trailing `sdot` too.
+  ServerCore core(config());
+  core.setController(ControllerState::kRunning, 99);
+  std::vector<double> row(kTraceColumns.size());
+  for (std::size_t i = 0; i < row.size(); ++i) row[i] = static_cast<double>(i) + 0.5;
+  for (const std::uint16_t minor : {0, 1, 2}) {
+    SCOPED_TRACE("protocol 1." + std::to_string(minor));
+    const std::size_t n = minor >= 2 ? 22 : 21;
+    Peer p(core, t0);
+    const Welcome w = p.handshake(t0, minor);
+    ASSERT_EQ(w.traceColumns.size(), n);
+    EXPECT_EQ(w.traceUnits.size(), n);
+    EXPECT_EQ(w.traceColumns.back(), minor >= 2 ? "sdot" : "k");
+    EXPECT_EQ(w.traceUnits.back(), "1");
+    p.send(Subscribe{1, 1}, t0);
+    EXPECT_EQ(p.only<Subscribed>().columnCount, n);
+    core.telemetryRow(100, row, t0);
+    const Telemetry t = p.only<Telemetry>();
+    ASSERT_EQ(t.columnCount, n);
+    ASSERT_EQ(t.rowCount, 1);
+    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(t.row(0)[i], row[i]) << w.traceColumns[i];
+  }
+}
+
 TEST(LinkServerSession, ArbitraryBytesNeverThrowAndGarbageBeforeHelloIsFatal) {
   ServerCore core(config());
   Peer a(core, t0);
