@@ -171,7 +171,6 @@ bool ControlLoop::requestPreparation(const LoopCommand& c) {
     return false;
   }
   preparing_ = ticket;
-  preparingFlag_.store(true, std::memory_order_release);
   wakePreparer();
   return true;
 }
@@ -185,7 +184,6 @@ void ControlLoop::adoptPrepared(std::uint64_t n) {
     }
     preparing_ = 0;
     wantedTicket_.store(0, std::memory_order_release);
-    preparingFlag_.store(false, std::memory_order_release);
     if (!r->error.empty()) {
       faultWhy_ = "preparing the governed run failed";
       retire(r);
@@ -222,7 +220,6 @@ void ControlLoop::endRun() {
   if (preparing_ != 0) {
     preparing_ = 0;
     wantedTicket_.store(0, std::memory_order_release);
-    preparingFlag_.store(false, std::memory_order_release);
   }
 }
 

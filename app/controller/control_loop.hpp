@@ -117,8 +117,6 @@ class ControlLoop {
   double Ts() const { return Ts_; }
   const std::string& robotKind() const { return robotKind_; }
   std::uint64_t rowsDropped() const { return dropped_.load(std::memory_order_relaxed); }
-  /// Whether a governed run's START is waiting for its preparation.
-  bool preparing() const { return preparingFlag_.load(std::memory_order_acquire); }
 
   /// Starts recording `cycles` loop periods (network thread); jitterReady() once full.
   void startJitterWindow(std::size_t cycles);
@@ -194,7 +192,6 @@ class ControlLoop {
   SpscRing<PreparedRun*> prepared_{4};
   SpscRing<PreparedRun*> retired_{64};
   std::atomic<std::uint64_t> wantedTicket_{0};  ///< the loop's preparing_: stale requests skipped
-  std::atomic<bool> preparingFlag_{false};
   std::atomic<std::uint32_t> prepareWake_{0};
   std::atomic<bool> prepareQuit_{false};
   std::thread preparer_;

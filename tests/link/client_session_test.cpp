@@ -475,6 +475,36 @@ TEST(ClientSession, ARejectedSetListsItsViolations) {
   EXPECT_EQ(o->message, "the controller refused the set (2 violations)");
 }
 
+TEST(ClientSession, A12ClientTakesThe21ColumnsOfA11Server) {
+  // The studio speaks 1.2; a 1.1 controller answers with its minor and the 21 columns of
+  // version 1 (no sdot): the session is established and its 21-column rows come through.
+  ClientSession c(ClientConfig{});
+  Script s;
+  c.start(t0);
+  ASSERT_EQ(find<Hello>(s.sent(c))->protocolMinor, 2);
+  Welcome w = welcome();
+  w.protocolMinor = 1;
+  w.sessionId = 1;
+  w.role = SessionRole::kObserver;
+  w.maxSessions = 8;
+  w.traceColumns.assign(kTraceColumns.begin(), kTraceColumns.begin() + kTraceColumnsV1);
+  w.traceUnits.assign(kTraceColumnsV1, "1");
+  c.receive(s.frame(w), t0);
+  EXPECT_TRUE(findEvent<ev::Established>(c.takeEvents()).has_value());
+  std::uint32_t subscribeSeq = 0;
+  ASSERT_NE(find<Subscribe>(s.sent(c), &subscribeSeq), nullptr);
+  c.receive(s.frame(Subscribed{subscribeSeq, 4, 1, 21}), t0 + 1ms);
+  Telemetry t;
+  t.columnCount = 21;
+  t.rowCount = 1;
+  t.values.assign(21, 0.25);
+  c.receive(s.frame(t), t0 + 2ms);
+  const auto rows = findEvent<ev::TelemetryRows>(c.takeEvents());
+  ASSERT_TRUE(rows.has_value());
+  EXPECT_EQ(rows->frame.columnCount, 21);
+  EXPECT_EQ(c.telemetry().rowsReceived(), 1u);
+}
+
 TEST(ClientSession, LostTelemetryRowsAreCounted) {
   Established e;
   ClientSession& c = *e.client;

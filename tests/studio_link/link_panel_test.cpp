@@ -249,7 +249,7 @@ TEST(StudioLink, TheControllersRunIsOverlaidOnTheLocalSimulationAndRecorded) {
   bool continuous = true;
   while (!in.atEnd()) {
     const QStringList cells = in.readLine().split(',');
-    ASSERT_EQ(cells.size(), 22);
+    ASSERT_EQ(cells.size(), 23);  // row_seq, the 21 columns of link 1.0/1.1, sdot (1.2)
     const qulonglong seq = cells[0].toULongLong();
     if (n > 0 && seq != prev + 1) continuous = false;
     prev = seq;
@@ -257,6 +257,49 @@ TEST(StudioLink, TheControllersRunIsOverlaidOnTheLocalSimulationAndRecorded) {
   }
   EXPECT_EQ(n, rows);
   EXPECT_TRUE(continuous);
+}
+
+TEST(StudioLink, AGovernedRunBringsItsSdotAndItsTimeStartsWhenItMoves) {
+  // severe at 2x with the governor: the controller prepares the run off its loop (rows with
+  // sdot 0, the pose held), then runs it governed. The studio's rows carry the controller's
+  // sdot (link 1.2), and the run's time axis starts with its first moving row.
+  Controller c;
+  Studio s(c.port());
+  ParamSet p = s.w->document()->params();
+  p.scenario.builtin = ScenarioKind::Severe;
+  p.scenario.speed_factor = 2.0;
+  p.governor.enabled = true;
+  s.w->document()->change(p, "governed");
+  ASSERT_TRUE(s.readyWithTheStudiosSet()) << s.panel->logText().toStdString();
+  s.link->setDecimation(1);
+  ASSERT_TRUE(waitFor([&] { return s.link->decimationInForce() == 1; }, 3000));
+  s.panel->commandButton(link::MessageType::kArm)->click();
+  ASSERT_TRUE(s.state(link::ControllerState::kArmed));
+  s.panel->commandButton(link::MessageType::kStart)->click();
+  ASSERT_TRUE(s.state(link::ControllerState::kRunning));
+  TelemetryOverlay* ov = s.w->telemetryOverlay();
+  ASSERT_TRUE(waitFor([&] { return ov->finished(); }, 20000)) << "the run did not end";
+  EXPECT_EQ(s.link->controllerState(), link::ControllerState::kArmed);
+  const Trace& ctl = *ov->trace();
+  ASSERT_GT(ctl.size(), 1000u);
+  double lo = 2, hi = -1;
+  for (const auto& row : ctl.rows) {
+    ASSERT_TRUE(std::isfinite(row[kSdot])) << "t = " << row[kT];
+    lo = std::min(lo, row[kSdot]);
+    hi = std::max(hi, row[kSdot]);
+  }
+  std::cout << "governed run in the studio: " << ctl.size() << " rows, sdot in [" << lo << ", "
+            << hi << "]\n";
+  EXPECT_GT(lo, 0.0) << "a row of the preparation was taken for the run";
+  EXPECT_LT(lo, 0.8);
+  EXPECT_LE(hi, 1.0);
+  // The first row is within the run's first period of the scenario's time (after the approach,
+  // if any), at the scenario's start: the cycles of the preparation did not shift the time.
+  EXPECT_GE(ctl.rows.front()[kT], 0.0);
+  EXPECT_LT(ctl.rows.front()[kT], 0.00025 + 1e-12);
+  const Vec2 start = Trajectory::fromScenario(p.scenario).eval(0).x;
+  EXPECT_NEAR(ctl.rows.front()[kXref], start.x(), 1e-6);
+  EXPECT_NEAR(ctl.rows.front()[kYref], start.y(), 1e-6);
 }
 
 TEST(StudioLink, ARunStoppedBeforeItsEndIsDrawnButNotMeasured) {

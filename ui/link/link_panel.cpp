@@ -254,6 +254,16 @@ LinkPanel::LinkPanel(ControllerLink* link, TelemetryOverlay* overlay, StudioDocu
   connect(link_, &ControllerLink::controllerStateChanged, this, &LinkPanel::refresh);
   connect(link_, &ControllerLink::controllerParamsChanged, this, &LinkPanel::refresh);
   connect(link_, &ControllerLink::roleChanged, this, &LinkPanel::refresh);
+  connect(link_, &ControllerLink::telemetryReceived, this, [this] {
+    const auto& rows = link_->latestRows();
+    if (rows.empty()) return;
+    const bool preparing =
+        link_->controllerState() == link::ControllerState::kRunning && rows.back().row[kSdot] == 0;
+    if (preparing != preparing_) {
+      preparing_ = preparing;
+      refresh();
+    }
+  });
   connect(link_, &ControllerLink::logMessage, this, &LinkPanel::appendLog);
   connect(link_, &ControllerLink::uploadFinished, this, [this](const UploadResult& r) {
     if (!r.ok && !r.fields.isEmpty()) emit uploadRefused(r.fields, r.violations);
@@ -463,6 +473,8 @@ void LinkPanel::refresh() {
     QString reason;
     if (const auto r = link_->controllerReason())
       reason = tr(" (%1 at cycle %2)").arg(q(link::stateReasonName(*r))).arg(link_->stateCycle());
+    if (*st == link::ControllerState::kRunning && preparing_)
+      reason += tr(", preparing the governed run");
     stateLabel_->setText(
         QStringLiteral("<b style='color:%1'>%2</b>%3")
             .arg(stateColour(*st), q(link::controllerStateName(*st)), reason.toHtmlEscaped()));

@@ -110,6 +110,8 @@ class LinkPanel : public QWidget {
   QLabel* linkLabel_ = nullptr;
   QLabel* robotLabel_ = nullptr;
   QLabel* stateLabel_ = nullptr;
+  /// The latest row says a governed run is being prepared (running, sdot 0: link 1.2).
+  bool preparing_ = false;
   QLabel* rttLabel_ = nullptr;
   QLabel* telemetryLabel_ = nullptr;
   QLabel* setLabel_ = nullptr;

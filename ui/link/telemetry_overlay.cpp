@@ -27,11 +27,11 @@ void TelemetryOverlay::onState() {
   const auto reason = link_->controllerReason();
   if (!st) return;
   if (*st == ControllerState::kRunning && reason && *reason == link::StateReason::kCommanded &&
-      !(active_ && startCycle_ == link_->stateCycle())) {
+      !(active_ && startStateCycle_ == link_->stateCycle())) {
     if (active_) finish();
     // A new run from the cycle of START.
     Ts_ = link_->sampleTime();
-    startCycle_ = link_->stateCycle();
+    startCycle_ = startStateCycle_ = link_->stateCycle();
     endCycle_.reset();
     endReason_.reset();
     incomplete_.clear();
@@ -93,6 +93,12 @@ void TelemetryOverlay::append(const TelemetrySample& s) {
   if (!active_) return;
   if (s.cycle < startCycle_) {
     if (startPending_ && (!before_ || s.cycle > before_->cycle)) before_ = s;
+    return;
+  }
+  if (startPending_ && s.row[kSdot] == 0) {
+    // A governed run being prepared (link 1.2: sdot 0, the controller holds the pose of
+    // START): its time starts with the first row that moves on the path.
+    startCycle_ = s.cycle + 1;
     return;
   }
   if (startPending_) resolveStart(s);

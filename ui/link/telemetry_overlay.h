@@ -70,7 +70,8 @@ class TelemetryOverlay : public QObject {
   Metrics metrics_;
   double approach_ = 0;
   double Ts_ = 0;
-  std::uint64_t startCycle_ = 0;
+  std::uint64_t startCycle_ = 0;       ///< the run's first cycle on its path
+  std::uint64_t startStateCycle_ = 0;  ///< the cycle of its START (STATE running)
   std::optional<std::uint64_t> endCycle_;
   bool active_ = false;
   bool faulted_ = false;
