@@ -88,12 +88,19 @@ std::string ControlLoop::start(int priority) {
   return log;
 }
 
-void ControlLoop::stop() {
+bool ControlLoop::stop(std::chrono::milliseconds wait) {
   quit_.store(true);
   if (thread_.joinable()) thread_.join();
   prepareQuit_.store(true, std::memory_order_release);
   wakePreparer();
-  if (preparer_.joinable()) preparer_.join();
+  if (!preparer_.joinable()) return true;
+  const auto until = std::chrono::steady_clock::now() + wait;
+  while (!prepareDone_.load(std::memory_order_acquire)) {
+    if (std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  preparer_.join();
+  return true;
 }
 
 void ControlLoop::wakePreparer() {
@@ -153,7 +160,10 @@ void ControlLoop::prepareLoop() {
       if (r && !prepared_.push(r)) delete r;  // the loop takes one per cycle: cannot be full
       while (retired_.pop(old)) delete old;
     }
-    if (prepareQuit_.load(std::memory_order_acquire)) return;
+    if (prepareQuit_.load(std::memory_order_acquire)) {
+      prepareDone_.store(true, std::memory_order_release);
+      return;
+    }
     prepareWake_.wait(seen, std::memory_order_acquire);
   }
 }

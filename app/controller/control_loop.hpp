@@ -16,6 +16,7 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -103,7 +104,10 @@ class ControlLoop {
   /// Starts the thread; tries SCHED_FIFO (priority `priority`). Returns the text to log about
   /// the scheduling (granted or why not).
   std::string start(int priority);
-  void stop();
+  /// Stops the loop thread, then the preparation thread: false when the latter is still inside
+  /// a preparation after `wait` (the caller then leaves the process without destructors, as
+  /// for the upload workers; a profile cannot be interrupted).
+  bool stop(std::chrono::milliseconds wait = std::chrono::milliseconds(24 * 3600 * 1000));
 
   /// Network thread: hands a set over (applied at the next cycle boundary).
   void submit(ActiveSet* set) { pending_.store(set, std::memory_order_release); }
@@ -194,6 +198,7 @@ class ControlLoop {
   std::atomic<std::uint64_t> wantedTicket_{0};  ///< the loop's preparing_: stale requests skipped
   std::atomic<std::uint32_t> prepareWake_{0};
   std::atomic<bool> prepareQuit_{false};
+  std::atomic<bool> prepareDone_{false};  ///< the preparation thread has returned
   std::thread preparer_;
 };
 

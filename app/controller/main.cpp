@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -110,9 +111,9 @@ int main(int argc, char** argv) {
     std::printf("listening on %s:%u\n", listen.c_str(), static_cast<unsigned>(bound));
     flushStdout();  // whoever waits for this line must get it: a failure ends the controller
     server.run(gQuit);
-    loop.stop();
-    if (!server.stopWorkers()) {
-      // A validation is still running on a worker: leave without waiting for it.
+    const bool prepared = loop.stop(std::chrono::milliseconds(500));
+    if (!server.stopWorkers() || !prepared) {
+      // A validation or a governed run's preparation is still running: leave without waiting.
       std::fflush(stdout);
       std::fflush(stderr);
       ::_exit(0);
