@@ -124,11 +124,11 @@ std::vector<ParamField> build() {
   v.push_back(number("anti_windup.T_t", A, "T<sub>t</sub>", "ms", 1e3, 0.5, 100, true, 3));
 
   // ---- Saturation (eq. 15, 24) ----
-  v.push_back(number("saturation.u_max[0]", S, "u<sub>max,x</sub>", "m/s²", 1, 1, 100, false, 2,
+  v.push_back(number("saturation.u_max[0]", S, "u<sub>max,x</sub>", "m/s²", 1, 1, 100, true, 2,
                      "the x axis"));
-  v.push_back(number("saturation.u_max[1]", S, "u<sub>max,y</sub>", "m/s²", 1, 1, 100, false, 2,
+  v.push_back(number("saturation.u_max[1]", S, "u<sub>max,y</sub>", "m/s²", 1, 1, 100, true, 2,
                      "the y axis"));
-  v.push_back(number("robot.tau_max", S, "τ<sub>max</sub>", "N m", 1, 1, 60, false, 2,
+  v.push_back(number("robot.tau_max", S, "τ<sub>max</sub>", "N m", 1, 1, 60, true, 2,
                      "one value for both motors", true));
   {
     // The torque bound as a switch: on = saturation.mode torque (eq. 24), off = static.

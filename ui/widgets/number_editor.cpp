@@ -3,11 +3,15 @@
 #include <QDoubleSpinBox>
 #include <QGridLayout>
 #include <QLabel>
+#include <QMouseEvent>
+#include <QPushButton>
 #include <QSignalBlocker>
 #include <QSlider>
 #include <QStyle>
 #include <algorithm>
 #include <cmath>
+
+#include "ui/widgets/number_spin_box.h"
 
 namespace fivebar::ui {
 namespace {
@@ -41,9 +45,13 @@ NumberEditor::NumberEditor(const ParamField& field, int labelWidth, QWidget* par
   slider_->setSingleStep(kSliderSteps / 200);
   slider_->setMinimumWidth(80);
   slider_->setToolTip(field_.tooltip +
-                      (field_.logScale ? tr("\n(logarithmic slider)") : QString()));
+                      (field_.logScale ? tr("\n(logarithmic slider)") : QString()) +
+                      tr("\nShift+drag: %1× finer").arg(kFineFactor));
+  slider_->installEventFilter(this);
 
-  spin_ = new QDoubleSpinBox(this);
+  auto* spin = new NumberSpinBox(this);
+  spin->setNameAndUnit(plainLabel(field_), field_.unit);
+  spin_ = spin;
   spin_->setObjectName("spin_" + field_.key);
   spin_->setRange(field_.spinMin, field_.spinMax);
   spin_->setDecimals(field_.decimals);
@@ -69,11 +77,19 @@ NumberEditor::NumberEditor(const ParamField& field, int labelWidth, QWidget* par
   grid->addWidget(slider_, 0, 1);
   grid->addWidget(spin_, 0, 2);
   grid->addWidget(unit, 0, 3);
+  fix_ = new QPushButton(this);
+  fix_->setObjectName("fix_" + field_.key);
+  fix_->setVisible(false);
+  fix_->setAutoDefault(false);
+  connect(fix_, &QPushButton::clicked, this, &NumberEditor::fixRequested);
+
   grid->addWidget(errorLabel_, 1, 0, 1, 4);
+  grid->addWidget(fix_, 2, 0, 1, 4, Qt::AlignRight);
   grid->setColumnStretch(1, 1);
 
   connect(slider_, &QSlider::sliderPressed, this, [this] { session_ = nextSession(); });
   connect(slider_, &QSlider::sliderReleased, this, [this] {
+    fineX_ = -1;
     // The release ends the drag: the value was already reported while dragging.
     session_ = 0;
   });
@@ -85,13 +101,48 @@ NumberEditor::NumberEditor(const ParamField& field, int labelWidth, QWidget* par
     }
     emit edited(display / field_.scale, slider_->isSliderDown() ? session_ : 0);
   });
+  connect(spin, &NumberSpinBox::refused, this, [this](const QString& why) {
+    setError(why);
+    entryError_ = true;
+  });
+  connect(spin, &NumberSpinBox::committed, this, [this] {
+    if (entryError_) setError({});
+    emit committed();
+  });
+  connect(spin, &NumberSpinBox::cancelled, this, [this] {
+    if (entryError_) setError({});
+    emit committed();
+  });
   connect(spin_, &QDoubleSpinBox::valueChanged, this, [this](double display) {
+    if (entryError_) setError({});
     {
       const QSignalBlocker block(slider_);
       slider_->setValue(toSlider(display));
     }
     emit edited(display / field_.scale, 0);
   });
+}
+
+bool NumberEditor::eventFilter(QObject* watched, QEvent* event) {
+  if (watched != slider_ || event->type() != QEvent::MouseMove || !slider_->isSliderDown())
+    return QFrame::eventFilter(watched, event);
+  auto* me = static_cast<QMouseEvent*>(event);
+  const int x = static_cast<int>(me->position().x());
+  if (!(me->modifiers() & Qt::ShiftModifier)) {
+    if (fineX_ < 0) return false;
+    // Shift released: the coarse drag takes over again (the handle follows the mouse).
+    fineX_ = -1;
+    return false;
+  }
+  if (fineX_ < 0) {
+    fineX_ = x;
+    fineAnchor_ = slider_->value();
+  }
+  const double perPx = static_cast<double>(kSliderSteps) / std::max(1, slider_->width());
+  slider_->setSliderPosition(
+      std::clamp(fineAnchor_ + static_cast<int>(std::lround((x - fineX_) * perPx / kFineFactor)), 0,
+                 kSliderSteps));
+  return true;
 }
 
 int NumberEditor::toSlider(double display) const {
@@ -121,7 +172,7 @@ double NumberEditor::fromSlider(int pos) const {
 void NumberEditor::setValue(double si) {
   const double display = si * field_.scale;
   const QSignalBlocker b1(slider_), b2(spin_);
-  spin_->setValue(display);
+  static_cast<NumberSpinBox*>(spin_)->showValue(display);
   slider_->setValue(toSlider(display));
 }
 
@@ -130,6 +181,8 @@ double NumberEditor::value() const {
 }
 
 void NumberEditor::setError(const QString& reason) {
+  entryError_ = false;
+  if (reason.isEmpty()) setFix({});
   if (reason == error_) return;
   error_ = reason;
   setProperty("invalid", !reason.isEmpty());
@@ -138,6 +191,11 @@ void NumberEditor::setError(const QString& reason) {
   style()->unpolish(this);
   style()->polish(this);
   update();
+}
+
+void NumberEditor::setFix(const QString& text) {
+  fix_->setText(text);
+  fix_->setVisible(!text.isEmpty());
 }
 
 }  // namespace fivebar::ui
