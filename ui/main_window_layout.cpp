@@ -103,6 +103,7 @@ void MainWindow::buildDocks() {
   comparison_ = new ComparisonPlot;
   plots_ = {workspace_, actuation_, distortion_, positions_, locus_, nyquist_, comparison_};
   setCentralWidget(workspace_);
+  panel_->setFocusTarget(workspace_);  // Enter in a number field hands the keys back
   addPlotDock(actuation_, tr("Actuation u, v (Fig. 11)"));
   addPlotDock(distortion_, tr("Distortion d (Fig. 12)"));
   addPlotDock(positions_, tr("Positions (Fig. 10)"));

@@ -17,6 +17,7 @@
 #include "core/control/trajectory.hpp"
 #include "core/io/param_files.hpp"
 #include "core/model/fivebar.hpp"
+#include "core/params/schema.hpp"
 #include "ui/model/mode_style.h"
 #include "ui/model/studio_document.h"
 #include "ui/widgets/number_editor.h"
@@ -85,6 +86,19 @@ QWidget* ParamPanel::buildGroup(const QString& group) {
                 .arg(si * fld->scale, 0, 'g', 4)
                 .arg(fld->unit),
             session);
+      });
+      connect(ed, &NumberEditor::committed, this, [this, ed] {
+        if (ed->hasError()) return;  // the reason is shown: the user stays to correct it
+        QWidget* target = focusTarget_ ? focusTarget_.data() : window();
+        target->setFocus(Qt::OtherFocusReason);
+      });
+      connect(ed, &NumberEditor::fixRequested, this, [this, key] {
+        if (!pending_ || pending_->conflict.key != key || !pending_->conflict.fixSi) return;
+        const QString partner = pending_->conflict.partner;
+        const double fixV = *pending_->conflict.fixSi;
+        tryChange(
+            partner, [partner, fixV](ParamSet& p) { setNumber(p, partner.toStdString(), fixV); },
+            pending_->conflict.fixText);
       });
       if (f.key == "saturation.u_max[1]") {
         linkUmax_ = new QCheckBox(tr("same bound on both axes"), gb);
@@ -232,6 +246,9 @@ bool ParamPanel::tryChange(const QString& key, const std::function<void(ParamSet
   if (syncing_) return false;
   ParamSet next = doc_->params();
   mutate(next);
+  if (refuseCrossBound(key, next)) return false;
+  QString stepText = text;
+  foldPending(key, next, stepText);
   try {
     validate(next);
     if (key.startsWith("scenario.")) {
@@ -254,9 +271,67 @@ bool ParamPanel::tryChange(const QString& key, const std::function<void(ParamSet
   }
   // Valid: every mark of a refused edit goes (the panel shows the document again).
   for (auto it = rows_.begin(); it != rows_.end(); ++it)
-    if (!runErrors_.contains(it.key())) clearError(it.key());
-  doc_->change(next, text, key, session);
+    if (!runErrors_.contains(it.key()) && !(pending_ && (pending_->conflict.key == it.key() ||
+                                                         pending_->conflict.partner == it.key())))
+      clearError(it.key());
+  applying_ = true;
+  doc_->change(next, stepText, key, session);
+  applying_ = false;
   return true;
+}
+
+bool ParamPanel::refuseCrossBound(const QString& key, const ParamSet& next) {
+  const auto c = crossConflict(key, doc_->params(), next);
+  if (!c) return false;
+  if (pending_ && pending_->conflict.key != key) dropPending();
+  const ParamField* f = findField(key);
+  pending_ =
+      Pending{*c, f ? f->get(next) : 0.0, getNumber(doc_->params(), c->partner.toStdString())};
+  markError(key, c->message);
+  markError(c->partner, c->partnerMessage);
+  if (NumberEditor* ed = numbers_.value(key)) ed->setFix(c->fixText);
+  return true;
+}
+
+void ParamPanel::foldPending(const QString& key, ParamSet& next, QString& text) {
+  if (!pending_) return;
+  const Pending pend = *pending_;
+  if (pend.conflict.key == key) {  // the field itself was edited again
+    dropPending();
+    return;
+  }
+  ParamSet with = next;
+  findField(pend.conflict.key)->set(with, pend.si);
+  bool ok = crossHolds(pend.conflict, with);
+  try {
+    if (ok) validate(with);
+  } catch (const std::exception&) {
+    ok = false;
+  }
+  if (ok) {
+    next = with;
+    const ParamField* f = findField(pend.conflict.key);
+    text +=
+        tr(" and %1 = %2 %3").arg(plainLabel(*f)).arg(pend.si * f->scale, 0, 'g', 4).arg(f->unit);
+    pending_.reset();
+    clearError(pend.conflict.key);
+    clearError(pend.conflict.partner);
+    return;
+  }
+  // Still refused: kept while the edit moved the other field towards admitting it.
+  const double p1 = getNumber(next, pend.conflict.partner.toStdString());
+  const bool towards = key == pend.conflict.partner &&
+                       (pend.conflict.keyBelow ? p1 > pend.partner0 : p1 < pend.partner0);
+  if (!towards) dropPending();
+}
+
+void ParamPanel::dropPending() {
+  if (!pending_) return;
+  const CrossConflict c = pending_->conflict;
+  pending_.reset();
+  if (!runErrors_.contains(c.key)) clearError(c.key);
+  if (!runErrors_.contains(c.partner)) clearError(c.partner);
+  if (NumberEditor* ed = numbers_.value(c.key)) ed->setValue(findField(c.key)->get(doc_->params()));
 }
 
 void ParamPanel::markError(const QString& key, const QString& reason) {
@@ -317,9 +392,13 @@ void ParamPanel::clearRunErrors() {
 
 void ParamPanel::syncFromDocument() {
   syncing_ = true;
+  if (!applying_) pending_.reset();  // undo, redo, a file: the typed value is not kept
   const ParamSet& p = doc_->params();
   for (const ParamField& f : paramFields()) {
-    if (!runErrors_.contains(f.key)) clearError(f.key);
+    const bool kept =
+        pending_ && (pending_->conflict.key == f.key || pending_->conflict.partner == f.key);
+    if (!runErrors_.contains(f.key) && !kept) clearError(f.key);
+    if (pending_ && pending_->conflict.key == f.key) continue;  // shows the typed value
     if (f.kind == FieldKind::Number) {
       if (NumberEditor* ed = numbers_.value(f.key)) ed->setValue(f.get(p));
     } else if (f.kind == FieldKind::Choice) {

@@ -5,8 +5,11 @@
 // applied; a valid one becomes one undo step of the document.
 
 #include <QMap>
+#include <QPointer>
 #include <QWidget>
+#include <optional>
 
+#include "ui/model/cross_bounds.h"
 #include "ui/model/param_fields.h"
 
 class QCheckBox;
@@ -49,6 +52,14 @@ class ParamPanel : public QWidget {
   void setLinkedUmax(bool on);
   /// Opens a scenario file dialog and applies the file.
   void chooseScenarioFile();
+  /// Where the keyboard focus goes when Enter (or Escape) ends an entry in a number field, so
+  /// that the window's single-key shortcuts (Space, '.', Home) work again. Default: the window.
+  void setFocusTarget(QWidget* w) { focusTarget_ = w; }
+  /// A typed value refused by a cross-field bound (T2 >= T1) and kept until it can be applied:
+  /// the next valid change that admits it applies it in the same undo step.
+  std::optional<QString> pendingKey() const {
+    return pending_ ? std::optional<QString>(pending_->conflict.key) : std::nullopt;
+  }
 
  signals:
   void linkedUmaxChanged(bool on);
@@ -70,6 +81,17 @@ class ParamPanel : public QWidget {
   QToolButton* clearFile_ = nullptr;
   QMap<QString, QString> runErrors_;
   bool syncing_ = false;
+  bool applying_ = false;  // the document changes by tryChange (pending_ survives)
+  struct Pending {
+    CrossConflict conflict;
+    double si = 0;        // the typed value (SI)
+    double partner0 = 0;  // the partner's value when it was typed
+  };
+  std::optional<Pending> pending_;
+  QPointer<QWidget> focusTarget_;
+  bool refuseCrossBound(const QString& key, const ParamSet& next);
+  void foldPending(const QString& key, ParamSet& next, QString& text);
+  void dropPending();
 };
 
 }  // namespace fivebar::ui
