@@ -13,6 +13,7 @@
 
 #include "ui/link/controller_lane.h"
 #include "ui/link/link_panel.h"
+#include "ui/model/divergence.h"
 #include "ui/model/mode_style.h"
 #include "ui/model/param_fields.h"
 #include "ui/model/realtime_runner.h"
@@ -234,6 +235,7 @@ void MainWindow::showStudy(const StudyPtr& result, bool keepView) {
 
   // The run message: errors first, then divergences, then the timing.
   QStringList problems, details;
+  std::vector<std::pair<QString, Metrics>> diverged;
   if (!r.error.empty()) {
     const QString msg = friendlyError(q(r.error));
     problems << msg;
@@ -245,12 +247,11 @@ void MainWindow::showStudy(const StudyPtr& result, bool keepView) {
       if (!run.errorField.empty())
         panel_->showRunError(q(run.errorField), friendlyError(q(run.error)));
     } else if (run.diverged()) {
-      problems << tr("%1 diverged at t = %2 s")
-                      .arg(modeLabel(run.mode))
-                      .arg(run.metrics.t_diverged, 0, 'f', 3);
+      diverged.emplace_back(modeLabel(run.mode), run.metrics);
       details << modeLabel(run.mode) + ": " + q(run.metrics.reason);
     }
   }
+  if (!diverged.empty()) problems << divergenceMessage(diverged);  // why each run stopped
   if (problems.isEmpty())
     status_->setRunMessage(tr("%1 modes simulated in %2 ms (analysis %3 ms)")
                                .arg(r.runs.size())

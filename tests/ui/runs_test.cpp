@@ -106,7 +106,7 @@ TEST(Runs, DivergingRunIsShownAsDivergedAndTheGuiStaysResponsive) {
   bool marked = false;
   QCustomPlot* ws = w->workspacePlot()->plot();
   for (int i = 0; i < ws->plottableCount(); ++i)
-    marked = marked || ws->plottable(i)->name().contains("diverged at t =");
+    marked = marked || ws->plottable(i)->name().contains("diverged: ");
   EXPECT_TRUE(marked) << "the workspace legend names the divergence";
   bool bar = false;
   QCustomPlot* cp = w->comparisonPlot()->plot();

@@ -5,6 +5,7 @@
 #include <QHBoxLayout>
 #include <algorithm>
 
+#include "ui/model/divergence.h"
 #include "ui/model/mode_style.h"
 
 namespace fivebar::ui {
@@ -164,7 +165,7 @@ void ComparisonPlot::rebuild() {
       name += pl.trace ? QStringLiteral(" (%1)").arg(QString::fromStdString(pl.error))
                        : tr(" (not run)");
     else if (pl.metrics.diverged && pl.finished)
-      name += tr(" (diverged)");
+      name += " (" + divergenceLabel(pl.metrics) + ")";
     else if (!pl.finished)
       name += tr(" (running)");
     bars->setName(name);

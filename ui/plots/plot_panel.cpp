@@ -17,6 +17,7 @@
 #include <algorithm>
 
 #include "ui/atomic_save.h"
+#include "ui/model/divergence.h"
 
 namespace fivebar::ui {
 namespace {
@@ -244,7 +245,9 @@ void PlotPanel::updateLegendWrap() {
 
 QString PlotPanel::laneName(int lane) const {
   const PlotLane& l = scene_.lanes.at(static_cast<size_t>(lane));
-  return l.finished && l.metrics.diverged ? tr("%1 (diverged)").arg(l.label) : l.label;
+  return l.finished && l.metrics.diverged
+             ? tr("%1 (%2)").arg(l.label, divergenceLabel(l.metrics))  // why it stopped
+             : l.label;
 }
 
 std::vector<bool> PlotPanel::lanesToFit() const {

@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "core/model/fivebar.hpp"
+#include "ui/model/divergence.h"
 #include "ui/model/mode_style.h"
 
 namespace fivebar::ui {
@@ -229,9 +230,7 @@ void WorkspacePlot::laneFinished(int lane) {
     t << static_cast<double>(l);
     x << r[kX];
     y << r[kY];
-    if (paths_[l])
-      paths_[l]->setName(
-          tr("%1 (diverged at t = %2 s)").arg(pl.label).arg(pl.metrics.t_diverged, 0, 'f', 3));
+    if (paths_[l]) paths_[l]->setName(tr("%1 (%2)").arg(pl.label, divergenceLabel(pl.metrics)));
   }
   (void)lane;
   if (diverged_) diverged_->setData(t, x, y, true);
