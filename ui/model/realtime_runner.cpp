@@ -66,6 +66,10 @@ double RealtimeRunner::endTime() const {
   return t;
 }
 
+double RealtimeRunner::clock() const {
+  return std::min(simTime(), endTime());
+}
+
 void RealtimeRunner::play() {
   if (lanes_.empty() || finished()) return;
   target_ = simTime();
@@ -129,9 +133,11 @@ void RealtimeRunner::tick() {
     windowSim0_ = simTime();
     windowFrames_ = 0;
   }
+  // At the end the timer stops first: the last frame is drawn as a paused one (in full).
+  const bool over = finished();
+  if (over) timer_.stop();
   emit frame();
-  if (finished()) {
-    timer_.stop();
+  if (over) {
     emit stateChanged();
     emit runFinished();
   }

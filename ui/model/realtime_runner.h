@@ -51,6 +51,9 @@ class RealtimeRunner : public QObject {
   /// Simulated time of the furthest lane (s).
   double simTime() const;
   double endTime() const;
+  /// The one clock the studio shows (status message, time label, end of run): simTime() never
+  /// past endTime() (the last lane's step counter may stand one sample beyond the end).
+  double clock() const;
   /// Measured simulated/wall time over the last second of playing.
   double realTimeFactor() const { return rtf_; }
   /// Frames per second of the last second.

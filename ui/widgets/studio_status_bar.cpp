@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/sim/metrics.hpp"
+#include "ui/model/divergence.h"
 #include "ui/model/mode_style.h"
 #include "ui/model/realtime_runner.h"
 
@@ -152,10 +153,11 @@ void StudioStatusBar::showRunState(bool realtime, double duration) {
     setRunMessage(playing ? tr("Real time: playing at %1")
                                 .arg(s > 0 ? QString::number(s) + "×" : tr("full speed"))
                           : tr("Real time: paused at t = %1 s (Space plays, . steps)")
-                                .arg(formatTime(runner_->simTime())),
+                                .arg(formatTime(runner_->clock())),
                   false);
   }
   rtfLabel_->setText(realtimeText(realtime));
+  if (realtime) showClock();
   if (!realtime)
     timeLabel_->setText(duration > 0 ? tr("t = 0 … %1 s").arg(formatTime(duration)) : tr("t = —"));
 }
@@ -165,19 +167,30 @@ void StudioStatusBar::showFrame(const std::string& focus, const Trace* focusTrac
   if (clock_.isValid() && clock_.elapsed() < 100 && runner_->playing()) return;
   clock_.start();
   rtfLabel_->setText(realtimeText(true));
-  timeLabel_->setText(
-      tr("t = %1 / %2 s").arg(formatTime(runner_->simTime()), formatTime(runner_->endTime())));
+  showClock();
   showSaturation(focus, focusTrace, true, 0.0);
 }
 
+void StudioStatusBar::showClock() {
+  timeLabel_->setText(
+      tr("t = %1 / %2 s").arg(formatTime(runner_->clock()), formatTime(runner_->endTime())));
+}
+
 void StudioStatusBar::showRealtimeFinished() {
-  QStringList parts;
+  showClock();
+  std::vector<std::pair<QString, Metrics>> runs;
+  QStringList details;
   for (const auto& l : runner_->lanes())
-    if (l.sim && l.sim->diverged()) parts << q(l.mode) + ": " + q(l.sim->divergeReason());
-  setRunMessage(parts.isEmpty()
-                    ? tr("Real-time run finished at t = %1 s").arg(formatTime(runner_->simTime()))
-                    : parts.join(QStringLiteral("  ·  ")),
-                !parts.isEmpty());
+    if (l.sim && l.sim->diverged()) {
+      runs.emplace_back(modeLabel(l.mode), l.sim->metrics());
+      details << modeLabel(l.mode) + ": " + q(l.sim->divergeReason());
+    }
+  const QString why = divergenceMessage(runs);  // why each run stopped
+  setRunMessage(why.isEmpty()
+                    ? tr("Real-time run finished at t = %1 s").arg(formatTime(runner_->clock()))
+                    : why,
+                !why.isEmpty());
+  if (!details.isEmpty()) setRunDetails(details.join('\n'));
 }
 
 }  // namespace fivebar::ui

@@ -61,6 +61,7 @@ class StudioStatusBar : public QObject {
   void showRealtimeFinished();
 
  private:
+  void showClock();
   const RealtimeRunner* runner_;
   QElapsedTimer clock_;  // real time: when the labels were last updated
   QString runMessage_;

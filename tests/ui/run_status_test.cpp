@@ -1,0 +1,112 @@
+// Issue #17, items 6 and 8: one clock in the status bar (a pause shows the same time in the
+// message and the time label, the end shows the run's end exactly), and why a run stopped (the
+// status bar and the legends name the cause: singularity margin, workspace, error grew).
+#include <gtest/gtest.h>
+#include <qcustomplot.h>
+#include <QLabel>
+#include <QRegularExpression>
+
+#include "core/sim/simulator.hpp"
+#include "tests/ui/ui_test_support.h"
+#include "ui/model/divergence.h"
+#include "ui/model/realtime_runner.h"
+#include "ui/plots/plot_panel.h"
+
+namespace fivebar::ui::test {
+namespace {
+
+QString timeLabel(MainWindow& w) {
+  auto* l = w.findChild<QLabel*>("status_time");
+  return l ? l->text() : QString();
+}
+
+TEST(RealtimeClock, PauseAndEndShowOneClock) {
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  w->setSelectedModes({"linear", "awca"});  // modes that run to the end on the paper's set
+  ASSERT_TRUE(w.waitCurrent());
+  w->setRunMode(MainWindow::RunMode::Realtime);
+  RealtimeRunner* rt = w->runner();
+  rt->setSpeed(0.5);
+  rt->play();
+  waitFor([] { return false; }, 250);
+  rt->pause();
+  QApplication::processEvents();
+  const QString clock = QString::number(rt->clock(), 'f', 3);
+  const QString end = QString::number(rt->endTime(), 'f', 3);
+  ASSERT_GT(rt->clock(), 0.0);
+  EXPECT_TRUE(w->runMessage().contains("paused at t = " + clock + " s"))
+      << w->runMessage().toStdString() << " vs " << clock.toStdString();
+  EXPECT_EQ(timeLabel(*w), "t = " + clock + " / " + end + " s") << "the same clock";
+
+  // To the end at full speed: the end time exactly, in both places.
+  rt->setSpeed(0);
+  rt->play();
+  ASSERT_TRUE(waitFor([&] { return rt->finished(); }, 60000));
+  QApplication::processEvents();
+  EXPECT_DOUBLE_EQ(rt->clock(), rt->endTime());
+  EXPECT_EQ(timeLabel(*w), "t = " + end + " / " + end + " s");
+  EXPECT_TRUE(w->runMessage().contains("finished at t = " + end + " s"))
+      << w->runMessage().toStdString();
+}
+
+TEST(Divergence, CoreReasonsAreClassified) {
+  ParamSet p;
+  p.saturation.u_max = {15, 15};
+  Simulation sing(p, AwMode::Saturated);
+  sing.run();
+  ASSERT_TRUE(sing.diverged());
+  EXPECT_EQ(divergeCause(sing.divergeReason()), DivergeCause::Singularity) << sing.divergeReason();
+
+  ParamSet q;
+  q.scenario.builtin = ScenarioKind::Severe;
+  q.simulation.diverge_error = 1e-4;  // the least bound: the error grows past it
+  Simulation err(q, AwMode::Saturated);
+  err.run();
+  ASSERT_TRUE(err.diverged());
+  EXPECT_EQ(divergeCause(err.divergeReason()), DivergeCause::ErrorGrew) << err.divergeReason();
+  EXPECT_TRUE(causeMeaning(DivergeCause::ErrorGrew).contains("unstable"));
+  EXPECT_TRUE(causeMeaning(DivergeCause::Singularity).contains("infeasible at this speed"));
+  EXPECT_EQ(divergeCause("model plant: the mechanism left its workspace (direct kinematics "
+                         "failed)"),
+            DivergeCause::Workspace);
+  EXPECT_EQ(divergeCause("the controller's output is not finite"), DivergeCause::NotFinite);
+}
+
+TEST(Divergence, StatusBarAndLegendsSayWhyEveryModeStopped) {
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  ParamSet p = w->document()->params();
+  p.saturation.u_max = {15, 15};
+  w->document()->change(p, "u_max = 15");
+  ASSERT_TRUE(w.waitCurrent());
+  const auto study = w->currentStudy();
+  const QString msg = w->runMessage();
+  int diverged = 0;
+  for (const ModeRun& run : study->runs) {
+    // The linear reference is not limited by u_max; every limited mode overshoots.
+    EXPECT_EQ(run.diverged(), run.mode != "linear") << run.mode;
+    if (!run.diverged()) continue;
+    ++diverged;
+    EXPECT_EQ(divergeCause(run.metrics.reason), DivergeCause::Singularity) << run.metrics.reason;
+    const QString t = QString::number(run.metrics.t_diverged, 'f', 3);
+    EXPECT_TRUE(msg.contains("diverged at t = " + t + " s (singularity margin)"))
+        << msg.toStdString();
+  }
+  EXPECT_EQ(diverged, static_cast<int>(study->runs.size()) - 1) << "every limited mode";
+  EXPECT_TRUE(msg.contains("the path is infeasible at this speed")) << msg.toStdString();
+
+  // Each legend names the cause and the time.
+  for (const char* id : {"distortion", "actuation"}) {
+    QCustomPlot* cp = w->plot(id)->plot();
+    int named = 0;
+    for (int i = 0; i < cp->plottableCount(); ++i)
+      if (cp->plottable(i)->name().contains(
+              QRegularExpression(R"(\(diverged: singularity margin at t = \d\.\d{3} s\))")))
+        ++named;
+    EXPECT_GE(named, diverged) << id;
+  }
+}
+
+}  // namespace
+}  // namespace fivebar::ui::test
