@@ -189,7 +189,7 @@ void DocumentFiles::exportParametersDialog(const QString& format) {
   const QMap<QString, QString> ext{{"c", "h"}, {"octave", "m"}, {"yaml", "yaml"}, {"json", "json"}};
   const QString suffix = ext.value(format);
   const QString path = QFileDialog::getSaveFileName(
-      window_, tr("Export parameters (%1)").arg(format), "fivebar_aw." + suffix,
+      window_, tr("Export parameters (%1)").arg(format), defaultExportName(format),
       tr("%1 files (*.%2)").arg(format, suffix));
   if (path.isEmpty()) return;
   QString err;
@@ -319,15 +319,40 @@ void DocumentFiles::cleanExit() {
 
 void DocumentFiles::restoreLastParams(const QSettings& s) {
   if (!s.contains("params/last")) return;
+  ParamSet last;
   try {
-    doc_->reset(paramsFromText(s.value("params/last").toString().toStdString(), "settings"));
+    last = paramsFromText(s.value("params/last").toString().toStdString(), "settings");
   } catch (const std::exception&) {
-    // An unreadable last set: start from the defaults.
+    return;  // an unreadable last set: start from the defaults
   }
+  // The set is tied to its file again (title, Save), if that file still reads: what differed
+  // from it at exit is one undo step of unsaved changes.
+  const QString file = s.value("params/lastFile").toString();
+  if (!file.isEmpty() && QFileInfo::exists(file)) {
+    try {
+      const ParamSet onDisk = readParamsFile(file.toStdString());
+      doc_->reset(onDisk, file);
+      if (!sameParams(onDisk, last)) doc_->change(last, tr("Unsaved changes of the last session"));
+      return;
+    } catch (const std::exception&) {
+      // The file no longer reads: the set comes back untitled.
+    }
+  }
+  doc_->reset(last);
 }
 
 void DocumentFiles::saveLastParams(QSettings& s) const {
   s.setValue("params/last", q(toJson(doc_->params()).dump()));
+  s.setValue("params/lastFile", doc_->filePath());
+}
+
+QString DocumentFiles::defaultExportName(const QString& format) {
+  // The names docs/export.md gives (the command line's examples).
+  static const QMap<QString, QString> names{{"c", "fivebar_controller.h"},
+                                            {"octave", "fivebar_params.m"},
+                                            {"yaml", "fivebar_controller.yaml"},
+                                            {"json", "fivebar_controller.json"}};
+  return names.value(format);
 }
 
 }  // namespace fivebar::ui

@@ -100,9 +100,12 @@ class DocumentFiles : public QObject {
   void autosave();
   /// A clean exit: the autosave is not offered next time.
   void cleanExit();
-  /// The parameter set of the last session (an unreadable one is ignored).
+  /// The parameter set of the last session (an unreadable one is ignored), tied to its file
+  /// when it had one that still reads (unsaved changes come back as one undo step).
   void restoreLastParams(const QSettings& s);
   void saveLastParams(QSettings& s) const;
+  /// What Export Parameters suggests for `format` (json, c, octave, yaml): docs/export.md's names.
+  static QString defaultExportName(const QString& format);
 
  signals:
   /// A file was written ("Wrote ...").
