@@ -4,6 +4,7 @@
 #include <QComboBox>
 #include <QHBoxLayout>
 #include <algorithm>
+#include <cmath>
 
 #include "ui/model/divergence.h"
 #include "ui/model/mode_style.h"
@@ -19,6 +20,31 @@ QString prettyMetricLabel(const std::string& name) {
   if (name == "cycle_time") return QStringLiteral("t_cycle");
   if (name == "t_sat") return QStringLiteral("t_sat");
   return QString::fromStdString(metricLabel(name));
+}
+
+QString numberWithPowerOfTen(double v, int digits) {
+  if (!std::isfinite(v)) return QStringLiteral("—");
+  const double a = std::abs(v);
+  if (a == 0 || (a >= 1e-3 && a < std::pow(10.0, digits))) return QString::number(v, 'g', digits);
+  if (a >= 1e-3 && a < 1e4) return QString::number(v, 'f', 0);  // 3180, not 3.18e+03
+  // 1.35e+04 -> 1.35·10⁴ (one line: no 'e' for QCustomPlot to typeset over two lines).
+  int e = static_cast<int>(std::floor(std::log10(a)));
+  QString mant = QString::number(v / std::pow(10.0, e), 'g', digits);
+  if (mant == "10" || mant == "-10") {  // rounding carried into the next power
+    ++e;
+    mant = QString::number(v / std::pow(10.0, e), 'g', digits);
+  }
+  return mant + QStringLiteral("·10") + superscript(e);
+}
+
+QString superscript(int n) {
+  static const QChar digits[] = {QChar(0x2070), QChar(0x00B9), QChar(0x00B2), QChar(0x00B3),
+                                 QChar(0x2074), QChar(0x2075), QChar(0x2076), QChar(0x2077),
+                                 QChar(0x2078), QChar(0x2079)};
+  QString out;
+  if (n < 0) out += QChar(0x207B);  // superscript minus
+  for (const QChar c : QString::number(std::abs(n))) out += digits[c.digitValue()];
+  return out;
 }
 
 namespace {
@@ -232,7 +258,7 @@ void ComparisonPlot::updateTicks() {
     if (refLane_ >= 0 && valuesInTicks_) {
       const auto [v, unit] = display(
           names[m], metricValue(scene_.lanes[static_cast<size_t>(refLane_)].metrics, names[m]));
-      label += std::isfinite(v) ? QStringLiteral("\n%1 %2").arg(v, 0, 'g', 3).arg(unit)
+      label += std::isfinite(v) ? QStringLiteral("\n%1 %2").arg(numberWithPowerOfTen(v, 3), unit)
                                 : QStringLiteral("\n—");
     }
     ticker->addTick(static_cast<double>(m), label);

@@ -59,5 +59,10 @@ class ComparisonPlot : public PlotPanel {
 
 /// Labels of the metrics for axes ("d_max", "Δ_A", ...).
 QString prettyMetricLabel(const std::string& name);
+/// `v` with `digits` significant digits, a power of ten typeset on one line with Unicode
+/// superscripts: 13500 -> "1.35·10⁴", 2e-5 -> "2·10⁻⁵" (plain between 10⁻³ and 10⁴).
+QString numberWithPowerOfTen(double v, int digits);
+/// "⁴", "⁻⁵".
+QString superscript(int n);
 
 }  // namespace fivebar::ui

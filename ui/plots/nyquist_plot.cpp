@@ -35,6 +35,7 @@ NyquistPlot::NyquistPlot(QWidget* parent)
   caption_->setMargins(QMargins(8, 2, 8, 2));
   p->plotLayout()->addElement(1, 0, caption_);
   p->plotLayout()->setRowStretchFactor(1, 0.001);
+  connect(p, &QCustomPlot::beforeReplot, this, &NyquistPlot::layoutTexts);
   setLegendOnTop();
   velocity_ = new QCheckBox(tr("velocity view"), this);
   velocity_->setChecked(true);
@@ -124,6 +125,7 @@ void NyquistPlot::rebuild() {
   loci_.clear();
   reachedCurve_ = nullptr;
   caption_->setText(QString());
+  captionRaw_.clear();
   if (!analysis_) {
     auto* t = new QCPItemText(p);
     t->position->setType(QCPItemPosition::ptAxisRectRatio);
@@ -242,9 +244,10 @@ void NyquistPlot::rebuild() {
     for (const QString& o : outcomes)
       lines << QStringLiteral("%1: %2 (%3)").arg(QString::fromLatin1(view), o, modes[o].join(", "));
   }
-  caption_->setText(tr("Harmonic balance, eq. (16)%1; dotted loci: full view\n")
-                        .arg(sampled ? tr(", sampled loci") : QString()) +
-                    lines.join('\n'));
+  captionRaw_ = tr("Harmonic balance, eq. (16)%1; dotted loci: full view\n")
+                    .arg(sampled ? tr(", sampled loci") : QString()) +
+                lines.join('\n');
+  caption_->setText(captionRaw_);
   stable->setData(st, sx, sy, true);
   unstable->setData(ut, ux, uy, true);
   updateMarkers();
@@ -280,11 +283,61 @@ void NyquistPlot::updateMarkers() {
       label->setProperty("reached", true);
       label->position->setCoords(x, 0.09);
       label->setPositionAlignment(Qt::AlignBottom | Qt::AlignHCenter);
+      label->setProperty("x", x);  // layoutTexts() keeps it inside the axis rect
       label->setFont(QFont(font().family(), 7, QFont::Bold));
       label->setColor(scene_.lanes[l].color.darker(130));
       label->setText(a <= 1.0 ? tr("%1: not saturated").arg(scene_.lanes[l].label)
                               : tr("%1: û = %2 uₘₐₓ").arg(scene_.lanes[l].label).arg(a, 0, 'f', 2));
       label->setClipToAxisRect(true);
+    }
+  }
+}
+
+void NyquistPlot::layoutTexts() {
+  QCustomPlot* p = plot();
+  const double grow = std::clamp(p->height() / 420.0, 1.0, 1.8);
+  QFont cf = caption_->font();
+  cf.setPointSizeF(8 * grow);
+  caption_->setFont(cf);
+  // Wrapped at spaces to the plot's width (continuation lines indented).
+  const QFontMetrics fm(cf);
+  const int maxW = std::max(120, p->width() - 24);
+  QStringList out;
+  for (const QString& line : captionRaw_.split('\n')) {
+    QString cur;
+    for (const QString& word : line.split(' ')) {
+      const QString next = cur.isEmpty() ? word : cur + ' ' + word;
+      if (!cur.isEmpty() && fm.horizontalAdvance(next) > maxW) {
+        out << cur;
+        cur = QStringLiteral("    ") + word;
+      } else {
+        cur = next;
+      }
+    }
+    out << cur;
+  }
+  const QString wrapped = captionRaw_.isEmpty() ? QString() : out.join('\n');
+  if (caption_->text() != wrapped) caption_->setText(wrapped);
+  const QRect r = p->axisRect()->rect();
+  for (int i = 0; i < p->itemCount(); ++i) {
+    auto* t = qobject_cast<QCPItemText*>(p->item(i));
+    if (!t || !t->property("reached").toBool() || !t->property("x").isValid()) continue;
+    QFont f = t->font();
+    f.setPointSizeF(7 * grow);
+    t->setFont(f);
+    const double x = t->property("x").toDouble();
+    const double px = p->xAxis->coordToPixel(x);
+    const double half = QFontMetrics(f).horizontalAdvance(t->text()) / 2.0 + 4;
+    const double y = t->position->coords().y();
+    if (r.width() > 0 && px - half < r.left()) {
+      t->setPositionAlignment(Qt::AlignBottom | Qt::AlignLeft);
+      t->position->setCoords(p->xAxis->pixelToCoord(r.left() + 3), y);
+    } else if (r.width() > 0 && px + half > r.right()) {
+      t->setPositionAlignment(Qt::AlignBottom | Qt::AlignRight);
+      t->position->setCoords(p->xAxis->pixelToCoord(r.right() - 3), y);
+    } else {
+      t->setPositionAlignment(Qt::AlignBottom | Qt::AlignHCenter);
+      t->position->setCoords(x, y);
     }
   }
 }

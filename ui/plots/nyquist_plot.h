@@ -49,6 +49,10 @@ class NyquistPlot : public PlotPanel {
  private:
   void rebuild();
   void updateMarkers();
+  /// Before each replot: the caption wrapped to the plot's width, the fonts grown with the
+  /// plot (a floated, enlarged Nyquist), the reached-amplitude label kept inside the axis rect.
+  void layoutTexts();
+  QString captionRaw_;  // the caption before wrapping
 
   std::shared_ptr<const analysis::AnalysisResult> analysis_;
   QString error_;

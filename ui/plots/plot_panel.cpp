@@ -255,7 +255,7 @@ std::vector<bool> PlotPanel::lanesToFit() const {
   bool any = false;
   for (size_t l = 0; l < scene_.lanes.size(); ++l) {
     const PlotLane& pl = scene_.lanes[l];
-    fit[l] = pl.trace && !(pl.finished && pl.metrics.diverged);
+    fit[l] = pl.trace != nullptr;  // every lane, a diverged one too (up to where it stopped)
     any = any || fit[l];
   }
   if (!any)

@@ -163,10 +163,20 @@ void TimeSeriesPlot::laneFinished(int lane) {
 TimeSeriesPlot::Extent TimeSeriesPlot::extent(size_t rect) const {
   Extent e = refSeen_[rect];
   const std::vector<bool> fit = lanesToFit();
+  const auto diverged = [this](size_t l) {
+    return scene_.lanes[l].finished && scene_.lanes[l].metrics.diverged;
+  };
   for (size_t l = 0; l < seen_[rect].size() && l < fit.size(); ++l)
-    if (fit[l])
+    if (fit[l] && !diverged(l))
       e = {std::min(e.first, seen_[rect][l].first), std::max(e.second, seen_[rect][l].second)};
   e = {std::min(e.first, floor_[rect].first), std::max(e.second, floor_[rect].second)};
+  // A diverged lane is fitted too, but its last excursion may be far larger than every other
+  // curve: it widens the axis by at most kDivergedSpan times their span, the rest is clipped.
+  const double span = e.first < e.second ? e.second - e.first : HUGE_VAL;
+  for (size_t l = 0; l < seen_[rect].size() && l < fit.size(); ++l)
+    if (fit[l] && diverged(l))
+      e = {std::min(e.first, std::max(seen_[rect][l].first, e.first - kDivergedSpan * span)),
+           std::max(e.second, std::min(seen_[rect][l].second, e.second + kDivergedSpan * span))};
   if (!(e.first < e.second)) e = {-1, 1};
   return e;
 }

@@ -39,6 +39,8 @@ class TimeSeriesPlot : public PlotPanel {
 
   /// Seconds of simulated time visible while scrolling.
   static constexpr double kWindow = 0.6;
+  /// How far a diverged lane may widen the value axis, in spans of the other curves.
+  static constexpr double kDivergedSpan = 2.0;
 
  protected:
   void addChannel(Channel c) { channels_.push_back(std::move(c)); }
