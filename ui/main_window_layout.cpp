@@ -115,7 +115,16 @@ void MainWindow::buildDocks() {
   sweepPanel_ = new SweepPanel(doc_);
   sweepDock_ = new QDockWidget(tr("Sweep"), this);
   sweepDock_->setObjectName("dock_sweep");
-  sweepDock_->setWidget(sweepPanel_);
+  {
+    // In a scroll area: the panel's controls in a row must not set the window's least width
+    // (they made a 1280 px window 2249 px wide).
+    auto* sweepScroll = new QScrollArea;
+    sweepScroll->setWidget(sweepPanel_);
+    sweepScroll->setWidgetResizable(true);
+    sweepScroll->setFrameShape(QFrame::NoFrame);
+    sweepScroll->setMinimumWidth(480);  // the Fig. 14 bars it shares the column with stay legible
+    sweepDock_->setWidget(sweepScroll);
+  }
   metricsTable_ = new MetricsTable;
   metricsTable_->setMinimumWidth(340);
   metricsDock_ = new QDockWidget(tr("Metrics (absolute)"), this);

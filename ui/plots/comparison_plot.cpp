@@ -191,7 +191,7 @@ void ComparisonPlot::rebuild() {
       name += pl.trace ? QStringLiteral(" (%1)").arg(QString::fromStdString(pl.error))
                        : tr(" (not run)");
     else if (pl.metrics.diverged && pl.finished)
-      name += " (" + divergenceLabel(pl.metrics) + ")";
+      name += "\n(" + divergenceLabel(pl.metrics) + ")";
     else if (!pl.finished)
       name += tr(" (running)");
     bars->setName(name);

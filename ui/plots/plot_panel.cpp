@@ -246,7 +246,7 @@ void PlotPanel::updateLegendWrap() {
 QString PlotPanel::laneName(int lane) const {
   const PlotLane& l = scene_.lanes.at(static_cast<size_t>(lane));
   return l.finished && l.metrics.diverged
-             ? tr("%1 (%2)").arg(l.label, divergenceLabel(l.metrics))  // why it stopped
+             ? tr("%1\n(%2)").arg(l.label, divergenceLabel(l.metrics))  // why it stopped
              : l.label;
 }
 
