@@ -105,6 +105,7 @@ void MainWindow::buildDocks() {
   comparison_ = new ComparisonPlot;
   plots_ = {workspace_, actuation_, distortion_, positions_, locus_, nyquist_, comparison_};
   setCentralWidget(workspace_);
+  panel_->setFocusTarget(workspace_);  // Enter in a number field hands the keys back
   addPlotDock(actuation_, tr("Actuation u, v (Fig. 11)"));
   addPlotDock(distortion_, tr("Distortion d (Fig. 12)"));
   addPlotDock(positions_, tr("Positions (Fig. 10)"));
@@ -117,12 +118,13 @@ void MainWindow::buildDocks() {
   sweepDock_ = new QDockWidget(tr("Sweep"), this);
   sweepDock_->setObjectName("dock_sweep");
   {
-    // Its controls need 836 px: scrolled sideways when the dock is narrower, so that they do
-    // not widen the window beyond the screen (2249 px at any --size).
+    // In a scroll area: the panel's controls in a row must not set the window's least width
+    // (they made a 1280 px window 2249 px wide).
     auto* sweepScroll = new QScrollArea;
     sweepScroll->setWidget(sweepPanel_);
     sweepScroll->setWidgetResizable(true);
     sweepScroll->setFrameShape(QFrame::NoFrame);
+    sweepScroll->setMinimumWidth(480);  // the Fig. 14 bars it shares the column with stay legible
     sweepDock_->setWidget(sweepScroll);
   }
   metricsTable_ = new MetricsTable;

@@ -17,6 +17,7 @@
 #include <algorithm>
 
 #include "ui/atomic_save.h"
+#include "ui/model/divergence.h"
 
 namespace fivebar::ui {
 namespace {
@@ -244,7 +245,9 @@ void PlotPanel::updateLegendWrap() {
 
 QString PlotPanel::laneName(int lane) const {
   const PlotLane& l = scene_.lanes.at(static_cast<size_t>(lane));
-  return l.finished && l.metrics.diverged ? tr("%1 (diverged)").arg(l.label) : l.label;
+  return l.finished && l.metrics.diverged
+             ? tr("%1\n(%2)").arg(l.label, divergenceLabel(l.metrics))  // why it stopped
+             : l.label;
 }
 
 std::vector<bool> PlotPanel::lanesToFit() const {
@@ -252,7 +255,7 @@ std::vector<bool> PlotPanel::lanesToFit() const {
   bool any = false;
   for (size_t l = 0; l < scene_.lanes.size(); ++l) {
     const PlotLane& pl = scene_.lanes[l];
-    fit[l] = pl.trace && !(pl.finished && pl.metrics.diverged);
+    fit[l] = pl.trace != nullptr;  // every lane, a diverged one too (up to where it stopped)
     any = any || fit[l];
   }
   if (!any)
