@@ -7,6 +7,7 @@
 //                              60 Hz, measured with getrusage over 5 s (goal: <= 0.5 of a core).
 // Runs offscreen unless a display is set (QT_QPA_PLATFORM overrides).
 #include <sys/resource.h>
+#include <time.h>
 
 #include <benchmark/benchmark.h>
 #include <qcustomplot.h>
@@ -23,6 +24,7 @@
 #include "ui/model/simulation_worker.h"
 #include "ui/model/studio_document.h"
 #include "ui/plots/plot_panel.h"
+#include "ui/plots/plot_scene_builder.h"
 #include "ui/studio_app.h"
 #include "ui/widgets/number_editor.h"
 #include "ui/widgets/param_panel.h"
@@ -54,6 +56,13 @@ std::unique_ptr<MainWindow> makeWindow() {
   waitFor([&] { return current(*w); }, 30000);
   waitFor([] { return false; }, 300);
   return w;
+}
+
+/// CPU time of the calling thread (s): what the GUI thread spent, whatever else runs.
+double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 double cpuSeconds() {
@@ -99,6 +108,50 @@ void StudioParamChangeToRedraw(benchmark::State& state) {
       state.counters["replot_ms_" + p->id().toStdString()] = p->plot()->replotTime(true);
 }
 BENCHMARK(StudioParamChangeToRedraw)->Iterations(40)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Where the GUI thread's part of a redraw goes, plot by plot, for the study on screen (no
+// simulation): the scene (setScene, the rows, fitAll) and the replot, each timed alone.
+void StudioRedrawParts(benchmark::State& state) {
+  auto w = makeWindow();
+  // Two studies, as the parameter changes of StudioParamChangeToRedraw alternate.
+  QDoubleSpinBox* spin = w->paramPanel()->numberEditor("controller.D")->spinBox();
+  std::vector<fivebar::ui::StudyPtr> studies;
+  for (const double d : {0.720, 0.700}) {
+    spin->setValue(d);
+    waitFor([&] { return current(*w); }, 30000);
+    studies.push_back(w->currentStudy());
+  }
+  std::vector<fivebar::ui::PlotScene> scenes;
+  for (const auto& s : studies) scenes.push_back(fivebar::ui::PlotSceneBuilder::study(*s));
+  std::vector<double> sceneMs(w->plots().size(), 0.0), replotMs(w->plots().size(), 0.0);
+  long n = 0;
+  for (auto _ : state) {
+    const fivebar::ui::PlotScene& scene = scenes[static_cast<size_t>(n % 2)];
+    for (size_t i = 0; i < w->plots().size(); ++i) {
+      fivebar::ui::PlotPanel* p = w->plots()[i];
+      if (!p->isVisible()) continue;
+      const double c0 = threadCpuSeconds();
+      p->setScene(scene);
+      for (size_t l = 0; l < scene.lanes.size(); ++l)
+        if (scene.lanes[l].trace)
+          p->appendRows(static_cast<int>(l), 0, scene.lanes[l].trace->size());
+      for (size_t l = 0; l < scene.lanes.size(); ++l) p->laneFinished(static_cast<int>(l));
+      p->fitAll();
+      const double c1 = threadCpuSeconds();
+      p->redrawNow();
+      sceneMs[i] += (c1 - c0) * 1e3;
+      replotMs[i] += (threadCpuSeconds() - c1) * 1e3;
+    }
+    ++n;
+  }
+  for (size_t i = 0; i < w->plots().size(); ++i)
+    if (w->plots()[i]->isVisible()) {
+      const std::string id = w->plots()[i]->id().toStdString();
+      state.counters["scene_cpu_ms_" + id] = sceneMs[i] / static_cast<double>(n);
+      state.counters["replot_cpu_ms_" + id] = replotMs[i] / static_cast<double>(n);
+    }
+}
+BENCHMARK(StudioRedrawParts)->Iterations(40)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 void StudioRealtimeCpu(benchmark::State& state) {
   auto w = makeWindow();
