@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "ui/model/mode_style.h"
+#include "ui/plots/pixel_decimation.h"
 
 namespace fivebar::ui {
 namespace {
@@ -15,7 +16,13 @@ TimeSeriesPlot::TimeSeriesPlot(QString id, QString title, QStringList valueLabel
     : PlotPanel(std::move(id), std::move(title), parent), valueLabels_(std::move(valueLabels)) {
   setTimeAxis(true);
   buildRects();
+  // The decimated runs follow the pixel grid of each layout (view, size, export).
+  connect(plot(), &QCustomPlot::afterLayout, this, [this] {
+    for (const auto& s : series_) s->update();
+  });
 }
+
+TimeSeriesPlot::~TimeSeriesPlot() = default;
 
 void TimeSeriesPlot::buildRects() {
   QCustomPlot* p = plot();
@@ -67,6 +74,7 @@ int TimeSeriesPlot::focus() const {
 void TimeSeriesPlot::setScene(const PlotScene& scene) {
   PlotPanel::setScene(scene);
   QCustomPlot* p = plot();
+  series_.clear();
   p->clearGraphs();
   graphs_.assign(channels_.size(), std::vector<QCPGraph*>(scene.lanes.size(), nullptr));
   refSeen_.assign(rects_.size(), {kInf, -kInf});
@@ -126,6 +134,8 @@ void TimeSeriesPlot::appendRows(int lane, size_t from, size_t to) {
   const Trace* tr = scene_.lanes[static_cast<size_t>(lane)].trace;
   if (!tr || from >= to) return;
   to = std::min(to, tr->rows.size());
+  // A whole run of a finished scene: kept whole here, drawn decimated to the pixel grid.
+  const bool whole = !scene_.live && from == 0 && to == tr->rows.size();
   QVector<double> k, v;
   k.reserve(static_cast<int>(to - from));
   v.reserve(static_cast<int>(to - from));
@@ -136,6 +146,22 @@ void TimeSeriesPlot::appendRows(int lane, size_t from, size_t to) {
     v.clear();
     auto& s = seen_[static_cast<size_t>(channels_[c].rect)][static_cast<size_t>(lane)];
     const bool extent = channels_[c].extent;
+    if (whole) {
+      std::vector<double> keys(to), values(to);
+      for (size_t i = 0; i < to; ++i) {
+        const Trace::Row& row = tr->rows[i];
+        const double val = channels_[c].value(row);
+        keys[i] = row[kT];
+        values[i] = val;
+        if (extent && std::isfinite(val)) {
+          s.first = std::min(s.first, val);
+          s.second = std::max(s.second, val);
+        }
+      }
+      g->data()->clear();
+      series_.push_back(std::make_unique<DecimatedSeries>(g, std::move(keys), std::move(values)));
+      continue;
+    }
     for (size_t i = from; i < to; ++i) {
       const Trace::Row& row = tr->rows[i];
       const double val = channels_[c].value(row);

@@ -5,11 +5,14 @@
 
 #include <QStringList>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "ui/plots/plot_panel.h"
 
 namespace fivebar::ui {
+
+class DecimatedSeries;
 
 class TimeSeriesPlot : public PlotPanel {
   Q_OBJECT
@@ -30,6 +33,7 @@ class TimeSeriesPlot : public PlotPanel {
   };
 
   TimeSeriesPlot(QString id, QString title, QStringList valueLabels, QWidget* parent = nullptr);
+  ~TimeSeriesPlot() override;
 
   void setScene(const PlotScene& scene) override;
   void appendRows(int lane, size_t from, size_t to) override;
@@ -64,6 +68,8 @@ class TimeSeriesPlot : public PlotPanel {
   std::vector<RefSignal> refs_;
   std::vector<QCPAxisRect*> rects_;
   std::vector<std::vector<QCPGraph*>> graphs_;  // [channel][lane], null where not drawn
+  // A finished scene's whole runs, given to their graphs decimated to the pixel grid.
+  std::vector<std::unique_ptr<DecimatedSeries>> series_;
   using Extent = std::pair<double, double>;
   Extent extent(size_t rect) const;        // of the references and the lanes to fit
   std::vector<Extent> refSeen_;            // per rect: the references
