@@ -102,12 +102,16 @@ void VelocityLocusPlot::appendRows(int lane, size_t from, size_t to) {
   to = std::min(to, tr->rows.size());
   QVector<double> t, x, y;
   if (from == 0 && tr->rows.size() == to && !scene_.live) {
-    // A whole run: simplified to 0.1 mm/s.
+    // A whole run: simplified to 0.1 mm/s. The part is read once (a combo box lookup per row
+    // was 0.6 ms of a redraw).
+    const int p = part();
     std::vector<Vec2> pts;
     for (size_t i = 0; i < to; ++i) {
       const Trace::Row& r = tr->rows[i];
       const Vec2 e = velocityError(r);
-      if (inPart(r) && std::isfinite(e.x()) && std::isfinite(e.y())) pts.push_back(e);
+      if ((p < 0 || static_cast<int>(r[kPart]) == p) && std::isfinite(e.x()) &&
+          std::isfinite(e.y()))
+        pts.push_back(e);
     }
     pts = simplified(pts, 1e-4);
     for (size_t i = 0; i < pts.size(); ++i) {
