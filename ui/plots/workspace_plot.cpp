@@ -16,6 +16,30 @@ constexpr double kDecimate = 2e-4;  // m: a path point is kept once it moved thi
 // static ones (workspace, boundary, reference, axes, legend).
 constexpr const char* kLiveLayer = "live";
 
+// The shaded workspace: its picture drawn straight into the visible part of its rectangle,
+// filtered as it is drawn. QCPItemPixmap would first scale the whole picture to the whole
+// rectangle (in the zoomed views many times the plot's size), again whenever the view's scale
+// changes, i.e. at nearly every parameter change (the paths move the fit): 7 ms of a 1178 px
+// wide plot's 10 ms replot.
+class ShadeItem : public QCPItemPixmap {
+ public:
+  using QCPItemPixmap::QCPItemPixmap;
+
+ protected:
+  void draw(QCPPainter* painter) override {
+    if (mPixmap.isNull()) return;
+    const QRectF target =
+        QRectF(topLeft->pixelPosition(), bottomRight->pixelPosition()).normalized();
+    const QRectF visible = target.intersected(QRectF(clipRect()));
+    if (visible.isEmpty() || target.width() <= 0 || target.height() <= 0) return;
+    const double sx = mPixmap.width() / target.width(), sy = mPixmap.height() / target.height();
+    const QRectF source((visible.left() - target.left()) * sx, (visible.top() - target.top()) * sy,
+                        visible.width() * sx, visible.height() * sy);
+    painter->setRenderHint(QPainter::SmoothPixmapTransform, true);
+    painter->drawPixmap(visible, mPixmap, source);
+  }
+};
+
 QCPCurve* makeCurve(QCustomPlot* p, const QPen& pen, const QString& name, bool legend) {
   auto* c = new QCPCurve(p->xAxis, p->yAxis);
   c->setPen(pen);
@@ -90,8 +114,7 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
     // One item for all scenes: it keeps its scaled picture while the view's scale stays
     // (a new item would rescale the whole picture smoothly at every parameter change).
     if (!shade_) {
-      shade_ = new QCPItemPixmap(p);
-      shade_->setScaled(true, Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
+      shade_ = new ShadeItem(p);
       shade_->setLayer("background");  // beneath the grid and every curve
       keepItem(shade_);
     }
