@@ -132,13 +132,24 @@ TEST(Decimation, ShortRunsAreNotDecimated) {
     longest = std::max(longest, run.samples);
   }
   EXPECT_EQ(longest, samples);
-  // The time plots hold every sample.
+  // The time plots draw every sample: QCustomPlot is given, of the whole run, the samples its
+  // adaptive sampling draws at the plot's pixel grid (the same pixels: pixel_decimation_test),
+  // from the first sample to the last.
   PlotPanel* actuation = w->plot("actuation");
   ASSERT_NE(actuation, nullptr);
+  actuation->redrawNow();
   int most = 0;
-  for (int g = 0; g < actuation->plot()->graphCount(); ++g)
-    most = std::max(most, actuation->plot()->graph(g)->dataCount());
-  EXPECT_EQ(most, samples);
+  for (int g = 0; g < actuation->plot()->graphCount(); ++g) {
+    const QCPGraph* graph = actuation->plot()->graph(g);
+    most = std::max(most, graph->dataCount());
+    if (graph->dataCount() > 0 && graph->name() == "AWCA") {
+      EXPECT_EQ(graph->data()->constBegin()->key, 0.0);
+      EXPECT_NEAR((graph->data()->constEnd() - 1)->key,
+                  static_cast<double>(samples - 1) * p.controller.Ts, 1e-9);
+    }
+  }
+  EXPECT_GT(most, 0);
+  EXPECT_LE(most, samples);
 }
 
 TEST(Decimation, ALongRunInTheWorkerIsDecimatedWithTheSameMetrics) {

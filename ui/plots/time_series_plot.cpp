@@ -160,6 +160,7 @@ void TimeSeriesPlot::appendRows(int lane, size_t from, size_t to) {
       }
       g->data()->clear();
       series_.push_back(std::make_unique<DecimatedSeries>(g, std::move(keys), std::move(values)));
+      series_.back()->update();  // at the current grid; again after a layout that moves it
       continue;
     }
     for (size_t i = from; i < to; ++i) {
