@@ -158,6 +158,8 @@ void MainWindow::requestRun() {
   SimulationWorker::Options o;
   o.sampledLoci = nyquist_->sampledLoci();
   o.analysisModes = selectedModes();
+  // A slider dragged: the study on its way is shown, the newest position runs after it.
+  o.coalesce = runMode_ == RunMode::Instant;
   if (runMode_ == RunMode::Instant) {
     if (selectedModes().empty()) {
       status_->setRunMessage(tr("No mode selected: tick at least one under Compare"), true);

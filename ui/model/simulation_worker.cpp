@@ -81,6 +81,8 @@ bool SimulationWorker::outdated(const Job& job) const {
 }
 
 void SimulationWorker::cancel() {
+  pending_.reset();
+  inFlight_ = 0;
   ++gen_;
 }
 
@@ -95,6 +97,27 @@ bool SimulationWorker::waitForIdle(int timeoutMs) {
 unsigned long long SimulationWorker::submit(const ParamSet& p,
                                             const std::vector<std::string>& modes,
                                             const Options& options) {
+  const bool wait = options.coalesce && !modes.empty() && inFlight_ != 0 &&
+                    inFlight_ == gen_.load() && lastStudyMs_ <= kCoalesceMs &&
+                    static_cast<double>(inFlightClock_.elapsed()) <= kCoalesceMs;
+  if (wait) {
+    pending_ = std::make_unique<Pending>(Pending{p, modes, options});
+    return gen_.load() + 1;
+  }
+  pending_.reset();
+  return start(p, modes, options);
+}
+
+void SimulationWorker::jobEnded(unsigned long long generation) {
+  if (generation != inFlight_) return;
+  inFlight_ = 0;
+  if (!pending_) return;
+  const std::unique_ptr<Pending> next = std::move(pending_);
+  start(next->params, next->modes, next->options);
+}
+
+unsigned long long SimulationWorker::start(const ParamSet& p, const std::vector<std::string>& modes,
+                                           const Options& options) {
   auto job = std::make_shared<Job>();
   job->gen = ++gen_;
   job->options = options;
@@ -119,6 +142,12 @@ unsigned long long SimulationWorker::submit(const ParamSet& p,
   const bool analyze = options.analyze && !job->options.analysisModes.empty();
   job->remaining = static_cast<int>(modes.size()) + 1 + (analyze ? 1 : 0);
   active_ += job->remaining.load();
+  if (!modes.empty()) {
+    inFlight_ = job->gen;
+    inFlightClock_.start();
+  } else {
+    inFlight_ = 0;
+  }
   emit started(job->gen);
   pool_.start([this, job] { runGeometry(job); });
   if (analyze) pool_.start([this, job] { runAnalysis(job); });
@@ -220,15 +249,18 @@ void SimulationWorker::taskDone(const std::shared_ptr<Job>& job) {
         r.errorField = r.runs.front().errorField;
       }
     }
-    if (!r.cancelled) {
-      StudyPtr done = job->result;
-      QMetaObject::invokeMethod(
-          this,
-          [this, done] {
-            if (done->generation == gen_.load()) emit finished(done);
-          },
-          Qt::QueuedConnection);
-    }
+    StudyPtr done = r.cancelled ? nullptr : job->result;
+    const unsigned long long gen = job->gen;
+    QMetaObject::invokeMethod(
+        this,
+        [this, done, gen] {
+          const bool deliver = done && done->generation == gen_.load();
+          if (deliver && !done->runs.empty()) lastStudyMs_ = done->elapsedMs;
+          // The waiting request starts before this study is drawn: its runs overlap the drawing.
+          jobEnded(gen);
+          if (deliver) emit finished(done);
+        },
+        Qt::QueuedConnection);
   }
   --active_;
 }

@@ -3,8 +3,12 @@
 // (one task per mode) and delivers one immutable StudyResult. The newest request wins: a
 // generation counter outdates older ones, whose Simulation::run polls it through its cancel
 // callback and stops within 256 samples; outdated results are never delivered. The GUI thread
-// never waits.
+// never waits. A request may instead coalesce (Options::coalesce): a short study still running
+// is let finish and shown, the newest coalesced request runs as soon as it ends (while the GUI
+// draws it), so that a dragged slider is followed study after study instead of every new
+// position outdating the run before it.
 
+#include <QElapsedTimer>
 #include <QObject>
 #include <QThreadPool>
 #include <atomic>
@@ -21,6 +25,9 @@ class SimulationWorker : public QObject {
   Q_OBJECT
 
  public:
+  /// The longest study that a coalesced request waits for (ms).
+  static constexpr double kCoalesceMs = 100;
+
   explicit SimulationWorker(QObject* parent = nullptr);
   ~SimulationWorker() override;
 
@@ -28,6 +35,10 @@ class SimulationWorker : public QObject {
     bool analyze = true;                     ///< also the frequency-domain analysis of the modes
     bool sampledLoci = false;                ///< ... with the sampled loci (z = e^{jwTs})
     std::vector<std::string> analysisModes;  ///< empty: the simulated modes
+    /// A study of modes still running that started less than kCoalesceMs ago, when the last
+    /// one took at most that long, is not outdated: this request waits for its end (only the
+    /// newest waiting request runs). Otherwise (and always when false) it is outdated.
+    bool coalesce = false;
   };
   /// Starts a study of `modes` (in this order; may be empty: analysis only) for `p` and
   /// returns its generation. Outdates every earlier request.
@@ -38,7 +49,7 @@ class SimulationWorker : public QObject {
   }
   /// Outdates every running request (nothing more is delivered for them).
   void cancel();
-  /// The generation of the newest request.
+  /// The generation of the newest request started (a coalesced one waiting gets the next).
   unsigned long long latest() const { return gen_.load(); }
   /// True while some task of any request still runs.
   bool busy() const { return active_.load() > 0; }
@@ -60,6 +71,21 @@ class SimulationWorker : public QObject {
   void runMode(const std::shared_ptr<Job>& job, size_t i);
   void taskDone(const std::shared_ptr<Job>& job);
   bool outdated(const Job& job) const;
+  unsigned long long start(const ParamSet& p, const std::vector<std::string>& modes,
+                           const Options& options);
+  /// On the GUI thread, after the job of `generation` ended (delivered or not).
+  void jobEnded(unsigned long long generation);
+
+  // GUI thread only: the study of modes in flight, its clock, the request waiting for it.
+  struct Pending {
+    ParamSet params;
+    std::vector<std::string> modes;
+    Options options;
+  };
+  unsigned long long inFlight_ = 0;
+  QElapsedTimer inFlightClock_;
+  double lastStudyMs_ = 0;
+  std::unique_ptr<Pending> pending_;
 
   QThreadPool pool_;
   std::atomic<unsigned long long> gen_{0};
