@@ -2,6 +2,10 @@
 //   StudioParamChangeToRedraw  a parameter change (through the panel's spin box) until every
 //                              plot has been replotted with the new run: 4 modes, the paper's
 //                              scenario, the model plant (goal: median <= 16 ms).
+//   StudioRedrawParts          the GUI thread's part of it, plot by plot: scene and replot.
+//   StudioSliderDrag/N         a slider dragged by 120 steps, an event every N ms (0: as fast as
+//                              the event loop takes them): studies drawn per second of drag
+//                              (goal: >= 30).
 //   StudioRealtimeCpu          CPU time of the process per wall-clock time while the real-time
 //                              run plays at 1x with the model plant and the plots redraw at
 //                              60 Hz, measured with getrusage over 5 s (goal: <= 0.5 of a core).
@@ -14,6 +18,7 @@
 #include <QApplication>
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
+#include <QSlider>
 #include <QTimer>
 #include <algorithm>
 #include <memory>
@@ -152,6 +157,79 @@ void StudioRedrawParts(benchmark::State& state) {
     }
 }
 BENCHMARK(StudioRedrawParts)->Iterations(40)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// A slider dragged: the controller.D slider moved by kDragSteps steps, one step per event,
+// the events coming every `interval` ms (state.range(0); 0: as fast as the event loop takes
+// them, a step whenever it is idle), as QSlider's own drag moves it (setSliderDown, then
+// setSliderPosition at each event). Counts the studies drawn while the drag lasts (every
+// visible plot replotted with a new study) per second of drag; and the time from the release
+// until the last position is drawn. Goal: >= 30 updates per second.
+constexpr int kDragSteps = 120;
+
+void StudioSliderDrag(benchmark::State& state) {
+  auto w = makeWindow();
+  QSlider* slider = w->paramPanel()->numberEditor("controller.D")->slider();
+  const int interval = static_cast<int>(state.range(0));
+  double rate = 0, drawn = 0, settleMs = 0, dragS = 0;
+  int pass = 0;
+  for (auto _ : state) {
+    // Plots redrawn with a new study: counted when the last visible plot replotted after it.
+    long updates = 0;
+    std::vector<long> atShown;
+    bool waiting = false;
+    auto shown = QObject::connect(w.get(), &MainWindow::studyShown, [&] {
+      atShown.clear();
+      for (auto* p : w->plots()) atShown.push_back(p->replotCount());
+      waiting = true;
+    });
+    std::vector<QMetaObject::Connection> replotted;
+    for (auto* p : w->plots())
+      replotted.push_back(QObject::connect(p->plot(), &QCustomPlot::afterReplot, [&] {
+        if (!waiting) return;
+        for (size_t i = 0; i < w->plots().size(); ++i)
+          if (w->plots()[i]->isVisible() && w->plots()[i]->replotCount() <= atShown[i]) return;
+        waiting = false;
+        ++updates;
+      }));
+    const int from = (pass++ % 2) ? slider->maximum() / 2 + kDragSteps : slider->maximum() / 2;
+    const int dir = from > slider->maximum() / 2 ? -1 : 1;
+    slider->setSliderDown(true);
+    QElapsedTimer clock;
+    clock.start();
+    int step = 0;
+    QTimer mouse;
+    mouse.setInterval(interval);
+    QObject::connect(&mouse, &QTimer::timeout, [&] {
+      if (step >= kDragSteps) return;
+      slider->setSliderPosition(from + dir * (++step));
+    });
+    mouse.start();
+    waitFor([&] { return step >= kDragSteps; }, 60000);
+    mouse.stop();
+    const double dragMs = static_cast<double>(clock.nsecsElapsed()) * 1e-6;
+    const long duringDrag = updates;
+    slider->setSliderDown(false);
+    clock.restart();
+    const bool ok = waitFor([&] { return current(*w) && !waiting; }, 30000);
+    settleMs = static_cast<double>(clock.nsecsElapsed()) * 1e-6;
+    QObject::disconnect(shown);
+    for (auto& c : replotted) QObject::disconnect(c);
+    if (!ok) state.SkipWithError("the last position was not drawn within 30 s");
+    rate = static_cast<double>(duringDrag) / (dragMs * 1e-3);
+    drawn = static_cast<double>(duringDrag);
+    dragS = dragMs * 1e-3;
+  }
+  state.counters["updates_per_s"] = rate;
+  state.counters["updates"] = drawn;
+  state.counters["drag_s"] = dragS;
+  state.counters["release_to_drawn_ms"] = settleMs;
+}
+BENCHMARK(StudioSliderDrag)
+    ->Arg(0)
+    ->Arg(8)
+    ->Iterations(3)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 void StudioRealtimeCpu(benchmark::State& state) {
   auto w = makeWindow();
