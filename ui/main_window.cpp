@@ -145,7 +145,7 @@ void MainWindow::setSelectedModes(const std::vector<std::string>& modes) {
 }
 
 void MainWindow::onParamsChanged(const QString&) {
-  files_->autosave();
+  if (!doc_->inLesson()) files_->autosave();  // a lesson's sets are not the user's
   updateTitle();
   if (runMode_ == RunMode::Instant) {
     requestRun();
@@ -433,6 +433,7 @@ bool MainWindow::exportParameters(const QString& path, const QString& format, QS
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
+  leaveTeaching();  // the user's set, layout and views first: those are what is kept
   if (!files_->confirmDiscard()) {
     event->ignore();
     return;

@@ -24,6 +24,7 @@ class QAction;
 class QActionGroup;
 class QComboBox;
 class QDockWidget;
+class QMenu;
 
 namespace fivebar::ui {
 
@@ -32,6 +33,8 @@ class ComparisonPlot;
 class ControllerLane;
 class ControllerLink;
 class DistortionPlot;
+class LessonSession;
+class PresentationMode;
 class LinkPanel;
 class NyquistPlot;
 class ParamPanel;
@@ -62,6 +65,13 @@ class MainWindow : public QMainWindow {
   RealtimeRunner* runner() const { return runner_; }
   const std::vector<PlotPanel*>& plots() const { return plots_; }
   PlotPanel* plot(const QString& id) const;
+  /// The dock of a plot (null for the workspace, the central widget).
+  QDockWidget* plotDock(const QString& id) const { return docks_.value(id); }
+  /// Teaching (issue #16): the lesson pane's session and the presentation mode.
+  LessonSession* lesson() const { return lesson_; }
+  PresentationMode* presentation() const { return presentation_; }
+  /// A lesson began or ended: the actions that would touch the user's file follow.
+  void setLessonActions(bool inLesson);
   WorkspacePlot* workspacePlot() const { return workspace_; }
   ComparisonPlot* comparisonPlot() const { return comparison_; }
   NyquistPlot* nyquistPlot() const { return nyquist_; }
@@ -136,6 +146,10 @@ class MainWindow : public QMainWindow {
   void buildMenus();
   void buildToolbars();
   void showShortcuts();
+  // ui/lesson/teaching_menus.cpp: File > Open lesson…, View > Presentation, Help > Lessons.
+  void addTeachingMenus(QMenu* file, QMenu* view, QMenu* help);
+  /// Leaves the presentation mode and the lesson (the user's set, layout and views back).
+  void leaveTeaching();
   void showAbout();
 
   void onParamsChanged(const QString& field);
@@ -186,6 +200,8 @@ class MainWindow : public QMainWindow {
   TelemetryOverlay* overlay_ = nullptr;
   LinkPanel* linkPanel_ = nullptr;
   ControllerLane* ctlLane_ = nullptr;
+  LessonSession* lesson_ = nullptr;
+  PresentationMode* presentation_ = nullptr;
 
   StudyPtr study_;
   std::shared_ptr<const analysis::AnalysisResult> analysis_;

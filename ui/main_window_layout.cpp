@@ -82,7 +82,7 @@ void MainWindow::buildDocks() {
 
   historyDock_ = new QDockWidget(tr("History"), this);
   historyDock_->setObjectName("dock_history");
-  auto* history = new QUndoView(doc_->undoStack());
+  auto* history = new QUndoView(doc_->undoGroup());
   history->setEmptyLabel(tr("<opened parameter set>"));
   historyDock_->setWidget(history);
 
@@ -215,10 +215,10 @@ void MainWindow::buildActions() {
   quitAct_->setShortcut(QKeySequence::Quit);
   connect(quitAct_, &QAction::triggered, this, &QWidget::close);
 
-  undoAct_ = doc_->undoStack()->createUndoAction(this, tr("&Undo"));
+  undoAct_ = doc_->undoGroup()->createUndoAction(this, tr("&Undo"));
   undoAct_->setShortcuts({QKeySequence(Qt::CTRL | Qt::Key_Z)});
   undoAct_->setIcon(st->standardIcon(QStyle::SP_ArrowBack));
-  redoAct_ = doc_->undoStack()->createRedoAction(this, tr("&Redo"));
+  redoAct_ = doc_->undoGroup()->createRedoAction(this, tr("&Redo"));
   redoAct_->setShortcuts(
       {QKeySequence(Qt::CTRL | Qt::Key_Y), QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Z)});
   redoAct_->setIcon(st->standardIcon(QStyle::SP_ArrowForward));
@@ -239,8 +239,8 @@ void MainWindow::buildActions() {
   connect(realtimeAct_, &QAction::triggered, this, [this] { setRunMode(RunMode::Realtime); });
 
   rerunAct_ = new QAction(st->standardIcon(QStyle::SP_BrowserReload), tr("Re-&run"), this);
-  rerunAct_->setShortcut(QKeySequence(Qt::Key_F5));
-  rerunAct_->setToolTip(tr("Simulate again (F5)"));
+  rerunAct_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));  // F5: presentation mode
+  rerunAct_->setToolTip(tr("Simulate again (Ctrl+R)"));
   connect(rerunAct_, &QAction::triggered, this, [this] {
     if (runMode_ == RunMode::Instant)
       rerun();
@@ -378,6 +378,7 @@ void MainWindow::buildMenus() {
   auto* keys = help->addAction(tr("&Keyboard Shortcuts"), this, &MainWindow::showShortcuts);
   keys->setShortcut(QKeySequence::HelpContents);
   help->addAction(tr("&About"), this, &MainWindow::showAbout);
+  addTeachingMenus(file, view, help);
 }
 
 void MainWindow::buildToolbars() {
@@ -454,7 +455,10 @@ void MainWindow::showShortcuts() {
          "step)</td></tr>"
          "<tr><td><b>Ctrl+T</b></td><td>export the traces (CSV)</td></tr>"
          "<tr><td><b>Ctrl+1</b> / <b>Ctrl+2</b></td><td>instant / real-time runs</td></tr>"
-         "<tr><td><b>F5</b></td><td>run again</td></tr>"
+         "<tr><td><b>Ctrl+R</b></td><td>run again</td></tr>"
+         "<tr><td><b>F5</b> / <b>Esc</b></td><td>presentation mode / leave it</td></tr>"
+         "<tr><td><b>Page Down</b> / <b>Page Up</b></td><td>a lesson's next / previous step "
+         "(the lesson pane or a plot focused)</td></tr>"
          "<tr><td><b>F6</b></td><td>the Sweep panel</td></tr>"
          "<tr><td><b>Space</b></td><td>play / pause (real time)</td></tr>"
          "<tr><td><b>.</b></td><td>single step (one controller sample)</td></tr>"

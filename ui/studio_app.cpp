@@ -20,7 +20,10 @@
 
 #include "core/io/param_files.hpp"
 #include "core/io/read_file.hpp"
+#include "core/lesson/lesson.hpp"
 #include "ui/atomic_save.h"
+#include "ui/lesson/lesson_session.h"
+#include "ui/lesson/presentation.h"
 #include "ui/link/controller_link.h"
 #include "ui/link/link_panel.h"
 #include "ui/link/telemetry_overlay.h"
@@ -221,6 +224,45 @@ bool checkFileArgument(const QString& path) {
   }
 }
 
+/// --lesson NAME|FILE [--step N]: the lesson (a built-in id, with or without its "NN-" prefix,
+/// or a lesson file) and the 0-based step. False (and why on stderr) for a bad name, file or N.
+bool resolveLesson(const QString& nameOrFile, const QString& stepText,
+                   std::optional<lesson::Lesson>& lessonOut, int& stepOut) {
+  try {
+    if (const lesson::Lesson* l = LessonSession::findBuiltin(nameOrFile)) {
+      lessonOut = *l;
+    } else if (QFileInfo::exists(nameOrFile)) {
+      lessonOut = lesson::readLessonFile(nameOrFile.toStdString());
+    } else {
+      QStringList ids;
+      for (const lesson::Lesson& each : lesson::builtinLessons())
+        ids << QString::fromStdString(each.id);
+      std::fprintf(stderr,
+                   "fivebar-studio: --lesson: no built-in lesson \"%s\" and no such file "
+                   "(built-in: %s)\n",
+                   qPrintable(nameOrFile), qPrintable(ids.join(", ")));
+      return false;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fivebar-studio: --lesson: %s\n", e.what());
+    return false;
+  }
+  const int n = static_cast<int>(lessonOut->steps.size());
+  stepOut = 0;
+  if (!stepText.isEmpty()) {
+    bool ok = false;
+    const int k = stepText.toInt(&ok);
+    if (!ok || k < 1 || k > n) {
+      std::fprintf(stderr,
+                   "fivebar-studio: --step: expected a step in [1, %d] of lesson %s, got \"%s\"\n",
+                   n, lessonOut->id.c_str(), qPrintable(stepText));
+      return false;
+    }
+    stepOut = k - 1;
+  }
+  return true;
+}
+
 QString indented(const QString& text) {
   QString out;
   for (const QString& line : text.split('\n')) out += QStringLiteral("  ") + line + '\n';
@@ -266,6 +308,17 @@ int runStudio(int argc, char** argv) {
       "Start as usual (settings, this session's autosave, the orphaned autosaves), wait for the "
       "first simulation, print what was loaded and exit: a smoke test. Orphaned autosaves are "
       "listed on stdout and kept; problems with them go to stderr.");
+  QCommandLineOption lessonOpt(
+      "lesson", "Open a lesson: a built-in id (fivebar lesson list) or a lesson file.",
+      "NAME|FILE");
+  QCommandLineOption stepOpt("step", "With --lesson: open its step N (1-based).", "N");
+  QCommandLineOption presentationOpt(
+      "presentation",
+      "Start in presentation mode (the lesson step's plots, or the workspace "
+      "and the actuation, large; Escape leaves).");
+  cli.addOption(lessonOpt);
+  cli.addOption(stepOpt);
+  cli.addOption(presentationOpt);
   cli.addOption(quitAfterLoad);
   cli.addOption(shot);
   cli.addOption(size);
@@ -281,6 +334,32 @@ int runStudio(int argc, char** argv) {
                  static_cast<long long>(files.size()));
     return 2;
   }
+
+  std::optional<lesson::Lesson> lessonArg;
+  int lessonStep = 0;
+  if (cli.isSet(stepOpt) && !cli.isSet(lessonOpt)) {
+    std::fprintf(stderr, "fivebar-studio: --step: expected --lesson too\n");
+    return 2;
+  }
+  if (cli.isSet(lessonOpt) &&
+      !resolveLesson(cli.value(lessonOpt), cli.value(stepOpt), lessonArg, lessonStep))
+    return 2;
+  // --lesson, --presentation: into the window once it is laid out.
+  auto startTeaching = [&](MainWindow& w) -> bool {
+    if (lessonArg) {
+      QString err;
+      if (!w.lesson()->open(*lessonArg, lessonStep, &err)) {
+        std::fprintf(stderr, "fivebar-studio: --lesson: %s\n", qPrintable(err));
+        return false;
+      }
+    }
+    if (cli.isSet(presentationOpt)) {
+      w.lesson()->syncPresentation();
+      w.presentation()->enter();
+      w.lesson()->syncPresentation();
+    }
+    return true;
+  };
 
   // --connect: the link panel's fields, then Connect.
   auto connectLink = [&](MainWindow& w) -> bool {
@@ -349,6 +428,7 @@ int runStudio(int argc, char** argv) {
     }
     w.show();
     QString err;
+    if (!startTeaching(w)) return finish(w, 2);
     if (!connectLink(w)) return finish(w, 2);
     if (cli.isSet(controllerRun)) {
       if (!cli.isSet(connectTo)) {
@@ -425,6 +505,7 @@ int runStudio(int argc, char** argv) {
   MainWindow w;
   w.show();
   if (!files.isEmpty()) w.openFile(files.front());
+  if (!startTeaching(w)) return finish(w, 2);
   if (!connectLink(w)) return finish(w, 2);
   return finish(w, app.exec());
 }

@@ -48,6 +48,9 @@ bool sameParams(const ParamSet& a, const ParamSet& b) {
 }
 
 StudioDocument::StudioDocument(QObject* parent) : QObject(parent) {
+  group_.addStack(&stack_);
+  group_.addStack(&lessonStack_);
+  group_.setActiveStack(&stack_);
   connect(&stack_, &QUndoStack::cleanChanged, this,
           [this](bool clean) { emit modifiedChanged(!clean); });
 }
@@ -55,8 +58,29 @@ StudioDocument::StudioDocument(QObject* parent) : QObject(parent) {
 bool StudioDocument::change(const ParamSet& next, const QString& text, const QString& field,
                             int session) {
   if (sameParams(next, params_)) return false;
-  stack_.push(new ChangeParams(this, params_, next, text, field, session));
+  undoStack()->push(new ChangeParams(this, params_, next, text, field, session));
   return true;
+}
+
+void StudioDocument::beginLesson(const ParamSet& p) {
+  if (!lesson_) userParams_ = params_;
+  lesson_ = true;
+  group_.setActiveStack(&lessonStack_);
+  setLessonParams(p);
+}
+
+void StudioDocument::setLessonParams(const ParamSet& p) {
+  if (!lesson_) return;
+  lessonStack_.clear();
+  apply(p, {});
+}
+
+void StudioDocument::endLesson() {
+  if (!lesson_) return;
+  lesson_ = false;
+  lessonStack_.clear();
+  group_.setActiveStack(&stack_);
+  apply(userParams_, {});
 }
 
 void StudioDocument::apply(const ParamSet& p, const QString& field) {
@@ -65,6 +89,11 @@ void StudioDocument::apply(const ParamSet& p, const QString& field) {
 }
 
 void StudioDocument::reset(const ParamSet& p, const QString& path) {
+  if (lesson_) {  // a file opened over a lesson ends it
+    lesson_ = false;
+    lessonStack_.clear();
+    group_.setActiveStack(&stack_);
+  }
   stack_.clear();
   params_ = p;
   stack_.setClean();

@@ -5,6 +5,7 @@
 
 #include <QObject>
 #include <QString>
+#include <QUndoGroup>
 #include <QUndoStack>
 
 #include "core/params/param_set.hpp"
@@ -18,7 +19,19 @@ class StudioDocument : public QObject {
   explicit StudioDocument(QObject* parent = nullptr);
 
   const ParamSet& params() const { return params_; }
-  QUndoStack* undoStack() { return &stack_; }
+  /// The history changes go to: the user's, or during a lesson the lesson's own.
+  QUndoStack* undoStack() { return lesson_ ? &lessonStack_ : &stack_; }
+  /// Both histories; its active stack is undoStack() (the undo actions and the History view).
+  QUndoGroup* undoGroup() { return &group_; }
+
+  /// A lesson starts (issue #16): the user's set, file and history are kept aside untouched and
+  /// `p` becomes the set, with a history of its own (the student's changes, undoable).
+  void beginLesson(const ParamSet& p);
+  /// A lesson's step: `p` becomes the set, the lesson's history starts over.
+  void setLessonParams(const ParamSet& p);
+  /// Leaves the lesson: the user's set and history again, exactly as they were.
+  void endLesson();
+  bool inLesson() const { return lesson_; }
 
   /// Replaces the parameter set by `next` as one undo step named `text`. `field` is the key of
   /// the edited field (empty for several); `session` != 0 merges with the previous command of
@@ -48,6 +61,10 @@ class StudioDocument : public QObject {
  private:
   ParamSet params_;
   QUndoStack stack_;
+  QUndoStack lessonStack_;
+  QUndoGroup group_;
+  bool lesson_ = false;
+  ParamSet userParams_;
   QString path_;
 };
 

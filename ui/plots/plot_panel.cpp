@@ -17,6 +17,7 @@
 #include <algorithm>
 
 #include "ui/atomic_save.h"
+#include "ui/lesson/theory.h"
 
 namespace fivebar::ui {
 namespace {
@@ -74,6 +75,16 @@ PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
   }
   exp->setMenu(menu);
   header_->addWidget(exp);
+
+  // The theory pane (issue #16): what the plot shows, its equation, how to read it.
+  auto* theory = new QToolButton(this);
+  theory->setObjectName("theory_button");
+  theory->setText(QStringLiteral("?"));
+  theory->setToolTip(
+      tr("About this plot: what it shows, its equation in the paper, how to read it"));
+  theory->setAutoRaise(true);
+  connect(theory, &QToolButton::clicked, this, [this] { showTheory(this); });
+  header_->addWidget(theory);
   box->addLayout(header_);
 
   plot_ = new QCustomPlot(this);

@@ -71,6 +71,11 @@ class PlotPanel : public QWidget {
 
   const PlotScene& scene() const { return scene_; }
 
+  /// The view was set from outside (a lesson's axis ranges): equal-axes plots stop refitting
+  /// on resize (until Fit or a double-click); false: they fit again.
+  void holdView(bool hold = true) { autoFit_ = !hold; }
+  bool viewHeld() const { return !autoFit_; }
+
  signals:
   /// The mouse is over time t of a time axis (NaN when it left).
   void timeHovered(double t);

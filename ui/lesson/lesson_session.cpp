@@ -1,0 +1,538 @@
+#include "ui/lesson/lesson_session.h"
+
+#include <qcustomplot.h>
+#include <QDockWidget>
+#include <QFileInfo>
+#include <QLabel>
+#include <QShortcut>
+#include <QVBoxLayout>
+#include <QtConcurrent/QtConcurrentRun>
+#include <algorithm>
+
+#include "ui/lesson/lesson_pane.h"
+#include "ui/lesson/presentation.h"
+#include "ui/main_window.h"
+#include "ui/model/studio_document.h"
+#include "ui/plots/plot_panel.h"
+#include "ui/plots/workspace_plot.h"
+
+namespace fivebar::ui {
+namespace {
+
+const std::vector<std::string> kDefaultModes{"linear", "saturated", "awcs", "awca"};
+
+QString q(const std::string& s) {
+  return QString::fromStdString(s);
+}
+
+struct ChecksOutcome {
+  std::vector<lesson::CheckResult> results;
+  std::string error;
+};
+
+const QColor kAnnotationColor(0x20, 0x20, 0x20);
+
+}  // namespace
+
+LessonSession::LessonSession(MainWindow* window) : QObject(window), w_(window) {
+  connect(w_, &MainWindow::studyShown, this, &LessonSession::onStudyShown);
+  // A file opened over the lesson ends it (the document is the file's then).
+  connect(w_->document(), &StudioDocument::paramsChanged, this, [this] {
+    if (active() && !w_->document()->inLesson()) close();
+  });
+}
+
+LessonSession::~LessonSession() {
+  if (cancel_) cancel_->store(true);
+  for (QFutureWatcherBase* wch : findChildren<QFutureWatcherBase*>()) wch->waitForFinished();
+}
+
+const lesson::Lesson* LessonSession::findBuiltin(const QString& name) {
+  const std::string n = name.toStdString();
+  if (const lesson::Lesson* l = lesson::findBuiltinLesson(n)) return l;
+  const lesson::Lesson* found = nullptr;
+  for (const lesson::Lesson& l : lesson::builtinLessons()) {
+    const auto dash = l.id.find('-');
+    if (dash != std::string::npos && l.id.substr(dash + 1) == n) {
+      if (found) return nullptr;  // ambiguous
+      found = &l;
+    }
+  }
+  return found;
+}
+
+bool LessonSession::openNameOrFile(const QString& nameOrFile, int step, QString* error) {
+  if (const lesson::Lesson* l = findBuiltin(nameOrFile)) return open(*l, step, error);
+  if (!QFileInfo::exists(nameOrFile)) {
+    QStringList ids;
+    for (const lesson::Lesson& l : lesson::builtinLessons()) ids << q(l.id);
+    if (error)
+      *error = tr("no built-in lesson \"%1\" and no such file (built-in: %2)")
+                   .arg(nameOrFile, ids.join(", "));
+    return false;
+  }
+  try {
+    const lesson::Lesson l = lesson::readLessonFile(nameOrFile.toStdString());
+    return open(l, step, error);
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromUtf8(e.what());
+    return false;
+  }
+}
+
+bool LessonSession::open(const lesson::Lesson& l, int step, QString* error) {
+  if (step < 0 || step >= static_cast<int>(l.steps.size())) {
+    if (error) *error = tr("step: expected 1 to %1, got %2").arg(l.steps.size()).arg(step + 1);
+    return false;
+  }
+  // The step's set first: a refused lesson changes nothing.
+  try {
+    (void)lesson::applyStep(lesson::lessonBaseSet(), l, step);
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromUtf8(e.what());
+    return false;
+  }
+  if (!active()) enter();
+  lesson_ = std::make_shared<const lesson::Lesson>(l);
+  return goTo(step, error);
+}
+
+void LessonSession::ensureDock() {
+  if (dock_) return;
+  pane_ = new LessonPane;
+  dock_ = new QDockWidget(tr("Lesson"), w_);
+  dock_->setObjectName("dock_lesson");
+  dock_->setWidget(pane_);
+  dock_->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable |
+                     QDockWidget::DockWidgetClosable);
+  dock_->installEventFilter(this);
+  dock_->hide();
+  connect(pane_, &LessonPane::nextRequested, this, &LessonSession::next);
+  connect(pane_, &LessonPane::backRequested, this, &LessonSession::back);
+  connect(pane_, &LessonPane::resetRequested, this, &LessonSession::resetStep);
+  connect(pane_, &LessonPane::closeRequested, this, &LessonSession::close);
+  connect(pane_, &LessonPane::answerGiven, this, [this](const QString& given) { answer(given); });
+  // Page Down / Page Up while the pane or a plot has the focus (no other shortcut uses them).
+  std::vector<QWidget*> scopes{pane_};
+  for (PlotPanel* p : w_->plots()) {
+    scopes.push_back(p);
+    p->plot()->setFocusPolicy(Qt::ClickFocus);
+  }
+  for (QWidget* scope : scopes) {
+    auto* down = new QShortcut(QKeySequence(Qt::Key_PageDown), scope);
+    down->setContext(Qt::WidgetWithChildrenShortcut);
+    connect(down, &QShortcut::activated, this, &LessonSession::next);
+    auto* up = new QShortcut(QKeySequence(Qt::Key_PageUp), scope);
+    up->setContext(Qt::WidgetWithChildrenShortcut);
+    connect(up, &QShortcut::activated, this, &LessonSession::back);
+    shortcuts_.push_back(down);
+    shortcuts_.push_back(up);
+  }
+  for (QShortcut* s : shortcuts_) s->setEnabled(false);
+}
+
+void LessonSession::enter() {
+  ensureDock();
+  savedModes_ = w_->selectedModes();
+  savedLayout_ = w_->saveState();
+  workspaceWasVisible_ = !w_->workspacePlot()->isHidden();
+  userSet_ = w_->document()->params();
+  savedViews_.clear();
+  for (PlotPanel* p : w_->plots()) {
+    const QList<QCPAxisRect*> rects = p->plot()->axisRects();
+    for (int r = 0; r < rects.size(); ++r)
+      for (int a = 0; a < 2; ++a) {
+        QCPAxis* axis = rects[r]->axis(a == 0 ? QCPAxis::atBottom : QCPAxis::atLeft);
+        savedViews_.push_back({p->id(), r, a, axis->range().lower, axis->range().upper});
+      }
+  }
+  restoreViewsPending_ = false;
+  w_->addDockWidget(Qt::LeftDockWidgetArea, dock_);
+  dock_->show();
+  if (QDockWidget* params = w_->findChild<QDockWidget*>("dock_params")) {
+    w_->splitDockWidget(dock_, params, Qt::Vertical);
+    w_->resizeDocks({dock_, params}, {w_->height() * 3 / 5, w_->height() * 2 / 5}, Qt::Vertical);
+  }
+  for (QShortcut* s : shortcuts_) s->setEnabled(true);
+  w_->setLessonActions(true);
+}
+
+void LessonSession::close() {
+  if (!active()) return;
+  cancelChecks();
+  clearAnnotations();
+  setCovers(false);
+  lesson_.reset();
+  for (QShortcut* s : shortcuts_) s->setEnabled(false);
+  w_->presentation()->setCaption({});
+  w_->presentation()->setPlots({});
+  w_->presentation()->leave();  // its saved layout is the lesson's
+  if (w_->document()->inLesson())
+    w_->document()->endLesson();  // the user's set and history; a run of it follows
+  w_->setSelectedModes(savedModes_);
+  w_->workspacePlot()->setVisible(workspaceWasVisible_);
+  dock_->removeEventFilter(this);
+  dock_->hide();
+  dock_->installEventFilter(this);
+  w_->restoreState(savedLayout_);
+  restoreViewsPending_ = true;  // once the user's run is on screen
+  w_->setLessonActions(false);
+  emit closed();
+}
+
+bool LessonSession::goTo(int index, QString* error) {
+  if (!lesson_ || index < 0 || index >= stepCount()) {
+    if (error) *error = tr("step: expected 1 to %1, got %2").arg(stepCount()).arg(index + 1);
+    return false;
+  }
+  const lesson::Step& s = lesson_->steps[static_cast<size_t>(index)];
+  ParamSet set;
+  try {
+    set = lesson::applyStep(lesson::lessonBaseSet(), *lesson_, index);
+  } catch (const std::exception& e) {
+    if (error) *error = QString::fromUtf8(e.what());
+    pane_->showChecksError(QString::fromUtf8(e.what()));
+    return false;
+  }
+  // The focus of the views (one for all plots: the studio's focus mode).
+  for (const lesson::PlotView& v : s.views)
+    if (!v.focus.empty())
+      for (AwMode m : allModes())
+        if (name(m) == v.focus) set.anti_windup.mode = m;
+  cancelChecks();
+  clearAnnotations();
+  setCovers(false);
+  step_ = index;
+  stepSet_ = set;
+  revealed_ = !s.exercise.has_value();
+
+  std::vector<std::string> modes;
+  for (const std::string& m : s.modes.empty() ? kDefaultModes : s.modes)
+    for (AwMode known : allModes())
+      if (name(known) == m) modes.push_back(m);
+  w_->setSelectedModes(modes.empty() ? kDefaultModes : modes);
+  StudioDocument* doc = w_->document();
+  if (doc->inLesson())
+    doc->setLessonParams(set);
+  else
+    doc->beginLesson(set);
+  arrangePlots(s);
+  pane_->showStep(*lesson_, index);
+  setCovers(!revealed_);
+  startChecks();
+  syncPresentation();
+  emit stepChanged(index);
+  return true;
+}
+
+void LessonSession::syncPresentation() {
+  PresentationMode* pm = w_->presentation();
+  if (!active()) {
+    pm->setPlots({});
+    pm->setCaption({});
+    return;
+  }
+  const lesson::Step& s = lesson_->steps[static_cast<size_t>(step_)];
+  QStringList ids;
+  for (const std::string& id : s.plots) ids << q(id);
+  pm->setCaption(tr("%1 — step %2 of %3: %4")
+                     .arg(q(lesson_->title))
+                     .arg(step_ + 1)
+                     .arg(stepCount())
+                     .arg(q(s.title)));
+  pm->setPlots(ids);
+  if (pm->active()) setCovers(!revealed_);  // the covers follow the plots on the stage
+}
+
+void LessonSession::next() {
+  if (active() && step_ + 1 < stepCount()) goTo(step_ + 1);
+}
+
+void LessonSession::back() {
+  if (active() && step_ > 0) goTo(step_ - 1);
+}
+
+void LessonSession::resetStep() {
+  if (active()) goTo(step_);
+}
+
+void LessonSession::arrangePlots(const lesson::Step& s) {
+  if (s.plots.empty() || w_->presentation()->active()) return;
+  QStringList ids;
+  for (const std::string& id : s.plots) ids << q(id);
+  // Every plot dock, and the other panels of the right and bottom, out of the way; the
+  // step's plots stacked right of the workspace (or filling the window without it), the
+  // first one largest.
+  for (QDockWidget* d : w_->findChildren<QDockWidget*>(QString(), Qt::FindDirectChildrenOnly)) {
+    if (d == dock_ || d->objectName() == "dock_params" || d->objectName() == "dock_link") continue;
+    w_->removeDockWidget(d);
+    d->hide();
+  }
+  w_->workspacePlot()->setVisible(ids.contains("workspace"));
+  QDockWidget* prev = nullptr;
+  QList<QDockWidget*> shown;
+  for (const QString& id : ids) {
+    QDockWidget* d = w_->plotDock(id);
+    if (!d) continue;
+    d->setFloating(false);
+    if (!prev)
+      w_->addDockWidget(Qt::RightDockWidgetArea, d);
+    else
+      w_->splitDockWidget(prev, d, Qt::Vertical);
+    d->show();
+    prev = d;
+    shown << d;
+  }
+  if (shown.size() > 1) {
+    QList<int> sizes;
+    for (int i = 0; i < shown.size(); ++i) sizes << (i == 0 ? 3 : 2);
+    w_->resizeDocks(shown, sizes, Qt::Vertical);
+  }
+  if (!shown.isEmpty()) {
+    const int rest = w_->width() - (dock_->isVisible() ? dock_->width() : 0);
+    const bool workspace = ids.contains("workspace");
+    const int col = workspace ? rest * 45 / 100 : rest;
+    w_->resizeDocks({shown.front()}, {col}, Qt::Horizontal);
+  }
+}
+
+void LessonSession::onStudyShown() {
+  const auto study = w_->currentStudy();
+  if (!study) return;
+  if (restoreViewsPending_ && !active() && sameParams(study->params, userSet_)) {
+    restoreViewsPending_ = false;
+    for (const AxisView& v : savedViews_) {
+      PlotPanel* p = w_->plot(v.plot);
+      if (!p) continue;
+      const QList<QCPAxisRect*> rects = p->plot()->axisRects();
+      if (v.rect >= rects.size()) continue;
+      rects[v.rect]->axis(v.axis == 0 ? QCPAxis::atBottom : QCPAxis::atLeft)->setRange(v.lo, v.hi);
+    }
+    for (PlotPanel* p : w_->plots()) p->redraw();
+    return;
+  }
+  if (!active() || !sameParams(study->params, w_->document()->params())) return;
+  applyViews();
+  clearAnnotations();
+  addAnnotations(lesson_->steps[static_cast<size_t>(step_)]);
+  for (PlotPanel* p : w_->plots()) p->redraw();
+}
+
+void LessonSession::applyViews() {
+  const lesson::Step& s = lesson_->steps[static_cast<size_t>(step_)];
+  for (const lesson::PlotView& v : s.views) {
+    PlotPanel* p = w_->plot(q(v.plot));
+    if (!p || (!v.x_range && !v.y_range)) continue;
+    for (QCPAxisRect* r : p->plot()->axisRects()) {
+      if (v.x_range) r->axis(QCPAxis::atBottom)->setRange(v.x_range->first, v.x_range->second);
+      if (v.y_range) r->axis(QCPAxis::atLeft)->setRange(v.y_range->first, v.y_range->second);
+    }
+    p->holdView();
+  }
+}
+
+void LessonSession::clearAnnotations() {
+  for (const auto& item : annotations_)
+    if (item) item->parentPlot()->removeItem(item.data());
+  annotations_.clear();
+}
+
+void LessonSession::addAnnotations(const lesson::Step& s) {
+  for (const lesson::Annotation& a : s.annotations) {
+    PlotPanel* p = w_->plot(q(a.plot));
+    if (!p) continue;
+    QCustomPlot* cp = p->plot();
+    QCPAxisRect* rect = cp->axisRect();
+    QCPAxis* xa = rect->axis(QCPAxis::atBottom);
+    QCPAxis* ya = rect->axis(QCPAxis::atLeft);
+    const QFont font(p->font().family(), 9, QFont::Bold);
+    auto text = [&](double x, double y, Qt::Alignment align) {
+      auto* t = new QCPItemText(cp);
+      t->position->setAxes(xa, ya);
+      t->position->setCoords(x, y);
+      t->setClipAxisRect(rect);
+      t->setPositionAlignment(align);
+      t->setText(q(a.text));
+      t->setFont(font);
+      t->setColor(kAnnotationColor);
+      t->setBrush(QColor(255, 255, 255, 210));
+      t->setPadding(QMargins(3, 1, 3, 1));
+      t->setObjectName("lesson_annotation");
+      annotations_.emplace_back(t);
+      return t;
+    };
+    if (a.kind == "arrow") {
+      auto* line = new QCPItemLine(cp);
+      line->start->setAxes(xa, ya);
+      line->end->setAxes(xa, ya);
+      line->start->setCoords(a.x0, a.y0);
+      line->end->setCoords(a.x1, a.y1);
+      line->setClipAxisRect(rect);
+      line->setPen(QPen(kAnnotationColor, 1.6));
+      line->setHead(QCPLineEnding(QCPLineEnding::esSpikeArrow, 9, 12));
+      line->setObjectName("lesson_annotation");
+      annotations_.emplace_back(line);
+      if (!a.text.empty()) text(a.x0, a.y0, Qt::AlignHCenter | Qt::AlignBottom);
+    } else if (a.kind == "label") {
+      text(a.x0, a.y0, Qt::AlignLeft | Qt::AlignVCenter);
+    } else if (a.kind == "band") {
+      auto* band = new QCPItemRect(cp);
+      for (QCPItemPosition* pos : {band->topLeft, band->bottomRight}) {
+        pos->setAxes(xa, ya);
+        pos->setAxisRect(rect);
+        if (a.vertical)
+          pos->setTypeY(QCPItemPosition::ptAxisRectRatio);
+        else
+          pos->setTypeX(QCPItemPosition::ptAxisRectRatio);
+      }
+      if (a.vertical) {
+        band->topLeft->setCoords(std::min(a.x0, a.x1), 0);
+        band->bottomRight->setCoords(std::max(a.x0, a.x1), 1);
+      } else {
+        band->topLeft->setCoords(0, std::max(a.y0, a.y1));
+        band->bottomRight->setCoords(1, std::min(a.y0, a.y1));
+      }
+      band->setClipAxisRect(rect);
+      band->setPen(QPen(QColor(0xc8, 0x96, 0x00), 1, Qt::DashLine));
+      band->setBrush(QColor(0xff, 0xd2, 0x4d, 70));
+      band->setObjectName("lesson_annotation");
+      annotations_.emplace_back(band);
+      if (!a.text.empty()) {
+        QCPItemText* t = text(0, 0, Qt::AlignLeft | Qt::AlignTop);
+        t->position->setAxisRect(rect);
+        if (a.vertical) {
+          t->position->setTypeY(QCPItemPosition::ptAxisRectRatio);
+          t->position->setCoords(std::min(a.x0, a.x1), 0.02);
+        } else {
+          t->position->setTypeX(QCPItemPosition::ptAxisRectRatio);
+          t->position->setCoords(0.01, std::max(a.y0, a.y1));
+        }
+      }
+    }
+  }
+}
+
+int LessonSession::annotationCount() const {
+  int n = 0;
+  for (const auto& item : annotations_)
+    if (item) ++n;
+  return n;
+}
+
+QStringList LessonSession::coveredPlots() const {
+  QStringList out;
+  for (auto it = covers_.begin(); it != covers_.end(); ++it)
+    if (it.value() && !it.value()->isHidden()) out << it.key();
+  return out;
+}
+
+void LessonSession::setCovers(bool on) {
+  for (auto it = covers_.begin(); it != covers_.end(); ++it)
+    if (it.value()) it.value()->hide();
+  if (!on || !lesson_) return;
+  const lesson::Step& s = lesson_->steps[static_cast<size_t>(step_)];
+  QStringList ids;
+  for (const std::string& id : s.plots) ids << q(id);
+  if (ids.isEmpty())
+    for (PlotPanel* p : w_->plots()) ids << p->id();
+  for (const QString& id : ids) {
+    PlotPanel* p = w_->plot(id);
+    if (!p) continue;
+    QPointer<QWidget>& cover = covers_[id];
+    if (!cover) {
+      cover = new QWidget(p);
+      cover->setObjectName("predict_cover");
+      cover->setAutoFillBackground(true);
+      QPalette pal = cover->palette();
+      pal.setColor(QPalette::Window, QColor(250, 250, 250, 238));
+      cover->setPalette(pal);
+      auto* box = new QVBoxLayout(cover);
+      auto* label =
+          new QLabel(tr("<div align='center'><b style='font-size:20pt'>Predict "
+                        "first</b><br>Answer the question in the Lesson pane: "
+                        "the result is shown then.</div>"));
+      label->setWordWrap(true);
+      label->setAlignment(Qt::AlignCenter);
+      box->addWidget(label);
+      p->installEventFilter(this);
+    }
+    cover->setGeometry(p->rect());
+    cover->show();
+    cover->raise();
+  }
+}
+
+bool LessonSession::eventFilter(QObject* watched, QEvent* event) {
+  if (watched == dock_ && event->type() == QEvent::Close && active()) {
+    close();
+    return false;
+  }
+  if (event->type() == QEvent::Resize)
+    for (auto it = covers_.begin(); it != covers_.end(); ++it)
+      if (it.value() && it.value()->parentWidget() == watched)
+        it.value()->setGeometry(static_cast<QWidget*>(watched)->rect());
+  return QObject::eventFilter(watched, event);
+}
+
+bool LessonSession::answer(const QString& given) {
+  if (!active()) return false;
+  const lesson::Step& s = lesson_->steps[static_cast<size_t>(step_)];
+  if (!s.exercise) return true;
+  const lesson::Exercise& e = *s.exercise;
+  const bool right = e.isRight(given.toStdString());
+  QString rightAnswer;
+  if (e.kind == "choice") {
+    if (e.answer_index >= 0 && e.answer_index < static_cast<int>(e.choices.size()))
+      rightAnswer = q(e.choices[static_cast<size_t>(e.answer_index)]);
+  } else {
+    rightAnswer = QStringLiteral("%1 ± %2 %3").arg(e.answer).arg(e.tolerance).arg(q(e.unit));
+  }
+  revealed_ = true;
+  pane_->showVerdict(right, rightAnswer, q(e.explanation));
+  pane_->setChecksRevealed(true);
+  setCovers(false);
+  return right;
+}
+
+void LessonSession::cancelChecks() {
+  if (cancel_) cancel_->store(true);
+  cancel_.reset();
+  ++checkGen_;
+  checksDone_ = false;
+  results_.clear();
+  checksError_.clear();
+}
+
+void LessonSession::startChecks() {
+  cancelChecks();
+  pane_->showChecksRunning();
+  auto cancel = std::make_shared<std::atomic<bool>>(false);
+  cancel_ = cancel;
+  const int gen = checkGen_;
+  auto out = std::make_shared<ChecksOutcome>();
+  const std::shared_ptr<const lesson::Lesson> l = lesson_;
+  const int step = step_;
+  auto* watcher = new QFutureWatcher<void>(this);
+  connect(watcher, &QFutureWatcherBase::finished, this, [this, watcher, gen, out] {
+    watcher->deleteLater();
+    if (gen != checkGen_) return;  // an older step's checks
+    checksDone_ = true;
+    results_ = out->results;
+    checksError_ = q(out->error);
+    if (!checksError_.isEmpty())
+      pane_->showChecksError(checksError_);
+    else
+      pane_->showChecks(results_);
+    emit checksFinished();
+  });
+  watcher->setFuture(QtConcurrent::run([l, step, cancel, out] {
+    try {
+      out->results = lesson::evaluateChecks(lesson::lessonBaseSet(), *l, step,
+                                            [cancel] { return cancel->load(); });
+    } catch (const std::exception& e) {
+      out->error = e.what();
+    }
+  }));
+}
+
+}  // namespace fivebar::ui
