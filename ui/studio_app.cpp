@@ -429,6 +429,7 @@ int runStudio(int argc, char** argv) {
     w.show();
     QString err;
     if (!startTeaching(w)) return finish(w, 2);
+    w.resize(sz);  // the lesson pane must not have widened the window
     if (!connectLink(w)) return finish(w, 2);
     if (cli.isSet(controllerRun)) {
       if (!cli.isSet(connectTo)) {

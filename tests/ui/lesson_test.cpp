@@ -23,6 +23,7 @@
 #include "ui/lesson/theory.h"
 #include "ui/plots/plot_panel.h"
 #include "ui/plots/sweep_plot.h"
+#include "ui/plots/workspace_plot.h"
 #include "ui/widgets/sweep_panel.h"
 
 namespace fivebar::ui::test {
@@ -84,6 +85,23 @@ lesson::Lesson testLesson() {
   return l;
 }
 
+// A key pressed while `target` has the focus (the shortcuts' context is the focus widget).
+void press(MainWindow& w, QWidget* target, Qt::Key key) {
+  w.activateWindow();
+  (void)QTest::qWaitForWindowActive(&w);  // offscreen: active at once
+  target->setFocus(Qt::OtherFocusReason);
+  QTest::keyClick(target, key);
+}
+
+// The set a step shows: applyStep's, with the focus of its views as the focus mode.
+ParamSet stepSet(const lesson::Lesson& l, int step) {
+  ParamSet p = lesson::applyStep(lesson::lessonBaseSet(), l, step);
+  for (const lesson::PlotView& v : l.steps[static_cast<size_t>(step)].views)
+    for (AwMode m : allModes())
+      if (!v.focus.empty() && name(m) == v.focus) p.anti_windup.mode = m;
+  return p;
+}
+
 bool dockShown(MainWindow& w, const char* id) {
   QDockWidget* d = w.plotDock(id);
   return d && !d->isHidden();
@@ -92,7 +110,7 @@ bool dockShown(MainWindow& w, const char* id) {
 // The step's set is on screen, its views applied.
 void expectStep(TestWindow& w, const lesson::Lesson& l, int step) {
   ASSERT_TRUE(w.waitCurrent());
-  const ParamSet want = lesson::applyStep(lesson::lessonBaseSet(), l, step);
+  const ParamSet want = stepSet(l, step);
   EXPECT_TRUE(sameParams(w->document()->params(), want)) << "step " << step + 1;
   EXPECT_EQ(w->lesson()->step(), step);
   EXPECT_TRUE(w->lesson()->pane()->stepLabel()->text().contains(
@@ -102,13 +120,23 @@ void expectStep(TestWindow& w, const lesson::Lesson& l, int step) {
     PlotPanel* p = w->plot(QString::fromStdString(v.plot));
     ASSERT_NE(p, nullptr);
     QCPAxisRect* r = p->plot()->axisRect();
+    const QCPRange x = r->axis(QCPAxis::atBottom)->range(), y = r->axis(QCPAxis::atLeft)->range();
+    if (LessonSession::equalAxes(p->id()) && v.x_range && v.y_range) {
+      // Equally scaled: the x range in sight, the y range centred (its extent follows the
+      // plot's aspect ratio as the layout settles).
+      EXPECT_LE(x.lower, v.x_range->first + 1e-9);
+      EXPECT_GE(x.upper, v.x_range->second - 1e-9);
+      EXPECT_NEAR(y.center(), 0.5 * (v.y_range->first + v.y_range->second),
+                  1e-6 * (v.y_range->second - v.y_range->first));
+      continue;
+    }
     if (v.x_range) {
-      EXPECT_DOUBLE_EQ(r->axis(QCPAxis::atBottom)->range().lower, v.x_range->first);
-      EXPECT_DOUBLE_EQ(r->axis(QCPAxis::atBottom)->range().upper, v.x_range->second);
+      EXPECT_DOUBLE_EQ(x.lower, v.x_range->first);
+      EXPECT_DOUBLE_EQ(x.upper, v.x_range->second);
     }
     if (v.y_range) {
-      EXPECT_DOUBLE_EQ(r->axis(QCPAxis::atLeft)->range().lower, v.y_range->first);
-      EXPECT_DOUBLE_EQ(r->axis(QCPAxis::atLeft)->range().upper, v.y_range->second);
+      EXPECT_DOUBLE_EQ(y.lower, v.y_range->first);
+      EXPECT_DOUBLE_EQ(y.upper, v.y_range->second);
     }
   }
 }
@@ -125,7 +153,7 @@ TEST(Lesson, OpeningAppliesEachStepAndPageKeysWalkTheSteps) {
   EXPECT_TRUE(dockShown(*w, "actuation"));
   EXPECT_FALSE(dockShown(*w, "nyquist"));
   EXPECT_TRUE(w->workspacePlot()->isHidden()) << "the workspace is not one of the step's plots";
-  EXPECT_EQ(w->lesson()->annotationCount(), 3) << "an arrow with its text and a band";
+  EXPECT_EQ(w->lesson()->annotationCount(), 4) << "an arrow and a band, each with its text";
   EXPECT_TRUE(w->lesson()->dock()->isVisible());
   EXPECT_EQ(w->lesson()->pane()->titleLabel()->text(), "A test lesson");
 
@@ -136,12 +164,12 @@ TEST(Lesson, OpeningAppliesEachStepAndPageKeysWalkTheSteps) {
   EXPECT_FALSE(w->workspacePlot()->isHidden());
   EXPECT_TRUE(dockShown(*w, "comparison"));
   EXPECT_FALSE(dockShown(*w, "distortion"));
-  QTest::keyClick(w->plot("comparison")->plot(), Qt::Key_PageDown);
+  press(*w, w->plot("comparison")->plot(), Qt::Key_PageDown);
   expectStep(w, l, 2);
   EXPECT_FALSE(w->lesson()->pane()->nextButton()->isEnabled()) << "the last step";
-  QTest::keyClick(w->lesson()->pane()->textBrowser(), Qt::Key_PageUp);
+  press(*w, w->lesson()->pane()->textBrowser(), Qt::Key_PageUp);
   expectStep(w, l, 1);
-  QTest::keyClick(w->lesson()->pane(), Qt::Key_PageUp);
+  press(*w, w->lesson()->pane()->nextButton(), Qt::Key_PageUp);
   expectStep(w, l, 0);
   w->lesson()->pane()->backButton()->click();  // disabled at the first step
   EXPECT_EQ(w->lesson()->step(), 0);
@@ -286,7 +314,7 @@ TEST(Lesson, EveryBuiltInLessonOpensAndWalksItsSteps) {
         << err.toStdString();
     for (int s = 0; s < static_cast<int>(l.steps.size()); ++s) {
       expectStep(w, l, s);
-      QTest::keyClick(w->lesson()->pane(), Qt::Key_PageDown);
+      press(*w, w->lesson()->pane()->textBrowser(), Qt::Key_PageDown);
     }
     w->lesson()->close();
   }
@@ -349,7 +377,7 @@ TEST(Presentation, HidesThePanelsScalesThePlotsAndEscapeRestores) {
   EXPECT_FALSE(pm->active());
   EXPECT_TRUE(params->isVisible());
   EXPECT_TRUE(w->plotDock("nyquist")->isVisible());
-  EXPECT_EQ(w->centralWidget(), w->workspacePlot());
+  EXPECT_EQ(w->centralWidget(), static_cast<QWidget*>(w->workspacePlot()));
   EXPECT_EQ(act->parentWidget(), w->plotDock("actuation"));
   act->redrawNow();
   EXPECT_DOUBLE_EQ(act->plot()->xAxis->tickLabelFont().pointSizeF(), tick);
@@ -359,7 +387,7 @@ TEST(Presentation, HidesThePanelsScalesThePlotsAndEscapeRestores) {
   ASSERT_TRUE(w->lesson()->open(testLesson(), 1));
   QTest::keyClick(w.window.get(), Qt::Key_F5);
   EXPECT_EQ(pm->shownPlots(), (QStringList{"workspace", "comparison"}));
-  QTest::keyClick(w->plot("comparison")->plot(), Qt::Key_PageUp);
+  press(*w, w->plot("comparison")->plot(), Qt::Key_PageUp);
   EXPECT_EQ(w->lesson()->step(), 0);
   EXPECT_EQ(pm->shownPlots(), (QStringList{"distortion", "actuation"}));
   QTest::keyClick(w.window.get(), Qt::Key_Escape);

@@ -1,6 +1,7 @@
 #include "ui/lesson/lesson_pane.h"
 
 #include <QButtonGroup>
+#include <QEvent>
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QLabel>
@@ -122,10 +123,9 @@ void LessonPane::showStep(const lesson::Lesson& l, int index) {
   back_->setEnabled(index > 0);
   next_->setEnabled(index + 1 < static_cast<int>(l.steps.size()));
 
-  for (QAbstractButton* b : choices_->buttons()) {
-    choices_->removeButton(b);
-    delete b;
-  }
+  for (QAbstractButton* b : choices_->buttons()) choices_->removeButton(b);
+  for (QWidget* row : choiceRows_) delete row;
+  choiceRows_.clear();
   number_->clear();
   verdict_->clear();
   exercise_->setVisible(s.exercise.has_value());
@@ -136,10 +136,24 @@ void LessonPane::showStep(const lesson::Lesson& l, int index) {
     choiceBox_->setVisible(choice);
     numberRow_->setVisible(!choice);
     for (size_t i = 0; choice && i < e.choices.size(); ++i) {
-      auto* rb = new QRadioButton(q(e.choices[i]));
+      // A radio button and its text in a label that wraps (a long choice must not widen the
+      // pane); a click on the text chooses too.
+      auto* row = new QWidget;
+      auto* rl = new QHBoxLayout(row);
+      rl->setContentsMargins(0, 0, 0, 0);
+      auto* rb = new QRadioButton;
       rb->setObjectName(QStringLiteral("lesson_choice_%1").arg(i));
+      rb->setAccessibleName(q(e.choices[i]));
+      auto* text = new QLabel(q(e.choices[i]));
+      text->setWordWrap(true);
+      text->setBuddy(rb);
+      text->installEventFilter(this);
+      text->setProperty("lesson_choice", static_cast<int>(i));
+      rl->addWidget(rb, 0, Qt::AlignTop);
+      rl->addWidget(text, 1);
       choices_->addButton(rb, static_cast<int>(i));
-      choiceLayout_->addWidget(rb);
+      choiceLayout_->addWidget(row);
+      choiceRows_.push_back(row);
     }
     unit_->setText(q(e.unit));
     checkAnswer_->setEnabled(true);
@@ -160,6 +174,13 @@ QString LessonPane::currentAnswer() const {
   if (!ok) v = QLocale::c().toDouble(text, &ok);
   if (!ok) return {};
   return QString::number(v, 'g', 17);
+}
+
+bool LessonPane::eventFilter(QObject* watched, QEvent* event) {
+  const QVariant index = watched->property("lesson_choice");
+  if (index.isValid() && event->type() == QEvent::MouseButtonRelease)
+    if (QAbstractButton* b = choices_->button(index.toInt()); b && b->isEnabled()) b->click();
+  return QWidget::eventFilter(watched, event);
 }
 
 void LessonPane::showVerdict(bool right, const QString& rightAnswer, const QString& explanation) {

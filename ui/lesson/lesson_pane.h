@@ -63,6 +63,9 @@ class LessonPane : public QWidget {
   void answerGiven(const QString& given);
 
  private:
+  bool eventFilter(QObject* watched, QEvent* event) override;
+
+  std::vector<QWidget*> choiceRows_;
   QLabel* title_ = nullptr;
   QLabel* stepLabel_ = nullptr;
   QTextBrowser* text_ = nullptr;

@@ -34,6 +34,14 @@ const QColor kAnnotationColor(0x20, 0x20, 0x20);
 
 }  // namespace
 
+bool LessonSession::equalAxes(const QString& plotId) {
+  // The plots drawn to scale (PlotPanel::setEqualAxes in their constructors).
+  return plotId == QLatin1String("workspace") || plotId == QLatin1String("velocity_locus") ||
+         plotId == QLatin1String("nyquist");
+}
+
+namespace {}  // namespace
+
 LessonSession::LessonSession(MainWindow* window) : QObject(window), w_(window) {
   connect(w_, &MainWindow::studyShown, this, &LessonSession::onStudyShown);
   // A file opened over the lesson ends it (the document is the file's then).
@@ -324,8 +332,21 @@ void LessonSession::applyViews() {
     PlotPanel* p = w_->plot(q(v.plot));
     if (!p || (!v.x_range && !v.y_range)) continue;
     for (QCPAxisRect* r : p->plot()->axisRects()) {
-      if (v.x_range) r->axis(QCPAxis::atBottom)->setRange(v.x_range->first, v.x_range->second);
-      if (v.y_range) r->axis(QCPAxis::atLeft)->setRange(v.y_range->first, v.y_range->second);
+      QCPAxis* xa = r->axis(QCPAxis::atBottom);
+      QCPAxis* ya = r->axis(QCPAxis::atLeft);
+      if (v.x_range) xa->setRange(v.x_range->first, v.x_range->second);
+      if (v.y_range) ya->setRange(v.y_range->first, v.y_range->second);
+      if (v.x_range && v.y_range && equalAxes(p->id())) {
+        // 1 m = 1 m (or 1 = 1): the smallest equally scaled view holding both ranges.
+        const double w = std::max(1, r->width()), h = std::max(1, r->height());
+        const double dx = v.x_range->second - v.x_range->first;
+        const double dy = v.y_range->second - v.y_range->first;
+        const double k = std::max(dx / w, dy / h);
+        const double cx = 0.5 * (v.x_range->first + v.x_range->second);
+        const double cy = 0.5 * (v.y_range->first + v.y_range->second);
+        xa->setRange(cx - 0.5 * k * w, cx + 0.5 * k * w);
+        ya->setRange(cy - 0.5 * k * h, cy + 0.5 * k * h);
+      }
     }
     p->holdView();
   }
@@ -444,18 +465,26 @@ void LessonSession::setCovers(bool on) {
       cover->setObjectName("predict_cover");
       cover->setAutoFillBackground(true);
       QPalette pal = cover->palette();
-      pal.setColor(QPalette::Window, QColor(250, 250, 250, 238));
+      pal.setColor(QPalette::Window, QColor(250, 250, 250, 215));
       cover->setPalette(pal);
       auto* box = new QVBoxLayout(cover);
-      auto* label =
-          new QLabel(tr("<div align='center'><b style='font-size:20pt'>Predict "
-                        "first</b><br>Answer the question in the Lesson pane: "
-                        "the result is shown then.</div>"));
+      auto* label = new QLabel;
+      label->setObjectName("predict_text");
       label->setWordWrap(true);
       label->setAlignment(Qt::AlignCenter);
       box->addWidget(label);
       p->installEventFilter(this);
     }
+    // The question on the plots too: in presentation mode the class reads it there.
+    const double f = w_->presentation()->active() ? w_->presentation()->scale() : 1.0;
+    if (auto* label = cover->findChild<QLabel*>("predict_text"))
+      label->setText(tr("<div align='center'><b style='font-size:%1pt'>Predict first</b><br>"
+                        "<span style='font-size:%2pt'>%3</span><br><span style='font-size:%4pt'>"
+                        "Answer in the Lesson pane: the result is shown then.</span></div>")
+                         .arg(static_cast<int>(18 * f))
+                         .arg(static_cast<int>(12 * f))
+                         .arg(s.exercise ? q(s.exercise->question) : QString())
+                         .arg(static_cast<int>(9 * f)));
     cover->setGeometry(p->rect());
     cover->show();
     cover->raise();

@@ -79,6 +79,8 @@ class LessonSession : public QObject {
 
   /// Resolves a built-in id (exact, or without its "NN-" prefix); nullptr when none.
   static const lesson::Lesson* findBuiltin(const QString& name);
+  /// The plots drawn with x and y equally scaled: a view's two ranges are both kept in sight.
+  static bool equalAxes(const QString& plotId);
 
  signals:
   void stepChanged(int step);

@@ -209,6 +209,7 @@ void PresentationMode::enter() {
   splitter_->setChildrenCollapsible(false);
   box->addWidget(splitter_, 1);
   w_->setCentralWidget(stage_);
+  stage_->show();  // a layout shows a new child only later (queued)
   arrange();
   setScale(scale_);
   emit activeChanged(true);
