@@ -117,9 +117,29 @@ void PresentationMode::scalePlot(PlotPanel* panel, double f) {
     lg->setFont(scaledFont(lg, "pres_font", lg->font(), f));
     const QSize icon = baseValue<QSize>(lg, "pres_icon", lg->iconSize(), f == 1.0);
     lg->setIconSize(static_cast<int>(icon.width() * f), static_cast<int>(icon.height() * f));
+    std::vector<int> widths;
     for (int i = 0; i < lg->itemCount(); ++i)
-      if (QCPAbstractLegendItem* it = lg->item(i))
+      if (QCPAbstractLegendItem* it = lg->item(i)) {
         it->setFont(scaledFont(it, "pres_font", it->font(), f));
+        widths.push_back(it->minimumOuterSizeHint().width());
+      }
+    // A legend in a row above the plot (PlotPanel::setLegendOnTop) wraps by its entries'
+    // widths, measured before they were scaled: wrapped again at their scaled widths.
+    if (lg->layout() == p->axisRect()->insetLayout() || widths.empty()) continue;
+    const int avail = p->width() - lg->margins().left() - lg->margins().right() - 8;
+    int wrap = 1;
+    for (int k = static_cast<int>(widths.size()); k > 1 && wrap == 1; --k) {
+      std::vector<int> col(static_cast<size_t>(k), 0);
+      for (size_t i = 0; i < widths.size(); ++i)
+        col[i % static_cast<size_t>(k)] = std::max(col[i % static_cast<size_t>(k)], widths[i]);
+      int total = (k - 1) * lg->columnSpacing();
+      for (int c : col) total += c;
+      if (total <= avail) wrap = k;
+    }
+    if (wrap != lg->wrap()) {
+      lg->setWrap(wrap);
+      lg->setFillOrder(QCPLegend::foColumnsFirst, true);
+    }
   }
   for (int i = 0; i < p->plottableCount(); ++i) scalePlottable(p->plottable(i), f);
   for (int i = 0; i < p->itemCount(); ++i) scaleItem(p->item(i), f);
