@@ -92,13 +92,13 @@ int main(int argc, char** argv) {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) return (*action)();
   } catch (const ParamError& e) {
-    std::cerr << "fivebar: bad input: " << toValidUtf8(e.what()) << "\n";
+    std::cerr << "fivebar: bad input: " << toPrintableText(e.what(), true) << "\n";
     return cli::kExitBadInput;
   } catch (const KinematicsError& e) {
-    std::cerr << "fivebar: bad input: " << toValidUtf8(e.what()) << "\n";
+    std::cerr << "fivebar: bad input: " << toPrintableText(e.what(), true) << "\n";
     return cli::kExitBadInput;
   } catch (const std::exception& e) {
-    std::cerr << "fivebar: failed: " << toValidUtf8(e.what()) << "\n";
+    std::cerr << "fivebar: failed: " << toPrintableText(e.what(), true) << "\n";
     return cli::kExitFailure;
   }
   return cli::kExitFailure;

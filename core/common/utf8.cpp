@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 
 namespace fivebar {
 
@@ -71,6 +72,32 @@ bool isValidUtf8(std::string_view text) {
     i += n;
   }
   return true;
+}
+
+std::string toPrintableText(std::string_view text, bool keepNewlines) {
+  const std::string valid = toValidUtf8(text);
+  std::string out;
+  out.reserve(valid.size());
+  char buf[8];
+  for (std::size_t i = 0; i < valid.size(); ++i) {
+    const auto c = static_cast<std::uint8_t>(valid[i]);
+    if (keepNewlines && (c == '\n' || c == '\t')) {
+      out.push_back(static_cast<char>(c));
+    } else if (c < 0x20 || c == 0x7F) {
+      std::snprintf(buf, sizeof buf, "\\x%02X", c);
+      out.append(buf);
+    } else if (c == 0xC2 && i + 1 < valid.size() &&
+               static_cast<std::uint8_t>(valid[i + 1]) >= 0x80 &&
+               static_cast<std::uint8_t>(valid[i + 1]) <= 0x9F) {
+      // Valid UTF-8 here: C2 80..C2 9F is exactly U+0080..U+009F.
+      std::snprintf(buf, sizeof buf, "\\u%04X", static_cast<std::uint8_t>(valid[i + 1]));
+      out.append(buf);
+      ++i;
+    } else {
+      out.push_back(static_cast<char>(c));
+    }
+  }
+  return out;
 }
 
 }  // namespace fivebar

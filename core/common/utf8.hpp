@@ -18,4 +18,10 @@ bool isValidUtf8(std::string_view text);
 /// std::bad_alloc.
 std::string toValidUtf8(std::string_view text, std::size_t maxBytes = std::string::npos);
 
+/// toValidUtf8(text) made safe to print on a terminal: every C0 control character (U+0000..U+001F,
+/// except a newline and a tab when keepNewlines), DEL and every C1 control character
+/// (U+0080..U+009F: CSI and the other escapes a terminal obeys) is written as \xNN or \uNNNN,
+/// so that a file's text cannot move the cursor, retitle the window or clear the screen.
+std::string toPrintableText(std::string_view text, bool keepNewlines = false);
+
 }  // namespace fivebar

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/common/error.hpp"
+#include "core/common/utf8.hpp"
 #include "core/params/param_json.hpp"
 #include "core/sim/metrics.hpp"
 
@@ -59,6 +60,12 @@ const std::vector<std::string>& normNames() {
 }
 
 namespace {
+
+/// A piece of the check as a message quotes it: bounded, and its control characters escaped (a
+/// NUL would end the message's what() there).
+std::string shortText(const std::string& s, std::size_t max = 80) {
+  return toPrintableText(fivebar::shortText(s, max));
+}
 
 /// A recursive-descent reader over the expression's characters.
 class Reader {
