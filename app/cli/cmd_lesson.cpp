@@ -1,5 +1,6 @@
 // fivebar lesson list | show | check (issue #16): the built-in lessons and lesson files, and
 // their checks evaluated by the engine (docs/lessons.md).
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -10,9 +11,15 @@
 #include "core/common/utf8.hpp"
 #include "core/lesson/lesson.hpp"
 #include "core/params/param_json.hpp"
+#include "core/params/schema.hpp"
 
 namespace fivebar::cli {
 namespace {
+
+/// A lesson's text as printed: a file's title or check cannot drive the terminal.
+std::string out(const std::string& s) {
+  return toPrintableText(s);
+}
 
 struct ShowOpts {
   std::string lesson;
@@ -30,7 +37,7 @@ lesson::Lesson loadLesson(const std::string& idOrFile) {
 
 int doList() {
   for (const lesson::Lesson& l : lesson::builtinLessons())
-    std::cout << l.id << "  " << l.title << "\n";
+    std::cout << out(l.id) << "  " << out(l.title) << "\n";
   return kExitOk;
 }
 
@@ -40,12 +47,12 @@ int doShow(const ShowOpts& o) {
     std::cout << lesson::toJson(l).dump(2) << "\n";
     return kExitOk;
   }
-  std::cout << l.id << ": " << l.title << "\n";
+  std::cout << out(l.id) << ": " << out(l.title) << "\n";
   for (std::size_t i = 0; i < l.steps.size(); ++i) {
     const lesson::Step& s = l.steps[i];
-    std::cout << "  steps[" << i << "] " << s.title << " (" << s.checks.size() << " checks"
+    std::cout << "  steps[" << i << "] " << out(s.title) << " (" << s.checks.size() << " checks"
               << (s.exercise ? ", an exercise" : "") << ")\n";
-    for (const lesson::Check& c : s.checks) std::cout << "    " << c.expr << "\n";
+    for (const lesson::Check& c : s.checks) std::cout << "    " << out(c.expr) << "\n";
   }
   return kExitOk;
 }
@@ -62,25 +69,35 @@ int doCheck(const CheckOpts& o) {
   std::vector<std::string> failures;
   std::size_t passed = 0, total = 0;
   for (const lesson::Lesson& l : lessons) {
-    std::cout << l.id << ": " << l.title << "\n";
+    std::cout << out(l.id) << ": " << out(l.title) << "\n";
+    const auto start = std::chrono::steady_clock::now();
+    double work = 0;
     for (std::size_t i = 0; i < l.steps.size(); ++i) {
       const lesson::Step& s = l.steps[i];
-      std::cout << "  steps[" << i << "] " << s.title << "\n";
+      std::cout << "  steps[" << i << "] " << out(s.title) << "\n";
+      work += lesson::stepCheckWork(base, l, static_cast<int>(i));
       const std::vector<lesson::CheckResult> rs =
           lesson::evaluateChecks(base, l, static_cast<int>(i));
       for (const lesson::CheckResult& r : rs) {
         ++total;
         passed += r.passed ? 1 : 0;
-        std::cout << "    " << (r.passed ? "✓ " : "✗ ") << r.expr << "  (" << r.reason << ")\n";
+        std::cout << "    " << (r.passed ? "✓ " : "✗ ") << out(r.expr) << "  (" << out(r.reason)
+                  << ")\n";
         if (!r.passed)
           failures.push_back(l.id + " steps[" + std::to_string(i) + "] \"" + s.title +
                              "\": check \"" + r.expr + "\" failed: " + r.reason);
       }
     }
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    char t[32];
+    std::snprintf(t, sizeof t, "%.2f", secs);
+    std::cout << "  " << t << " s (estimated engine work " << numberText(work) << " of at most "
+              << numberText(lesson::kMaxLessonWork) << " units)\n";
   }
   std::cout << passed << " of " << total << " checks passed in " << lessons.size()
             << (lessons.size() == 1 ? " lesson\n" : " lessons\n");
-  for (const std::string& f : failures) std::cerr << "fivebar: " << toValidUtf8(f) << "\n";
+  for (const std::string& f : failures) std::cerr << "fivebar: " << out(f) << "\n";
   return failures.empty() ? kExitOk : kExitFailure;
 }
 

@@ -13,11 +13,14 @@
 
 #include "core/analysis/analysis.hpp"
 #include "core/common/error.hpp"
+#include "core/common/utf8.hpp"
+#include "core/control/trajectory.hpp"
 #include "core/io/param_files.hpp"
 #include "core/io/read_file.hpp"
 #include "core/lesson/check_expr.hpp"
 #include "core/params/param_json.hpp"
 #include "core/params/schema.hpp"
+#include "core/sim/simulator.hpp"
 #include "core/tune/sweep.hpp"
 
 namespace fivebar::lesson {
@@ -34,6 +37,12 @@ struct BuiltinText {
 #include "builtin_lessons.inc"
 
 using nlohmann::json;
+
+/// A file's text as a message quotes it: bounded, its control characters escaped (a NUL would end
+/// the message's what() there, an escape sequence would reach the terminal).
+std::string shortText(const std::string& s) {
+  return toPrintableText(fivebar::shortText(s));
+}
 
 std::string quotedText(const std::string& s) {
   return "\"" + shortText(s) + "\"";
@@ -171,6 +180,14 @@ void applyParams(ParamSet& p, const json& params, const std::string& field) {
   }
 }
 
+/// The length in s of a run of p (scenario inlined) as Simulation takes it: simulation.t_end, else
+/// the scenario's duration (governed: divided by governor.sdot_min, the longest it may last).
+double runLength(const ParamSet& p) {
+  if (p.simulation.t_end > 0) return p.simulation.t_end;
+  const double d = Trajectory::fromScenario(p.scenario).duration();
+  return p.governor.enabled ? d / p.governor.sdot_min : d;
+}
+
 /// base + lesson params + step params, validated; errors name the field that set the value.
 ParamSet stepSet(const ParamSet& base, const Lesson& l, int step_index) {
   ParamSet p = base;
@@ -186,7 +203,33 @@ ParamSet stepSet(const ParamSet& base, const Lesson& l, int step_index) {
     if (l.params.contains(f)) throw ParamError("params." + f, e.bound(), e.value(), e.detail());
     throw ParamError(sf + " (" + f + ")", e.bound(), e.value(), e.detail());
   }
+  // The run's length (the studio runs every step; the checks run it too): bounded here, named by
+  // the step, not only when a run starts.
+  try {
+    const ParamSet q = withScenarioInlined(p);
+    checkSampleCount(q.controller.Ts, runLength(q), !(q.simulation.t_end > 0));
+  } catch (const ParamError& e) {
+    throw ParamError(sf + " (" + e.field() + ")", e.bound(), e.value(), e.detail());
+  }
   return p;
+}
+
+/// The overload bisection of core/tune (evaluate.cpp, maxOverload): its runs, at most.
+int overloadRuns(const tune::OverloadSearch& s) {
+  // The base run, both ends, then the bisection on the geometric mean: log(bad/good) halves
+  // every step until bad - good <= rel_tol * good, whichever way each step goes.
+  int n = 3;
+  for (double r = std::log(s.hi / s.lo); r > std::log1p(s.rel_tol); r /= 2) ++n;
+  return n;
+}
+
+/// The work of one run of p: samples x (the controller's share + the plant's sub-steps, a Bullet
+/// sub-step weighing kBulletSubstepWork model sub-steps). Units: kLessonWorkUnit.
+double runWork(const ParamSet& p) {
+  const double samples = std::ceil(runLength(p) / p.controller.Ts) + 1;
+  const double sub = std::max(1, p.plant.substeps) *
+                     (p.plant.type == PlantType::Bullet ? kBulletSubstepWork : 1.0);
+  return samples * (kControllerSampleWork + sub);
 }
 
 PlotView readView(const json& v, const std::string& f) {
@@ -380,6 +423,10 @@ Lesson parseLesson(const std::string& text, const std::string& origin) {
   if (text.size() > kMaxLessonBytes)
     throw ParamError(origin, "a lesson file of at most " + byteBoundText(kMaxLessonBytes),
                      std::to_string(text.size()) + " bytes");
+  // The JSON reader takes a NUL byte for the end of the text: what follows one would be ignored.
+  if (const std::size_t z = text.find('\0'); z != std::string::npos)
+    throw ParamError(origin, "a text file without NUL bytes (JSON escapes one as \\u0000)",
+                     "a NUL byte at offset " + std::to_string(z));
   try {
     const json j = parseJsonText(text, origin);
     asObject(j, "(the lesson)");
@@ -404,9 +451,22 @@ Lesson parseLesson(const std::string& text, const std::string& origin) {
                        steps->is_array() ? std::to_string(steps->size()) : jsonTypeName(*steps));
     for (std::size_t i = 0; i < steps->size(); ++i)
       l.steps.push_back(readStep((*steps)[i], indexed("steps", i)));
-    // Every step's set: paths, types, static and cross-field bounds.
+    // Every step's set: paths, types, static and cross-field bounds, the runs' length; the
+    // checks' engine work over the lesson.
     const ParamSet base = lessonBaseSet();
-    for (std::size_t i = 0; i < l.steps.size(); ++i) stepSet(base, l, static_cast<int>(i));
+    double work = 0;
+    for (std::size_t i = 0; i < l.steps.size(); ++i) {
+      const double w = stepCheckWork(base, l, static_cast<int>(i));
+      work += w;
+      if (work > kMaxLessonWork)
+        throw ParamError(
+            indexed("steps", i) + ".checks",
+            "checks whose estimated engine work over the lesson is at most " +
+                numberText(kMaxLessonWork) + " units (about 10 minutes; docs/lessons.md)",
+            numberText(work) + " units up to this step (this step: " + numberText(w) + ")",
+            "fewer max_overload checks, a shorter simulation.t_end, a longer "
+            "controller.Ts or fewer plant.substeps");
+    }
     return l;
   } catch (const ParamError& e) {
     rethrowInSource(e, origin);
@@ -494,6 +554,41 @@ ParamSet applyStep(const ParamSet& base, const Lesson& lesson, int step_index) {
     throw ParamError("step", "in [0, " + std::to_string(lesson.steps.size()) + ")",
                      std::to_string(step_index));
   return stepSet(base, lesson, step_index);
+}
+
+double stepCheckWork(const ParamSet& base, const Lesson& lesson, int step_index) {
+  const ParamSet p = withScenarioInlined(applyStep(base, lesson, step_index));
+  const Step& step = lesson.steps[static_cast<std::size_t>(step_index)];
+  const std::string sf = "steps[" + std::to_string(step_index) + "].checks";
+  // As evaluateChecks: every mode run once, every max_overload mode bisected once.
+  std::set<AwMode> runs;
+  std::map<AwMode, std::size_t> overload;  // the mode's first max_overload check
+  bool analysis = false;
+  for (std::size_t i = 0; i < step.checks.size(); ++i) {
+    const ParsedCheck c = parseCheck(step.checks[i].expr, indexed(sf, i));
+    for (const AwMode m : runModesOf(c)) runs.insert(m);
+    if (c.kind == ParsedCheck::Kind::MaxOverloadIn) overload.emplace(c.mode, i);
+    analysis = analysis || c.kind == ParsedCheck::Kind::LimitCycle ||
+               c.kind == ParsedCheck::Kind::HbValue || c.kind == ParsedCheck::Kind::Margin ||
+               c.kind == ParsedCheck::Kind::Norm;
+  }
+  const double one = runWork(p);
+  double w = static_cast<double>(runs.size()) * one + (analysis ? kAnalysisWork : 0);
+  if (!overload.empty()) {
+    const tune::OverloadSearch s;  // evaluateChecks' search
+    ParamSet slow = p;
+    slow.scenario.speed_factor = s.lo;
+    try {
+      checkSampleCount(slow.controller.Ts, runLength(slow), !(slow.simulation.t_end > 0));
+    } catch (const ParamError& e) {
+      throw ParamError(indexed(sf, overload.begin()->second) + " (" + e.field() + ")", e.bound(),
+                       e.value(),
+                       "max_overload runs down to scenario.speed_factor = " + numberText(s.lo) +
+                           "; " + e.detail());
+    }
+    w += static_cast<double>(overload.size()) * (one + (overloadRuns(s) - 1) * runWork(slow));
+  }
+  return w;
 }
 
 std::vector<CheckResult> evaluateChecks(const ParamSet& base, const Lesson& lesson, int step_index,

@@ -100,10 +100,23 @@ inline constexpr std::size_t kMaxLessonBytes = std::size_t{1} << 20;
 /// The most steps of a lesson, and checks of a step (a lesson's checks are engine time).
 inline constexpr std::size_t kMaxLessonSteps = 64, kMaxStepChecks = 32;
 
+/// The engine budget of a lesson's checks (`fivebar lesson check`, the studio's marks), so that
+/// one file cannot hold the engine for hours: the estimated work of every step's runs, summed
+/// over the lesson, in units of one model-plant integration sub-step (about 1 us on a 2020s
+/// core; measured: docs/lessons.md). A run costs, per controller sample, kControllerSampleWork
+/// plus plant.substeps times 1 (ideal, model) or kBulletSubstepWork (bullet); a run's samples
+/// are its length (simulation.t_end, else the scenario's duration) / controller.Ts; a
+/// max_overload check costs the bisection's runs, each at the slowest speed factor it tries
+/// (0.25: the longest run); the frequency domain (hb., margins., norms.) kAnalysisWork.
+/// parseLesson refuses a lesson beyond kMaxLessonWork (about 10 minutes), naming the step.
+inline constexpr double kMaxLessonWork = 6e8;
+inline constexpr double kControllerSampleWork = 2, kBulletSubstepWork = 25, kAnalysisWork = 2e5;
+
 /// Parses and validates a lesson file's text (JSON; bounded before parsing). Throws ParamError
 /// naming the step and field ("steps[2].params.anti_windup.T2"), the bound and the value, for an
 /// unknown field, a bad parameter path, a value out of its schema bounds, an unknown plot, mode
-/// or check that does not parse. `origin` names the file in messages.
+/// or check that does not parse, a NUL byte, a run beyond the sample-count limit, checks beyond
+/// the engine budget (kMaxLessonWork). `origin` names the file in messages.
 Lesson parseLesson(const std::string& text, const std::string& origin);
 /// Reads a lesson file (through the bounded reader) and parses it.
 Lesson readLessonFile(const std::string& path);
@@ -120,6 +133,11 @@ const Lesson* findBuiltinLesson(const std::string& id);
 /// its params to the same base (the lesson's start set with the lesson's params), not to the
 /// previous step's result.
 ParamSet applyStep(const ParamSet& base, const Lesson& lesson, int step_index);
+
+/// The estimated engine work of step step_index's checks at applyStep(base, lesson, step_index)
+/// (units and cost model: kMaxLessonWork). Throws ParamError as applyStep, and naming the check
+/// for a max_overload run beyond the sample-count limit (kMaxRunSamples).
+double stepCheckWork(const ParamSet& base, const Lesson& lesson, int step_index);
 
 struct CheckResult {
   std::string expr;
