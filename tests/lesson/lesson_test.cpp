@@ -14,6 +14,7 @@
 #include "core/lesson/check_expr.hpp"
 #include "core/lesson/lesson.hpp"
 #include "core/params/schema.hpp"
+#include "tests/lesson/lesson_cli.hpp"
 #include "tests/robustness/robustness_support.hpp"
 
 namespace {
@@ -333,15 +334,8 @@ TEST(Lesson, ToJsonRoundTripOfEveryBuiltinLesson) {
 
 // ---- the command line ----
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-Result cli(const fivebar::robustness::Scratch& s, const std::string& args) {
-  const fivebar::robustness::RunResult r = s.run("'" FIVEBAR_CLI "' " + args);
-  return {r.timedOut || r.signal ? -1 : r.code, r.out, r.err};
-}
+using fivebar::lesson_test::cli;
+using fivebar::lesson_test::Result;
 
 TEST(LessonCli, ListShowsEveryBuiltinLesson) {
   fivebar::robustness::Scratch s;
