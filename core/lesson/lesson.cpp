@@ -4,6 +4,7 @@
 #include "core/lesson/lesson.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -232,6 +233,43 @@ double runWork(const ParamSet& p) {
   return samples * (kControllerSampleWork + sub);
 }
 
+/// A rich text field: the studio renders it with Qt's rich text, which loads the images an
+/// `<img src>`, a `background` attribute or a CSS `url(...)` names -- a file such as /dev/zero or
+/// /home/... of the machine that opens the lesson. Only inline images (`data:` URLs, the small
+/// SVGs a lesson may carry) are accepted. Errors name the field and the reference.
+void checkRichText(const std::string& text, const std::string& field) {
+  std::string low = text;
+  for (char& c : low) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const auto word = [&](std::size_t at) {
+    return at == 0 ||
+           !(std::isalnum(static_cast<unsigned char>(low[at - 1])) || low[at - 1] == '_');
+  };
+  const auto spaces = [&](std::size_t i) {
+    while (i < low.size() && std::isspace(static_cast<unsigned char>(low[i]))) ++i;
+    return i;
+  };
+  for (const char* key : {"src", "background", "url"}) {
+    const std::string k(key);
+    for (std::size_t at = low.find(k); at != std::string::npos; at = low.find(k, at + 1)) {
+      if (!word(at)) continue;
+      std::size_t i = spaces(at + k.size());
+      if (i >= low.size() || low[i] != (k == "url" ? '(' : '=')) continue;
+      i = spaces(i + 1);
+      if (i < low.size() && (low[i] == '"' || low[i] == '\'')) i = spaces(i + 1);
+      if (low.compare(i, 5, "data:") == 0) continue;
+      std::size_t end = i;
+      while (end < low.size() && end - i < 60 && low[end] != '"' && low[end] != '\'' &&
+             low[end] != ')' && low[end] != '>' &&
+             !std::isspace(static_cast<unsigned char>(low[end])))
+        ++end;
+      throw ParamError(field,
+                       "rich text whose images are inline (src=\"data:...\"): the studio loads "
+                       "no file or URL a lesson names",
+                       quotedText(text.substr(at, end - at)));
+    }
+  }
+}
+
 PlotView readView(const json& v, const std::string& f) {
   asObject(v, f);
   onlyKeys(v, f, {"plot", "x_range", "y_range", "focus"});
@@ -276,6 +314,8 @@ Exercise readExercise(const json& v, const std::string& f) {
   e.question = getString(v, f, "question", true);
   e.kind = getString(v, f, "kind", true);
   e.explanation = getString(v, f, "explanation", true);
+  checkRichText(e.question, sub(f, "question"));
+  checkRichText(e.explanation, sub(f, "explanation"));
   const json* ans = member(v, "answer");
   if (!ans) throw ParamError(sub(f, "answer"), "the answer", "nothing (the field is required)");
   if (e.kind == "choice") {
@@ -313,6 +353,7 @@ Step readStep(const json& v, const std::string& f) {
   Step s;
   s.title = getString(v, f, "title", true);
   s.text = getString(v, f, "text", true);
+  checkRichText(s.text, sub(f, "text"));
   if (const json* p = member(v, "params"))
     s.params = asObject(*p, sub(f, "params"));
   else
@@ -440,6 +481,7 @@ Lesson parseLesson(const std::string& text, const std::string& origin) {
     if (l.id.empty()) l.id = baseName(origin);
     l.title = getString(j, "", "title", true);
     l.summary = getString(j, "", "summary", false);
+    checkRichText(l.summary, "summary");
     if (const json* p = member(j, "params"))
       l.params = asObject(*p, "params");
     else

@@ -317,6 +317,35 @@ TEST(LessonHostile, RawTextHazards) {
   EXPECT_NE(what.find("1 MiB"), std::string::npos) << what;
 }
 
+TEST(LessonHostile, RichTextLoadsNoFileOrUrl) {
+  // Qt's rich text would load these when the studio shows the step: /dev/zero never ends.
+  const auto textRefused = [](const std::string& where, const std::string& text) {
+    json j = base();
+    if (where == "summary")
+      j["summary"] = text;
+    else if (where == "question")
+      step0(j)["exercise"]["question"] = text;
+    else
+      step0(j)["text"] = text;
+    std::string what;
+    const std::string f = refusedField(j.dump(), &what);
+    return f.empty() ? f : f + " | " + what;
+  };
+  EXPECT_EQ(textRefused("text", "<p>a <img src=\"/dev/zero\"> b</p>").substr(0, 30),
+            "steps[0].text | steps[0].text:");
+  EXPECT_NE(textRefused("text", "<img src='/dev/zero'>").find("\"src='/dev/zero\""),
+            std::string::npos);
+  EXPECT_NE(textRefused("text", "<IMG SRC = file:///etc/passwd>"), "");
+  EXPECT_NE(textRefused("text", "<p style=\"background-image: url( /home/x.png )\">x</p>"), "");
+  EXPECT_NE(textRefused("text", "<table background=\"https://example.org/a.png\">"), "");
+  EXPECT_EQ(textRefused("summary", "<img src=\"x.png\">").rfind("summary |", 0), 0u);
+  EXPECT_EQ(textRefused("question", "<img src=\"x.png\">").rfind("steps[0].exercise.question", 0),
+            0u);
+  // Inline images and prose that merely says the words are fine.
+  EXPECT_EQ(textRefused("text", "<img src=\"data:image/svg+xml;base64,PHN2Zy8+\">"), "");
+  EXPECT_EQ(textRefused("text", "the src of the signal, a background, url, srcs=1, mysrc=2"), "");
+}
+
 TEST(LessonHostile, LargeButBoundedLessonsParse) {
   json j = base();
   step0(j)["text"] = std::string(kMaxLessonBytes - 2000, 'x');
