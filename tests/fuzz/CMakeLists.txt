@@ -49,13 +49,13 @@ target_link_libraries(server_session_fuzz PRIVATE fivebar_link_session_fuzz five
 add_executable(server_session_corpus server_session_corpus.cpp)
 target_link_options(server_session_corpus PRIVATE -fsanitize=address,undefined)
 target_link_libraries(server_session_corpus PRIVATE fivebar_link_codec_fuzz fivebar_warnings)
-# The readers' targets (parameter JSON, YAML import, scenario files). They link the core's
-# libraries; in this build (build/fuzz, clang) the layers that hold the readers -- common,
-# model, params, io -- and control (the trajectory of scenario_fuzz) are compiled with the
-# fuzzer's coverage instrumentation and the sanitizers, the others plainly.
+# The readers' targets (parameter JSON, YAML import, scenario files, lesson files). They link
+# the core's libraries; in this build (build/fuzz, clang) the layers that hold the readers --
+# common, model, params, io, lesson -- and control (the trajectory of scenario_fuzz) are
+# compiled with the fuzzer's coverage instrumentation and the sanitizers, the others plainly.
 set(_reader_fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
   -fno-omit-frame-pointer -g)
-foreach(_layer common model params control io)
+foreach(_layer common model params control io lesson)
   target_compile_options(fivebar_${_layer} PRIVATE ${_reader_fuzz_flags})
 endforeach()
 # Each target links only the layer it reads through: params (parameter JSON), control (the
@@ -63,10 +63,12 @@ endforeach()
 set(_lib_params_json_fuzz fivebar_params)
 set(_lib_scenario_fuzz fivebar_control)
 set(_lib_yaml_import_fuzz fivebar_io)
+set(_lib_lesson_fuzz fivebar_lesson)
 set(_seed_kind_params_json_fuzz 1)
 set(_seed_kind_yaml_import_fuzz 2)
 set(_seed_kind_scenario_fuzz 3)
-foreach(_target params_json_fuzz yaml_import_fuzz scenario_fuzz)
+set(_seed_kind_lesson_fuzz 4)
+foreach(_target params_json_fuzz yaml_import_fuzz scenario_fuzz lesson_fuzz)
   add_executable(${_target} ${_target}.cpp)
   target_compile_options(${_target} PRIVATE ${_reader_fuzz_flags})
   target_link_options(${_target} PRIVATE -fsanitize=fuzzer,address,undefined)

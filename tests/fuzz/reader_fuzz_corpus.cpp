@@ -1,7 +1,8 @@
 // Writes the seed corpus of one reader fuzz target into the directory given as argument
-// (built three times, FIVEBAR_FUZZ_SEEDS = 1 params JSON, 2 YAML export, 3 scenario files):
-// the defaults, every preset and a custom scenario in the target's format, plus the
-// repository's resources/params/*.json and resources/scenarios/*.json.
+// (built four times, FIVEBAR_FUZZ_SEEDS = 1 params JSON, 2 YAML export, 3 scenario files, 4
+// lesson files): the defaults, every preset and a custom scenario in the target's format, plus
+// the repository's resources/params/*.json and resources/scenarios/*.json; for lessons the
+// built-in ones, resources/lessons/*.json.
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
     seeds.push_back(toJson(p).dump());
 #elif FIVEBAR_FUZZ_SEEDS == 2
     seeds.push_back(exportParams(p, "yaml"));
-#else
+#elif FIVEBAR_FUZZ_SEEDS == 3
     if (p.scenario.builtin == ScenarioKind::Custom)
       seeds.push_back(scenarioToJson(p.scenario).dump(2));
 #endif
@@ -54,8 +55,11 @@ int main(int argc, char** argv) {
     seeds.push_back(exportParams(paramsFromText(text, e.path().string()), "yaml"));
 #endif
   }
-#else
+#elif FIVEBAR_FUZZ_SEEDS == 3
   for (const auto& e : fs::directory_iterator(src / "resources/scenarios"))
+    seeds.push_back(slurp(e.path()));
+#else
+  for (const auto& e : fs::directory_iterator(src / "resources/lessons"))
     seeds.push_back(slurp(e.path()));
 #endif
   for (size_t i = 0; i < seeds.size(); ++i) {
