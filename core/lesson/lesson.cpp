@@ -62,8 +62,10 @@ void onlyKeys(const json& o, const std::string& field, std::initializer_list<con
     if (!ok) {
       std::string list;
       for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      throw ParamError(field.empty() ? shortText(it.key()) : field + "." + shortText(it.key()),
-                       "a known field (" + list + ")", "an unknown field");
+      // An empty key is named as "" (an empty field would name nothing).
+      const std::string key = it.key().empty() ? "\"\"" : shortText(it.key());
+      throw ParamError(field.empty() ? key : field + "." + key, "a known field (" + list + ")",
+                       "an unknown field");
     }
   }
 }

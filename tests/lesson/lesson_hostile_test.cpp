@@ -144,6 +144,10 @@ const std::vector<Hostile>& corpus() {
        "steps[0].params (simulation.t_end)", "3.6e+08 samples"},
       // unknown fields at every level, format and version
       {"unknown top", [](json& j) { j["extra"] = 1; }, "extra", "an unknown field"},
+      {"empty key (lesson_fuzz)", [](json& j) { j[""] = json::object(); }, "\"\"",
+       "an unknown field"},
+      {"empty key in a step", [](json& j) { step0(j)[""] = 1; }, "steps[0].\"\"",
+       "an unknown field"},
       {"unknown step", [](json& j) { step0(j)["extra"] = 1; }, "steps[0].extra",
        "an unknown field"},
       {"unknown view", [](json& j) { step0(j)["views"][0]["zoom"] = 2; }, "steps[0].views[0].zoom",
