@@ -4,6 +4,7 @@
 #include "core/lesson/lesson.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -13,11 +14,14 @@
 
 #include "core/analysis/analysis.hpp"
 #include "core/common/error.hpp"
+#include "core/common/utf8.hpp"
+#include "core/control/trajectory.hpp"
 #include "core/io/param_files.hpp"
 #include "core/io/read_file.hpp"
 #include "core/lesson/check_expr.hpp"
 #include "core/params/param_json.hpp"
 #include "core/params/schema.hpp"
+#include "core/sim/simulator.hpp"
 #include "core/tune/sweep.hpp"
 
 namespace fivebar::lesson {
@@ -34,6 +38,12 @@ struct BuiltinText {
 #include "builtin_lessons.inc"
 
 using nlohmann::json;
+
+/// A file's text as a message quotes it: bounded, its control characters escaped (a NUL would end
+/// the message's what() there, an escape sequence would reach the terminal).
+std::string shortText(const std::string& s) {
+  return toPrintableText(fivebar::shortText(s));
+}
 
 std::string quotedText(const std::string& s) {
   return "\"" + shortText(s) + "\"";
@@ -52,8 +62,10 @@ void onlyKeys(const json& o, const std::string& field, std::initializer_list<con
     if (!ok) {
       std::string list;
       for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      throw ParamError(field.empty() ? shortText(it.key()) : field + "." + shortText(it.key()),
-                       "a known field (" + list + ")", "an unknown field");
+      // An empty key is named as "" (an empty field would name nothing).
+      const std::string key = it.key().empty() ? "\"\"" : shortText(it.key());
+      throw ParamError(field.empty() ? key : field + "." + key, "a known field (" + list + ")",
+                       "an unknown field");
     }
   }
 }
@@ -171,6 +183,14 @@ void applyParams(ParamSet& p, const json& params, const std::string& field) {
   }
 }
 
+/// The length in s of a run of p (scenario inlined) as Simulation takes it: simulation.t_end, else
+/// the scenario's duration (governed: divided by governor.sdot_min, the longest it may last).
+double runLength(const ParamSet& p) {
+  if (p.simulation.t_end > 0) return p.simulation.t_end;
+  const double d = Trajectory::fromScenario(p.scenario).duration();
+  return p.governor.enabled ? d / p.governor.sdot_min : d;
+}
+
 /// base + lesson params + step params, validated; errors name the field that set the value.
 ParamSet stepSet(const ParamSet& base, const Lesson& l, int step_index) {
   ParamSet p = base;
@@ -186,7 +206,70 @@ ParamSet stepSet(const ParamSet& base, const Lesson& l, int step_index) {
     if (l.params.contains(f)) throw ParamError("params." + f, e.bound(), e.value(), e.detail());
     throw ParamError(sf + " (" + f + ")", e.bound(), e.value(), e.detail());
   }
+  // The run's length (the studio runs every step; the checks run it too): bounded here, named by
+  // the step, not only when a run starts.
+  try {
+    const ParamSet q = withScenarioInlined(p);
+    checkSampleCount(q.controller.Ts, runLength(q), !(q.simulation.t_end > 0));
+  } catch (const ParamError& e) {
+    throw ParamError(sf + " (" + e.field() + ")", e.bound(), e.value(), e.detail());
+  }
   return p;
+}
+
+/// The overload bisection of core/tune (evaluate.cpp, maxOverload): its runs, at most.
+int overloadRuns(const tune::OverloadSearch& s) {
+  // The base run, both ends, then the bisection on the geometric mean: log(bad/good) halves
+  // every step until bad - good <= rel_tol * good, whichever way each step goes.
+  int n = 3;
+  for (double r = std::log(s.hi / s.lo); r > std::log1p(s.rel_tol); r /= 2) ++n;
+  return n;
+}
+
+/// The work of one run of p: samples x (the controller's share + the plant's sub-steps, a Bullet
+/// sub-step weighing kBulletSubstepWork model sub-steps). Units: kLessonWorkUnit.
+double runWork(const ParamSet& p) {
+  const double samples = std::ceil(runLength(p) / p.controller.Ts) + 1;
+  const double sub = std::max(1, p.plant.substeps) *
+                     (p.plant.type == PlantType::Bullet ? kBulletSubstepWork : 1.0);
+  return samples * (kControllerSampleWork + sub);
+}
+
+/// A rich text field: the studio renders it with Qt's rich text, which loads the images an
+/// `<img src>`, a `background` attribute or a CSS `url(...)` names -- a file such as /dev/zero or
+/// /home/... of the machine that opens the lesson. Only inline images (`data:` URLs, the small
+/// SVGs a lesson may carry) are accepted. Errors name the field and the reference.
+void checkRichText(const std::string& text, const std::string& field) {
+  std::string low = text;
+  for (char& c : low) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const auto word = [&](std::size_t at) {
+    return at == 0 ||
+           !(std::isalnum(static_cast<unsigned char>(low[at - 1])) || low[at - 1] == '_');
+  };
+  const auto spaces = [&](std::size_t i) {
+    while (i < low.size() && std::isspace(static_cast<unsigned char>(low[i]))) ++i;
+    return i;
+  };
+  for (const char* key : {"src", "background", "url"}) {
+    const std::string k(key);
+    for (std::size_t at = low.find(k); at != std::string::npos; at = low.find(k, at + 1)) {
+      if (!word(at)) continue;
+      std::size_t i = spaces(at + k.size());
+      if (i >= low.size() || low[i] != (k == "url" ? '(' : '=')) continue;
+      i = spaces(i + 1);
+      if (i < low.size() && (low[i] == '"' || low[i] == '\'')) i = spaces(i + 1);
+      if (low.compare(i, 5, "data:") == 0) continue;
+      std::size_t end = i;
+      while (end < low.size() && end - i < 60 && low[end] != '"' && low[end] != '\'' &&
+             low[end] != ')' && low[end] != '>' &&
+             !std::isspace(static_cast<unsigned char>(low[end])))
+        ++end;
+      throw ParamError(field,
+                       "rich text whose images are inline (src=\"data:...\"): the studio loads "
+                       "no file or URL a lesson names",
+                       quotedText(text.substr(at, end - at)));
+    }
+  }
 }
 
 PlotView readView(const json& v, const std::string& f) {
@@ -233,6 +316,8 @@ Exercise readExercise(const json& v, const std::string& f) {
   e.question = getString(v, f, "question", true);
   e.kind = getString(v, f, "kind", true);
   e.explanation = getString(v, f, "explanation", true);
+  checkRichText(e.question, sub(f, "question"));
+  checkRichText(e.explanation, sub(f, "explanation"));
   const json* ans = member(v, "answer");
   if (!ans) throw ParamError(sub(f, "answer"), "the answer", "nothing (the field is required)");
   if (e.kind == "choice") {
@@ -270,6 +355,7 @@ Step readStep(const json& v, const std::string& f) {
   Step s;
   s.title = getString(v, f, "title", true);
   s.text = getString(v, f, "text", true);
+  checkRichText(s.text, sub(f, "text"));
   if (const json* p = member(v, "params"))
     s.params = asObject(*p, sub(f, "params"));
   else
@@ -380,6 +466,10 @@ Lesson parseLesson(const std::string& text, const std::string& origin) {
   if (text.size() > kMaxLessonBytes)
     throw ParamError(origin, "a lesson file of at most " + byteBoundText(kMaxLessonBytes),
                      std::to_string(text.size()) + " bytes");
+  // The JSON reader takes a NUL byte for the end of the text: what follows one would be ignored.
+  if (const std::size_t z = text.find('\0'); z != std::string::npos)
+    throw ParamError(origin, "a text file without NUL bytes (JSON escapes one as \\u0000)",
+                     "a NUL byte at offset " + std::to_string(z));
   try {
     const json j = parseJsonText(text, origin);
     asObject(j, "(the lesson)");
@@ -393,6 +483,7 @@ Lesson parseLesson(const std::string& text, const std::string& origin) {
     if (l.id.empty()) l.id = baseName(origin);
     l.title = getString(j, "", "title", true);
     l.summary = getString(j, "", "summary", false);
+    checkRichText(l.summary, "summary");
     if (const json* p = member(j, "params"))
       l.params = asObject(*p, "params");
     else
@@ -404,9 +495,22 @@ Lesson parseLesson(const std::string& text, const std::string& origin) {
                        steps->is_array() ? std::to_string(steps->size()) : jsonTypeName(*steps));
     for (std::size_t i = 0; i < steps->size(); ++i)
       l.steps.push_back(readStep((*steps)[i], indexed("steps", i)));
-    // Every step's set: paths, types, static and cross-field bounds.
+    // Every step's set: paths, types, static and cross-field bounds, the runs' length; the
+    // checks' engine work over the lesson.
     const ParamSet base = lessonBaseSet();
-    for (std::size_t i = 0; i < l.steps.size(); ++i) stepSet(base, l, static_cast<int>(i));
+    double work = 0;
+    for (std::size_t i = 0; i < l.steps.size(); ++i) {
+      const double w = stepCheckWork(base, l, static_cast<int>(i));
+      work += w;
+      if (work > kMaxLessonWork)
+        throw ParamError(
+            indexed("steps", i) + ".checks",
+            "checks whose estimated engine work over the lesson is at most " +
+                numberText(kMaxLessonWork) + " units (about 10 minutes; docs/lessons.md)",
+            numberText(work) + " units up to this step (this step: " + numberText(w) + ")",
+            "fewer max_overload checks, a shorter simulation.t_end, a longer "
+            "controller.Ts or fewer plant.substeps");
+    }
     return l;
   } catch (const ParamError& e) {
     rethrowInSource(e, origin);
@@ -494,6 +598,41 @@ ParamSet applyStep(const ParamSet& base, const Lesson& lesson, int step_index) {
     throw ParamError("step", "in [0, " + std::to_string(lesson.steps.size()) + ")",
                      std::to_string(step_index));
   return stepSet(base, lesson, step_index);
+}
+
+double stepCheckWork(const ParamSet& base, const Lesson& lesson, int step_index) {
+  const ParamSet p = withScenarioInlined(applyStep(base, lesson, step_index));
+  const Step& step = lesson.steps[static_cast<std::size_t>(step_index)];
+  const std::string sf = "steps[" + std::to_string(step_index) + "].checks";
+  // As evaluateChecks: every mode run once, every max_overload mode bisected once.
+  std::set<AwMode> runs;
+  std::map<AwMode, std::size_t> overload;  // the mode's first max_overload check
+  bool analysis = false;
+  for (std::size_t i = 0; i < step.checks.size(); ++i) {
+    const ParsedCheck c = parseCheck(step.checks[i].expr, indexed(sf, i));
+    for (const AwMode m : runModesOf(c)) runs.insert(m);
+    if (c.kind == ParsedCheck::Kind::MaxOverloadIn) overload.emplace(c.mode, i);
+    analysis = analysis || c.kind == ParsedCheck::Kind::LimitCycle ||
+               c.kind == ParsedCheck::Kind::HbValue || c.kind == ParsedCheck::Kind::Margin ||
+               c.kind == ParsedCheck::Kind::Norm;
+  }
+  const double one = runWork(p);
+  double w = static_cast<double>(runs.size()) * one + (analysis ? kAnalysisWork : 0);
+  if (!overload.empty()) {
+    const tune::OverloadSearch s;  // evaluateChecks' search
+    ParamSet slow = p;
+    slow.scenario.speed_factor = s.lo;
+    try {
+      checkSampleCount(slow.controller.Ts, runLength(slow), !(slow.simulation.t_end > 0));
+    } catch (const ParamError& e) {
+      throw ParamError(indexed(sf, overload.begin()->second) + " (" + e.field() + ")", e.bound(),
+                       e.value(),
+                       "max_overload runs down to scenario.speed_factor = " + numberText(s.lo) +
+                           "; " + e.detail());
+    }
+    w += static_cast<double>(overload.size()) * (one + (overloadRuns(s) - 1) * runWork(slow));
+  }
+  return w;
 }
 
 std::vector<CheckResult> evaluateChecks(const ParamSet& base, const Lesson& lesson, int step_index,
