@@ -1,12 +1,14 @@
 // The teaching parts of the studio (issue #16): the lesson pane applies each step's parameters,
 // plots and views, Next/Back (and Page Down/Up) walk the steps, leaving restores the user's set,
 // file name and history, an exercise hides the result until it is answered; every plot's "?"
-// explains it with its equation; the presentation mode hides the panels, scales the plots and
-// Escape restores.
+// explains it with its equation; the presentation mode hides the panels, scales the plots, keeps
+// a step's views, carries an exercise's answer controls on its cover, and Escape restores.
 #include <gtest/gtest.h>
 #include <qcustomplot.h>
+#include <QApplication>
 #include <QDockWidget>
 #include <QGroupBox>
+#include <QLabel>
 #include <QLineEdit>
 #include <QListWidget>
 #include <QPushButton>
@@ -17,6 +19,7 @@
 
 #include "core/lesson/lesson.hpp"
 #include "tests/ui/ui_test_support.h"
+#include "ui/lesson/exercise_cover.h"
 #include "ui/lesson/lesson_pane.h"
 #include "ui/lesson/lesson_session.h"
 #include "ui/lesson/presentation.h"
@@ -393,6 +396,171 @@ TEST(Presentation, HidesThePanelsScalesThePlotsAndEscapeRestores) {
   QTest::keyClick(w.window.get(), Qt::Key_Escape);
   EXPECT_FALSE(pm->active());
   EXPECT_TRUE(w->lesson()->dock()->isVisible());
+}
+
+// The view of each axis rect of `id`'s plot.
+std::vector<QCPRange> views(MainWindow& w, const char* id) {
+  std::vector<QCPRange> out;
+  for (QCPAxisRect* r : w.plot(id)->plot()->axisRects())
+    out.push_back(r->axis(QCPAxis::atBottom)->range()),
+        out.push_back(r->axis(QCPAxis::atLeft)->range());
+  return out;
+}
+
+TEST(Presentation, AnExerciseIsAnsweredOnTheCoverAndTheStateIsShared) {
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  LessonSession* ls = w->lesson();
+  PresentationMode* pm = w->presentation();
+  pm->setScale(1.5);
+  ASSERT_TRUE(ls->open(testLesson(), 2));
+  ASSERT_TRUE(w.waitCurrent());
+  LessonPane* pane = ls->pane();
+  // Docked: the cover asks, the pane answers.
+  ExerciseCover* cover = ls->cover("velocity_locus");
+  ASSERT_NE(cover, nullptr);
+  EXPECT_FALSE(cover->hasControls());
+  EXPECT_TRUE(cover->hintLabel()->text().contains("Lesson pane"));
+  pane->findChild<QRadioButton*>("lesson_choice_0")->click();  // chosen, not yet checked
+
+  QTest::keyClick(w.window.get(), Qt::Key_F5);
+  ASSERT_TRUE(pm->active());
+  EXPECT_FALSE(pane->isVisible()) << "the pane is hidden in presentation mode";
+  EXPECT_EQ(ls->coveredPlots(), QStringList{"velocity_locus"});
+  ASSERT_TRUE(cover->isVisible());
+  ASSERT_TRUE(cover->hasControls()) << "the cover carries the answer controls";
+  EXPECT_TRUE(cover->checkAnswerButton()->isVisible());
+  EXPECT_NEAR(cover->font().pointSizeF(), QApplication::font().pointSizeF() * 1.15 * 1.5, 1e-6)
+      << "scaled with the presentation";
+  auto* c0 = cover->findChild<QRadioButton*>("predict_choice_0");
+  auto* c1 = cover->findChild<QRadioButton*>("predict_choice_1");
+  ASSERT_NE(c0, nullptr);
+  ASSERT_NE(c1, nullptr);
+  EXPECT_TRUE(c0->isVisible());
+  EXPECT_TRUE(c0->isChecked()) << "the pane's unfinished answer is on the cover";
+  QCoreApplication::processEvents();  // the cover's layout
+  for (QWidget* part : {static_cast<QWidget*>(cover->checkAnswerButton()),
+                        static_cast<QWidget*>(c1), static_cast<QWidget*>(cover->textLabel())}) {
+    const QRect g(part->mapTo(cover, QPoint(0, 0)), part->size());
+    EXPECT_TRUE(cover->rect().contains(g)) << part->objectName().toStdString() << " in sight";
+  }
+  EXPECT_GE(cover->checkAnswerButton()->width(), cover->checkAnswerButton()->sizeHint().width())
+      << "the button's text not clipped";
+
+  c1->click();
+  cover->checkAnswerButton()->click();
+  EXPECT_TRUE(ls->revealed());
+  EXPECT_TRUE(ls->coveredPlots().isEmpty());
+  EXPECT_TRUE(pane->verdictLabel()->text().contains("Right")) << "the pane's box shows it too";
+  EXPECT_FALSE(pane->checkAnswerButton()->isEnabled());
+  EXPECT_EQ(pane->choiceIndex(), 1);
+  auto* caption = w->findChild<QLabel*>("presentation_caption");
+  ASSERT_NE(caption, nullptr);
+  EXPECT_TRUE(caption->text().contains("Right")) << caption->text().toStdString();
+  EXPECT_TRUE(caption->text().contains("eq. (22)")) << "with the explanation";
+
+  // The step again: unanswered, the cover's controls again; no answer given: still covered.
+  ls->resetStep();
+  ASSERT_TRUE(pm->active());
+  EXPECT_FALSE(ls->revealed());
+  ASSERT_TRUE(cover->isVisible());
+  EXPECT_TRUE(cover->hasControls());
+  EXPECT_FALSE(caption->text().contains("Right"));
+  cover->checkAnswerButton()->click();
+  EXPECT_FALSE(ls->revealed());
+  EXPECT_TRUE(cover->hintLabel()->text().contains("Give an answer first"));
+  press(*w, cover->checkAnswerButton(), Qt::Key_Escape);  // Escape while the cover has the focus
+  ASSERT_FALSE(pm->active());
+  EXPECT_TRUE(cover->isVisible());
+  EXPECT_FALSE(cover->hasControls()) << "docked again: the pane answers";
+  EXPECT_NEAR(cover->font().pointSizeF(), QApplication::font().pointSizeF() * 1.15, 1e-6);
+  // Answered in the pane: no cover in presentation mode either.
+  pane->findChild<QRadioButton*>("lesson_choice_0")->click();
+  pane->checkAnswerButton()->click();
+  EXPECT_TRUE(ls->revealed());
+  QTest::keyClick(w.window.get(), Qt::Key_F5);
+  ASSERT_TRUE(pm->active());
+  EXPECT_TRUE(ls->coveredPlots().isEmpty());
+  QTest::keyClick(w.window.get(), Qt::Key_Escape);
+
+  // A number in its unit, typed on the cover and entered.
+  lesson::Lesson l = testLesson();
+  lesson::Exercise& e = *l.steps[2].exercise;
+  e.kind = "number";
+  e.choices.clear();
+  e.answer = 12;
+  e.tolerance = 2;
+  e.unit = "ms";
+  ASSERT_TRUE(ls->open(l, 2));
+  QTest::keyClick(w.window.get(), Qt::Key_F5);
+  ASSERT_TRUE(pm->active());
+  ASSERT_TRUE(cover->hasControls());
+  ASSERT_NE(cover->numberEdit(), nullptr);
+  EXPECT_TRUE(cover->numberEdit()->isVisible());
+  bool unitShown = false;
+  for (QLabel* label : cover->findChildren<QLabel*>())
+    unitShown = unitShown || (label->text() == "ms" && label->isVisible());
+  EXPECT_TRUE(unitShown) << "the unit beside the field";
+  QTest::keyClicks(cover->numberEdit(), "11");
+  QTest::keyClick(cover->numberEdit(), Qt::Key_Return);
+  EXPECT_TRUE(ls->revealed());
+  EXPECT_EQ(pane->numberEdit()->text(), "11");
+  EXPECT_TRUE(pane->verdictLabel()->text().contains("Right"));
+  QTest::keyClick(w.window.get(), Qt::Key_Escape);
+}
+
+TEST(Presentation, PageKeysWalkTheStepsWhateverHasTheFocus) {
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  const lesson::Lesson l = testLesson();
+  ASSERT_TRUE(w->lesson()->open(l, 0));
+  QTest::keyClick(w.window.get(), Qt::Key_F5);
+  ASSERT_TRUE(w->presentation()->active());
+  press(*w, w.window.get(), Qt::Key_PageDown);  // the window, no plot, has the focus
+  expectStep(w, l, 1);
+  press(*w, w->plot("comparison")->plot(), Qt::Key_PageDown);
+  expectStep(w, l, 2);
+  ExerciseCover* cover = w->lesson()->cover("velocity_locus");
+  ASSERT_NE(cover, nullptr);
+  ASSERT_TRUE(cover->hasControls());
+  press(*w, cover->checkAnswerButton(), Qt::Key_PageUp);  // a clicker while a cover has it
+  expectStep(w, l, 1);
+  QTest::keyClick(w.window.get(), Qt::Key_Escape);
+  ASSERT_FALSE(w->presentation()->active());
+  press(*w, w->plot("comparison")->plot(), Qt::Key_PageUp);  // docked: as before
+  expectStep(w, l, 0);
+}
+
+TEST(Presentation, EnteringAndLeavingKeepTheStepsViews) {
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  const lesson::Lesson l = testLesson();
+  ASSERT_TRUE(w->lesson()->open(l, 0));
+  expectStep(w, l, 0);
+  const auto before = views(*w, "distortion");
+  QTest::keyClick(w.window.get(), Qt::Key_F5);
+  ASSERT_TRUE(w->presentation()->active());
+  ASSERT_TRUE(w->plot("distortion")->isVisible());
+  QCoreApplication::processEvents();
+  expectStep(w, l, 0);
+  EXPECT_EQ(views(*w, "distortion"), before);
+  QTest::keyClick(w.window.get(), Qt::Key_Escape);
+  QCoreApplication::processEvents();
+  expectStep(w, l, 0);
+  EXPECT_EQ(views(*w, "distortion"), before);
+
+  // A step without a view of a plot on the stage: that plot is fitted to its data.
+  press(*w, w->plot("distortion")->plot(), Qt::Key_PageDown);
+  expectStep(w, l, 1);
+  PlotPanel* ws = w->plot("workspace");
+  ws->plot()->xAxis->setRange(5, 6);  // nothing drawn there
+  QTest::keyClick(w.window.get(), Qt::Key_F5);
+  QCoreApplication::processEvents();
+  expectStep(w, l, 1);  // the comparison's view
+  EXPECT_LT(ws->plot()->xAxis->range().upper, 5) << "the workspace fitted again";
+  QTest::keyClick(w.window.get(), Qt::Key_Escape);
+  QCoreApplication::processEvents();
+  expectStep(w, l, 1);
 }
 
 }  // namespace

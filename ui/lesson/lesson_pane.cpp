@@ -20,7 +20,40 @@ QString q(const std::string& s) {
   return QString::fromStdString(s);
 }
 
+// A click on a choice's text clicks its radio button.
+class ChoiceTextClick : public QObject {
+ public:
+  ChoiceTextClick(QLabel* text, QAbstractButton* button) : QObject(text), button_(button) {
+    text->installEventFilter(this);
+  }
+  bool eventFilter(QObject* watched, QEvent* event) override {
+    if (event->type() == QEvent::MouseButtonRelease && button_->isEnabled()) button_->click();
+    return QObject::eventFilter(watched, event);
+  }
+
+ private:
+  QAbstractButton* button_;
+};
+
 }  // namespace
+
+QWidget* makeChoiceRow(const QString& text, int index, QButtonGroup* group,
+                       const QString& objectName) {
+  auto* row = new QWidget;
+  auto* rl = new QHBoxLayout(row);
+  rl->setContentsMargins(0, 0, 0, 0);
+  auto* rb = new QRadioButton(row);
+  rb->setObjectName(objectName);
+  rb->setAccessibleName(text);
+  auto* label = new QLabel(text, row);
+  label->setWordWrap(true);
+  label->setBuddy(rb);
+  new ChoiceTextClick(label, rb);
+  rl->addWidget(rb, 0, Qt::AlignTop);
+  rl->addWidget(label, 1);
+  group->addButton(rb, index);
+  return row;
+}
 
 LessonPane::LessonPane(QWidget* parent) : QWidget(parent) {
   setObjectName("lesson_pane");
@@ -136,22 +169,8 @@ void LessonPane::showStep(const lesson::Lesson& l, int index) {
     choiceBox_->setVisible(choice);
     numberRow_->setVisible(!choice);
     for (size_t i = 0; choice && i < e.choices.size(); ++i) {
-      // A radio button and its text in a label that wraps (a long choice must not widen the
-      // pane); a click on the text chooses too.
-      auto* row = new QWidget;
-      auto* rl = new QHBoxLayout(row);
-      rl->setContentsMargins(0, 0, 0, 0);
-      auto* rb = new QRadioButton;
-      rb->setObjectName(QStringLiteral("lesson_choice_%1").arg(i));
-      rb->setAccessibleName(q(e.choices[i]));
-      auto* text = new QLabel(q(e.choices[i]));
-      text->setWordWrap(true);
-      text->setBuddy(rb);
-      text->installEventFilter(this);
-      text->setProperty("lesson_choice", static_cast<int>(i));
-      rl->addWidget(rb, 0, Qt::AlignTop);
-      rl->addWidget(text, 1);
-      choices_->addButton(rb, static_cast<int>(i));
+      QWidget* row = makeChoiceRow(q(e.choices[i]), static_cast<int>(i), choices_,
+                                   QStringLiteral("lesson_choice_%1").arg(i));
       choiceLayout_->addWidget(row);
       choiceRows_.push_back(row);
     }
@@ -167,7 +186,11 @@ QString LessonPane::currentAnswer() const {
   if (!choiceBox_->isHidden() && choices_->checkedId() >= 0)
     return QString::number(choices_->checkedId());
   if (numberRow_->isHidden()) return {};
-  const QString text = number_->text().trimmed();
+  return answerText(number_->text());
+}
+
+QString LessonPane::answerText(const QString& numberText) {
+  const QString text = numberText.trimmed();
   if (text.isEmpty()) return {};
   bool ok = false;
   double v = QLocale().toDouble(text, &ok);
@@ -176,21 +199,32 @@ QString LessonPane::currentAnswer() const {
   return QString::number(v, 'g', 17);
 }
 
-bool LessonPane::eventFilter(QObject* watched, QEvent* event) {
-  const QVariant index = watched->property("lesson_choice");
-  if (index.isValid() && event->type() == QEvent::MouseButtonRelease)
-    if (QAbstractButton* b = choices_->button(index.toInt()); b && b->isEnabled()) b->click();
-  return QWidget::eventFilter(watched, event);
+int LessonPane::choiceIndex() const {
+  return choiceBox_->isHidden() ? -1 : choices_->checkedId();
+}
+
+QString LessonPane::numberText() const {
+  return numberRow_->isHidden() ? QString() : number_->text();
+}
+
+void LessonPane::setInput(int choice, const QString& numberText) {
+  if (QAbstractButton* b = choices_->button(choice)) b->setChecked(true);
+  if (!numberRow_->isHidden()) number_->setText(numberText);
 }
 
 void LessonPane::showVerdict(bool right, const QString& rightAnswer, const QString& explanation) {
-  verdict_->setText((right ? tr("<b style='color:#1a7f37'>✓ Right.</b> ")
-                           : tr("<b style='color:#b00000'>✗ Not quite:</b> the answer is %1. ")
-                                 .arg(rightAnswer.toHtmlEscaped())) +
-                    explanation);
+  verdict_->setText(verdictHtml(right, rightAnswer, explanation));
   checkAnswer_->setEnabled(false);
   number_->setEnabled(false);
   for (QAbstractButton* b : choices_->buttons()) b->setEnabled(false);
+}
+
+QString LessonPane::verdictHtml(bool right, const QString& rightAnswer,
+                                const QString& explanation) {
+  return (right ? tr("<b style='color:#1a7f37'>✓ Right.</b> ")
+                : tr("<b style='color:#b00000'>✗ Not quite:</b> the answer is %1. ")
+                      .arg(rightAnswer.toHtmlEscaped())) +
+         explanation;
 }
 
 void LessonPane::setChecksRevealed(bool revealed) {

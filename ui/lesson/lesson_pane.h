@@ -40,6 +40,16 @@ class LessonPane : public QWidget {
   /// The answer as the contract's isRight() takes it: a choice's index, or the number in C
   /// notation (the locale's decimal separator accepted); empty when none is given.
   QString currentAnswer() const;
+  /// A number typed in the exercise's unit, in C notation for isRight() (the locale's decimal
+  /// separator accepted, then C's); empty when it is not a number.
+  static QString answerText(const QString& numberText);
+  /// "✓ Right." or "✗ Not quite: the answer is …", then the explanation (rich text).
+  static QString verdictHtml(bool right, const QString& rightAnswer, const QString& explanation);
+  /// What the student chose (-1: nothing) or typed so far; setInput shows an answer given on a
+  /// "Predict first" cover (presentation mode) here too.
+  int choiceIndex() const;
+  QString numberText() const;
+  void setInput(int choice, const QString& numberText);
 
   QLabel* titleLabel() const { return title_; }
   QLabel* stepLabel() const { return stepLabel_; }
@@ -63,8 +73,6 @@ class LessonPane : public QWidget {
   void answerGiven(const QString& given);
 
  private:
-  bool eventFilter(QObject* watched, QEvent* event) override;
-
   std::vector<QWidget*> choiceRows_;
   QLabel* title_ = nullptr;
   QLabel* stepLabel_ = nullptr;
@@ -87,5 +95,11 @@ class LessonPane : public QWidget {
   QPushButton* close_ = nullptr;
   bool revealed_ = false;
 };
+
+/// A choice of an exercise: a radio button (named `objectName`, id `index` in `group`) and its
+/// text in a label that wraps (a long choice must not widen its box); a click on the text
+/// chooses too.
+QWidget* makeChoiceRow(const QString& text, int index, QButtonGroup* group,
+                       const QString& objectName);
 
 }  // namespace fivebar::ui

@@ -1,6 +1,7 @@
 #include "ui/lesson/lesson_session.h"
 
 #include <qcustomplot.h>
+#include <QApplication>
 #include <QDockWidget>
 #include <QFileInfo>
 #include <QLabel>
@@ -9,6 +10,7 @@
 #include <QtConcurrent/QtConcurrentRun>
 #include <algorithm>
 
+#include "ui/lesson/exercise_cover.h"
 #include "ui/lesson/lesson_pane.h"
 #include "ui/lesson/presentation.h"
 #include "ui/main_window.h"
@@ -102,6 +104,7 @@ bool LessonSession::open(const lesson::Lesson& l, int step, QString* error) {
   }
   if (!active()) enter();
   lesson_ = std::make_shared<const lesson::Lesson>(l);
+  updateShortcuts();
   return goTo(step, error);
 }
 
@@ -136,7 +139,29 @@ void LessonSession::ensureDock() {
     shortcuts_.push_back(down);
     shortcuts_.push_back(up);
   }
-  for (QShortcut* s : shortcuts_) s->setEnabled(false);
+  // In presentation mode the pane is hidden and the plots seldom have the focus: Page Down /
+  // Page Up (a clicker's keys) anywhere in the window then.
+  for (Qt::Key key : {Qt::Key_PageDown, Qt::Key_PageUp}) {
+    auto* s = new QShortcut(QKeySequence(key), w_);
+    s->setContext(Qt::WindowShortcut);
+    connect(s, &QShortcut::activated, this,
+            key == Qt::Key_PageDown ? &LessonSession::next : &LessonSession::back);
+    windowShortcuts_.push_back(s);
+  }
+  PresentationMode* pm = w_->presentation();
+  pm->setViewKeeper([this](PlotPanel* p) { return active() && applyView(p); });
+  connect(pm, &PresentationMode::activeChanged, this, [this] {
+    updateShortcuts();
+    if (active()) setCovers(!revealed_);  // the answer controls on the cover, or in the pane
+  });
+  updateShortcuts();
+}
+
+void LessonSession::updateShortcuts() {
+  // Never both sets at once: two shortcuts on one key would be ambiguous and neither fire.
+  const bool presenting = w_->presentation()->active();
+  for (QShortcut* s : shortcuts_) s->setEnabled(active() && !presenting);
+  for (QShortcut* s : windowShortcuts_) s->setEnabled(active() && presenting);
 }
 
 void LessonSession::enter() {
@@ -161,7 +186,6 @@ void LessonSession::enter() {
     w_->splitDockWidget(dock_, params, Qt::Vertical);
     w_->resizeDocks({dock_, params}, {w_->height() * 3 / 5, w_->height() * 2 / 5}, Qt::Vertical);
   }
-  for (QShortcut* s : shortcuts_) s->setEnabled(true);
   w_->setLessonActions(true);
 }
 
@@ -171,7 +195,7 @@ void LessonSession::close() {
   clearAnnotations();
   setCovers(false);
   lesson_.reset();
-  for (QShortcut* s : shortcuts_) s->setEnabled(false);
+  updateShortcuts();
   w_->presentation()->setCaption({});
   w_->presentation()->setPlots({});
   w_->presentation()->leave();  // its saved layout is the lesson's
@@ -213,6 +237,7 @@ bool LessonSession::goTo(int index, QString* error) {
   step_ = index;
   stepSet_ = set;
   revealed_ = !s.exercise.has_value();
+  verdict_.clear();
 
   std::vector<std::string> modes;
   for (const std::string& m : s.modes.empty() ? kDefaultModes : s.modes)
@@ -243,13 +268,25 @@ void LessonSession::syncPresentation() {
   const lesson::Step& s = lesson_->steps[static_cast<size_t>(step_)];
   QStringList ids;
   for (const std::string& id : s.plots) ids << q(id);
-  pm->setCaption(tr("%1 — step %2 of %3: %4")
-                     .arg(q(lesson_->title))
-                     .arg(step_ + 1)
-                     .arg(stepCount())
-                     .arg(q(s.title)));
+  pm->setCaption(caption());
   pm->setPlots(ids);
   if (pm->active()) setCovers(!revealed_);  // the covers follow the plots on the stage
+}
+
+QString LessonSession::caption() const {
+  const lesson::Step& s = lesson_->steps[static_cast<size_t>(step_)];
+  const QString c = tr("%1 — step %2 of %3: %4")
+                        .arg(q(lesson_->title))
+                        .arg(step_ + 1)
+                        .arg(stepCount())
+                        .arg(q(s.title));
+  if (verdict_.isEmpty()) return c;
+  // Answered in presentation mode: the verdict under the title (the pane is hidden).
+  const double pt = QApplication::font().pointSizeF() * w_->presentation()->scale();
+  return QStringLiteral("%1<br><span style='font-weight:normal; font-size:%2pt'>%3</span>")
+      .arg(c.toHtmlEscaped())
+      .arg(std::max(6.0, pt), 0, 'f', 1)
+      .arg(verdict_);
 }
 
 void LessonSession::next() {
@@ -328,9 +365,15 @@ void LessonSession::onStudyShown() {
 
 void LessonSession::applyViews() {
   const lesson::Step& s = lesson_->steps[static_cast<size_t>(step_)];
+  for (const lesson::PlotView& v : s.views)
+    if (PlotPanel* p = w_->plot(q(v.plot))) applyView(p);
+}
+
+bool LessonSession::applyView(PlotPanel* p) {
+  const lesson::Step& s = lesson_->steps[static_cast<size_t>(step_)];
+  bool applied = false;
   for (const lesson::PlotView& v : s.views) {
-    PlotPanel* p = w_->plot(q(v.plot));
-    if (!p || (!v.x_range && !v.y_range)) continue;
+    if (q(v.plot) != p->id() || (!v.x_range && !v.y_range)) continue;
     for (QCPAxisRect* r : p->plot()->axisRects()) {
       QCPAxis* xa = r->axis(QCPAxis::atBottom);
       QCPAxis* ya = r->axis(QCPAxis::atLeft);
@@ -349,7 +392,9 @@ void LessonSession::applyViews() {
       }
     }
     p->holdView();
+    applied = true;
   }
+  return applied;
 }
 
 void LessonSession::clearAnnotations() {
@@ -447,44 +492,46 @@ QStringList LessonSession::coveredPlots() const {
   return out;
 }
 
+ExerciseCover* LessonSession::cover(const QString& plotId) const {
+  return covers_.value(plotId);
+}
+
 void LessonSession::setCovers(bool on) {
   for (auto it = covers_.begin(); it != covers_.end(); ++it)
     if (it.value()) it.value()->hide();
   if (!on || !lesson_) return;
   const lesson::Step& s = lesson_->steps[static_cast<size_t>(step_)];
+  if (!s.exercise) return;
   QStringList ids;
   for (const std::string& id : s.plots) ids << q(id);
   if (ids.isEmpty())
     for (PlotPanel* p : w_->plots()) ids << p->id();
+  // The question on the plots too: in presentation mode the class reads it there, and the
+  // Lesson pane being hidden, the first plot on the stage carries the answer controls.
+  PresentationMode* pm = w_->presentation();
+  const bool presenting = pm->active();
+  const double f = presenting ? pm->scale() : 1.0;
+  QString withControls;
+  for (const QString& id : presenting ? pm->shownPlots() : QStringList())
+    if (withControls.isEmpty() && ids.contains(id)) withControls = id;
+  const QString hint = presenting ? tr("Answer on the larger plot: the result is shown then.")
+                                  : tr("Answer in the Lesson pane: the result is shown then.");
   for (const QString& id : ids) {
     PlotPanel* p = w_->plot(id);
     if (!p) continue;
-    QPointer<QWidget>& cover = covers_[id];
+    QPointer<ExerciseCover>& cover = covers_[id];
     if (!cover) {
-      cover = new QWidget(p);
-      cover->setObjectName("predict_cover");
-      cover->setAutoFillBackground(true);
-      QPalette pal = cover->palette();
-      pal.setColor(QPalette::Window, QColor(250, 250, 250, 215));
-      cover->setPalette(pal);
-      auto* box = new QVBoxLayout(cover);
-      auto* label = new QLabel;
-      label->setObjectName("predict_text");
-      label->setWordWrap(true);
-      label->setAlignment(Qt::AlignCenter);
-      box->addWidget(label);
+      cover = new ExerciseCover(p);
       p->installEventFilter(this);
+      connect(cover.data(), &ExerciseCover::answerGiven, this,
+              [this, c = cover.data()](const QString& given) {
+                pane_->setInput(c->choiceIndex(), c->numberText());  // the pane shows it too
+                answer(given);
+              });
     }
-    // The question on the plots too: in presentation mode the class reads it there.
-    const double f = w_->presentation()->active() ? w_->presentation()->scale() : 1.0;
-    if (auto* label = cover->findChild<QLabel*>("predict_text"))
-      label->setText(tr("<div align='center'><b style='font-size:%1pt'>Predict first</b><br>"
-                        "<span style='font-size:%2pt'>%3</span><br><span style='font-size:%4pt'>"
-                        "Answer in the Lesson pane: the result is shown then.</span></div>")
-                         .arg(static_cast<int>(18 * f))
-                         .arg(static_cast<int>(12 * f))
-                         .arg(s.exercise ? q(s.exercise->question) : QString())
-                         .arg(static_cast<int>(9 * f)));
+    const bool controls = id == withControls;
+    cover->setExercise(*s.exercise, f, controls, hint);
+    if (controls) cover->setInput(pane_->choiceIndex(), pane_->numberText());
     cover->setGeometry(p->rect());
     cover->show();
     cover->raise();
@@ -520,6 +567,8 @@ bool LessonSession::answer(const QString& given) {
   pane_->showVerdict(right, rightAnswer, q(e.explanation));
   pane_->setChecksRevealed(true);
   setCovers(false);
+  verdict_ = LessonPane::verdictHtml(right, rightAnswer, q(e.explanation));
+  if (w_->presentation()->active()) w_->presentation()->setCaption(caption());
   return right;
 }
 

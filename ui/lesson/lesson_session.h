@@ -27,6 +27,7 @@ class QShortcut;
 
 namespace fivebar::ui {
 
+class ExerciseCover;
 class LessonPane;
 class MainWindow;
 class PlotPanel;
@@ -71,6 +72,9 @@ class LessonSession : public QObject {
   const QString& checksError() const { return checksError_; }
   /// The plots covered by "Predict first" now.
   QStringList coveredPlots() const;
+  /// The cover of `plotId` (nullptr: none made yet); in presentation mode the first plot's
+  /// cover carries the answer controls.
+  ExerciseCover* cover(const QString& plotId) const;
   /// The annotations on screen now.
   int annotationCount() const;
 
@@ -93,6 +97,9 @@ class LessonSession : public QObject {
   void enter();
   void arrangePlots(const lesson::Step& s);
   void applyViews();
+  bool applyView(PlotPanel* p);
+  QString caption() const;
+  void updateShortcuts();
   void clearAnnotations();
   void addAnnotations(const lesson::Step& s);
   void setCovers(bool on);
@@ -117,8 +124,10 @@ class LessonSession : public QObject {
   QString checksError_;
 
   std::vector<QPointer<QCPAbstractItem>> annotations_;
-  QMap<QString, QPointer<QWidget>> covers_;
-  std::vector<QShortcut*> shortcuts_;
+  QMap<QString, QPointer<ExerciseCover>> covers_;
+  QString verdict_;                          // the answer's verdict, for the presentation's caption
+  std::vector<QShortcut*> shortcuts_;        // the pane's and the plots' (docked)
+  std::vector<QShortcut*> windowShortcuts_;  // the window's, in presentation mode
 
   // The user's state kept aside while the lesson runs.
   std::vector<std::string> savedModes_;

@@ -6,6 +6,7 @@
 #include <QMenuBar>
 #include <QSplitter>
 #include <QStatusBar>
+#include <QTimer>
 #include <QToolBar>
 #include <QVBoxLayout>
 #include <algorithm>
@@ -49,6 +50,24 @@ QPen scaledPen(QObject* o, const char* key, const QPen& current, double f) {
 double scaledNumber(QObject* o, const char* key, double current, double f) {
   const double base = baseValue<double>(o, key, current, f == 1.0);
   return base * f;
+}
+
+// A text scaled wider than `avail` pixels is made smaller until it fits, never smaller than the
+// plot drew it (scaled by f): a plot wraps its texts at its own font, not at the scaled one.
+int widestLine(const QFont& font, const QString& text) {
+  int widest = 0;
+  const QFontMetrics fm(font);
+  for (const QString& line : text.split('\n'))
+    widest = std::max(widest, fm.horizontalAdvance(line));
+  return widest;
+}
+
+QFont fitted(QFont font, const QString& text, int avail, double f) {
+  if (font.pointSizeF() <= 0 || f <= 1.0) return font;
+  const int widest = widestLine(font, text);
+  if (widest > avail && avail > 0)
+    font.setPointSizeF(std::max(font.pointSizeF() / f, font.pointSizeF() * avail / widest));
+  return font;
 }
 
 void scaleAxis(QCPAxis* a, double f) {
@@ -111,16 +130,24 @@ void PresentationMode::scalePlot(PlotPanel* panel, double f) {
   for (QCPLayoutElement* e : p->plotLayout()->elements(true)) {
     if (auto* cs = qobject_cast<QCPColorScale*>(e)) scaleAxis(cs->axis(), f);
     if (auto* te = qobject_cast<QCPTextElement*>(e))
-      te->setFont(scaledFont(te, "pres_font", te->font(), f));
+      te->setFont(fitted(scaledFont(te, "pres_font", te->font(), f), te->text(),
+                         p->width() - te->margins().left() - te->margins().right() - 8, f));
   }
   for (QCPLegend* lg : p->findChildren<QCPLegend*>()) {
     lg->setFont(scaledFont(lg, "pres_font", lg->font(), f));
     const QSize icon = baseValue<QSize>(lg, "pres_icon", lg->iconSize(), f == 1.0);
     lg->setIconSize(static_cast<int>(icon.width() * f), static_cast<int>(icon.height() * f));
     std::vector<int> widths;
+    const int full = p->width() - lg->margins().left() - lg->margins().right() - 8;
     for (int i = 0; i < lg->itemCount(); ++i)
       if (QCPAbstractLegendItem* it = lg->item(i)) {
         it->setFont(scaledFont(it, "pres_font", it->font(), f));
+        auto* pi = qobject_cast<QCPPlottableLegendItem*>(it);
+        if (pi && it->minimumOuterSizeHint().width() > full) {  // wider than the plot: smaller
+          const int textRoom = full - (it->minimumOuterSizeHint().width() -
+                                       widestLine(it->font(), pi->plottable()->name()));
+          it->setFont(fitted(it->font(), pi->plottable()->name(), textRoom, f));
+        }
         widths.push_back(it->minimumOuterSizeHint().width());
       }
     // A legend in a row above the plot (PlotPanel::setLegendOnTop) wraps by its entries'
@@ -250,10 +277,22 @@ void PresentationMode::arrange() {
     const int total = splitter_->orientation() == Qt::Horizontal ? w_->width() : w_->height();
     splitter_->setSizes({total * 3 / 5, total * 2 / 5});
   }
-  for (PlotPanel* p : onStage_) {
-    p->fitAll();
+  refit(onStage_);
+}
+
+void PresentationMode::refit(const std::vector<PlotPanel*>& plots) {
+  for (PlotPanel* p : plots) {
+    if (!keeper_ || !keeper_(p)) p->fitAll();
     p->redraw();
   }
+  // A lesson view of an equally scaled plot depends on the plot's size: given again once the
+  // new layout has settled.
+  if (!keeper_) return;
+  std::vector<QPointer<PlotPanel>> later(plots.begin(), plots.end());
+  QTimer::singleShot(0, this, [this, later] {
+    for (const auto& p : later)
+      if (p && keeper_ && keeper_(p)) p->redraw();
+  });
 }
 
 void PresentationMode::putBack() {
@@ -285,10 +324,7 @@ void PresentationMode::leave() {
     if (bar) bar->show();
   hiddenBars_.clear();
   w_->restoreState(savedState_);
-  for (PlotPanel* p : w_->plots()) {
-    p->fitAll();
-    p->redraw();
-  }
+  refit(w_->plots());
   emit activeChanged(false);
 }
 

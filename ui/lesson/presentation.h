@@ -9,6 +9,7 @@
 #include <QObject>
 #include <QPointer>
 #include <QStringList>
+#include <functional>
 #include <vector>
 
 class QLabel;
@@ -36,6 +37,10 @@ class PresentationMode : public QObject {
   void setPlots(const QStringList& ids);
   /// The caption above the plots (a lesson's step), empty: none.
   void setCaption(const QString& text);
+  /// Called for each plot after entering, leaving or a new arrangement (and again once the new
+  /// layout has settled): true when it gave the plot its view (a lesson step's PlotView);
+  /// false, or none set: the plot is fitted to its data.
+  void setViewKeeper(std::function<bool(PlotPanel*)> keeper) { keeper_ = std::move(keeper); }
   /// The plots on screen (or that enter() would show).
   QStringList shownPlots() const;
   /// The last plot clicked (empty: none yet).
@@ -55,6 +60,7 @@ class PresentationMode : public QObject {
   bool eventFilter(QObject* watched, QEvent* event) override;
   void arrange();
   void putBack();
+  void refit(const std::vector<PlotPanel*>& plots);
 
   MainWindow* w_;
   bool active_ = false;
@@ -68,6 +74,7 @@ class PresentationMode : public QObject {
   QLabel* captionLabel_ = nullptr;
   QSplitter* splitter_ = nullptr;
   std::vector<PlotPanel*> onStage_;
+  std::function<bool(PlotPanel*)> keeper_;
 };
 
 }  // namespace fivebar::ui
