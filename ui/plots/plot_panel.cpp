@@ -17,8 +17,8 @@
 #include <algorithm>
 
 #include "ui/atomic_save.h"
-#include "ui/model/divergence.h"
 #include "ui/lesson/theory.h"
+#include "ui/model/divergence.h"
 
 namespace fivebar::ui {
 namespace {
