@@ -5,6 +5,7 @@
 #include <QAction>
 #include <QComboBox>
 #include <QUndoStack>
+#include <algorithm>
 #include <cmath>
 
 #include "tests/ui/ui_test_support.h"
@@ -33,6 +34,15 @@ QCPGraph* graphNamed(PlotPanel* p, const QString& name, int rectIndex) {
   for (QCPGraph* g : graphsIn(pp, rectIndex))
     if (g->name() == name) return g;
   return nullptr;
+}
+
+/// The index of the trace's row at time t exactly (tr.size() when there is none): the rows'
+/// times increase.
+size_t rowAt(const Trace& tr, double t) {
+  const auto it = std::lower_bound(tr.rows.begin(), tr.rows.end(), t,
+                                   [](const auto& row, double v) { return row[kT] < v; });
+  return it != tr.rows.end() && (*it)[kT] == t ? static_cast<size_t>(it - tr.rows.begin())
+                                               : tr.size();
 }
 
 ParamSet severeAt2x(const ParamSet& base, bool governor) {
@@ -121,12 +131,17 @@ TEST(Governor, PositionsShowSdotAndTheGovernedReference) {
   for (int rect = 0; rect < 2; ++rect) {
     QCPGraph* ref = graphNamed(pos, "reference (governed)", rect);
     ASSERT_NE(ref, nullptr);
-    ASSERT_EQ(static_cast<size_t>(ref->data()->size()), tr.size());
+    // The plots hold the runs decimated to the pixel grid (ui/plots/pixel_decimation): every
+    // point drawn is a row of the trace, the first and the last row among them.
+    ASSERT_GE(static_cast<size_t>(ref->data()->size()), 2u);
+    ASSERT_LE(static_cast<size_t>(ref->data()->size()), tr.size());
     const int col = rect == 0 ? kXref : kYref;
+    EXPECT_EQ(ref->data()->constBegin()->key, tr.rows.front()[kT]);
+    EXPECT_EQ((ref->data()->constEnd() - 1)->key, tr.rows.back()[kT]);
     double lag = 0;  // the largest distance to the nominal reference at the same time
-    size_t i = 0;
-    for (auto it = ref->data()->constBegin(); it != ref->data()->constEnd(); ++it, ++i) {
-      ASSERT_EQ(it->key, tr.rows[i][kT]);
+    for (auto it = ref->data()->constBegin(); it != ref->data()->constEnd(); ++it) {
+      const size_t i = rowAt(tr, it->key);
+      ASSERT_LT(i, tr.size()) << "a point drawn at t = " << it->key << " is no row of the trace";
       ASSERT_EQ(it->value, tr.rows[i][col]);
       const Vec2 nominal = study->trajectory->eval(tr.rows[i][kT]).x;
       lag = std::max(lag, std::abs(it->value - (rect == 0 ? nominal.x() : nominal.y())));
@@ -163,7 +178,8 @@ TEST(Governor, OnlineDrawsEveryLanesOwnGovernedReference) {
     if (!g) g = graphNamed(pos, label + " (diverged) reference", 0);
     ASSERT_NE(g, nullptr) << label.toStdString();
     const Trace& tr = *study->runs[l].trace;
-    ASSERT_EQ(static_cast<size_t>(g->data()->size()), tr.size());
+    ASSERT_LE(static_cast<size_t>(g->data()->size()), tr.size());  // decimated to the pixels
+    EXPECT_EQ((g->data()->constEnd() - 1)->key, tr.rows.back()[kT]);
     EXPECT_EQ((g->data()->constEnd() - 1)->value, tr.rows.back()[kXref]);
     ++others;
   }
