@@ -58,7 +58,7 @@ std::unique_ptr<MainWindow> makeWindow() {
   w->resize(1920, 1080);
   w->applyDefaultLayout();
   w->show();
-  waitFor([&] { return current(*w); }, 30000);
+  waitFor([&] { return current(*w); }, 300000);  // returns as soon as shown
   waitFor([] { return false; }, 300);
   return w;
 }
@@ -123,7 +123,11 @@ void StudioRedrawParts(benchmark::State& state) {
   std::vector<fivebar::ui::StudyPtr> studies;
   for (const double d : {0.720, 0.700}) {
     spin->setValue(d);
-    waitFor([&] { return current(*w); }, 30000);
+    // Generous: under callgrind a study takes tens of seconds.
+    if (!waitFor([&] { return current(*w); }, 300000)) {
+      state.SkipWithError("no study within 300 s");
+      return;
+    }
     studies.push_back(w->currentStudy());
   }
   std::vector<fivebar::ui::PlotScene> scenes;

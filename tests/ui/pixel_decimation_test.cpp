@@ -139,13 +139,7 @@ TEST(PixelDecimation, AStudyPlotDrawsTheSamePixelsAsFromTheWholeRun) {
   const StudyPtr study = w.currentStudy();
   const PlotScene scene = PlotSceneBuilder::study(*study);
   DistortionPlot plot;
-  plot.resize(420, 300);
-  plot.show();
-  plot.setScene(scene);
-  for (size_t l = 0; l < scene.lanes.size(); ++l)
-    if (scene.lanes[l].trace) plot.appendRows(static_cast<int>(l), 0, scene.lanes[l].trace->size());
-  plot.fitAll();
-  plot.redrawNow();
+  drawScene(plot, scene);
   const QImage decimated = plot.plot()->toPixmap(420, 260).toImage();
   // The same graphs given every sample.
   int graphsDecimated = 0;

@@ -12,6 +12,7 @@
 #include "ui/main_window.h"
 #include "ui/model/simulation_worker.h"
 #include "ui/model/studio_document.h"
+#include "ui/plots/plot_panel.h"
 #include "ui/studio_app.h"
 
 namespace fivebar::ui::test {
@@ -50,5 +51,17 @@ struct TestWindow {
     return waitFor([this] { return showsCurrent(*window); }, timeoutMs);
   }
 };
+
+/// Shows `scene` in `plot` (resized to w x h) as the studio does: every lane's rows, the view
+/// fitted, replotted at once.
+inline void drawScene(PlotPanel& plot, const PlotScene& scene, int w = 420, int h = 300) {
+  plot.resize(w, h);
+  plot.show();
+  plot.setScene(scene);
+  for (size_t l = 0; l < scene.lanes.size(); ++l)
+    if (scene.lanes[l].trace) plot.appendRows(static_cast<int>(l), 0, scene.lanes[l].trace->size());
+  plot.fitAll();
+  plot.redrawNow();
+}
 
 }  // namespace fivebar::ui::test

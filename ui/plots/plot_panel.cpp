@@ -18,6 +18,7 @@
 
 #include "ui/atomic_save.h"
 #include "ui/model/divergence.h"
+#include "ui/plots/cached_legend_item.h"
 
 namespace fivebar::ui {
 namespace {
@@ -210,6 +211,7 @@ void PlotPanel::setLegendOnTop() {
 }
 
 void PlotPanel::updateLegendWrap() {
+  useCachedLegendItems(plot_->legend);  // the new entries measure their text once
   // Measuring the entries lays out their text: only after a resize or new entries.
   if (!legendOnTop_ || (plot_->width() == legendWidth_ &&
                         plot_->legend->itemCount() == legendItems_ && !legendDirty_))
