@@ -19,6 +19,7 @@
 #include "ui/atomic_save.h"
 #include "ui/lesson/theory.h"
 #include "ui/model/divergence.h"
+#include "ui/plots/cached_legend_item.h"
 
 namespace fivebar::ui {
 namespace {
@@ -221,6 +222,7 @@ void PlotPanel::setLegendOnTop() {
 }
 
 void PlotPanel::updateLegendWrap() {
+  useCachedLegendItems(plot_->legend);  // the new entries measure their text once
   // Measuring the entries lays out their text: only after a resize or new entries.
   if (!legendOnTop_ || (plot_->width() == legendWidth_ &&
                         plot_->legend->itemCount() == legendItems_ && !legendDirty_))
