@@ -450,7 +450,10 @@ void MainWindow::restoreSettings() {
   const bool haveLayout = s.contains("window/state");
   if (s.contains("window/geometry")) restoreGeometry(s.value("window/geometry").toByteArray());
   applyDefaultLayout();
-  if (haveLayout) restoreState(s.value("window/state").toByteArray());
+  if (haveLayout) {
+    restoreState(s.value("window/state").toByteArray());
+    layoutCustomised_ = true;  // the user's arrangement, kept at any width
+  }
   files_->restoreLastParams(s);
   if (s.contains("run/modes")) {
     std::vector<std::string> modes;

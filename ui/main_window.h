@@ -128,6 +128,8 @@ class MainWindow : public QMainWindow {
 
  protected:
   void closeEvent(QCloseEvent* event) override;
+  /// Re-applies the default layout when the width class changes, until the user moves a dock.
+  void resizeEvent(QResizeEvent* event) override;
 
  private:
   // main_window_layout.cpp
@@ -187,6 +189,12 @@ class MainWindow : public QMainWindow {
   TelemetryOverlay* overlay_ = nullptr;
   LinkPanel* linkPanel_ = nullptr;
   ControllerLane* ctlLane_ = nullptr;
+  // The default layout (main_window_layout.cpp): its width class (-1: none yet), whether the
+  // user changed it since, and the guards of its re-application.
+  int layoutClass_ = -1;
+  bool layoutCustomised_ = false;
+  bool applyingLayout_ = false;
+  bool relayoutQueued_ = false;
 
   StudyPtr study_;
   std::shared_ptr<const analysis::AnalysisResult> analysis_;

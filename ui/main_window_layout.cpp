@@ -15,6 +15,7 @@
 #include <QScrollArea>
 #include <QStatusBar>
 #include <QStyle>
+#include <QTimer>
 #include <QToolBar>
 #include <QUndoView>
 #include <algorithm>
@@ -43,6 +44,17 @@ namespace fivebar::ui {
 namespace {
 
 const std::vector<std::string> kDefaultModes{"linear", "saturated", "awcs", "awca"};
+
+// The default layout's width classes: two columns of plots from 1600 px, one below.
+constexpr int kTwoColumnWidth = 1600;
+int widthClass(int w) {
+  return w >= kTwoColumnWidth ? 1 : 0;
+}
+// Preferred widths at 1920 px (the Fig. 14 bars and the absolute metrics beside them); the
+// minimums are for legibility only, so that a 1024 px window still fits.
+constexpr int kComparisonWidth = 480;
+constexpr int kMetricsWidth = 340;
+constexpr int kSmallPanelWidth = 220;  // the least width of the panels (they scroll)
 
 }  // namespace
 
@@ -80,7 +92,8 @@ void MainWindow::buildDocks() {
   paramsDock_->setObjectName("dock_params");
   paramsDock_->setWidget(scroll);
   paramsDock_->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
-  scroll->setMinimumWidth(panel_->sizeHint().width() + 16);
+  scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAsNeeded);
+  scroll->setMinimumWidth(kSmallPanelWidth);  // applyDefaultLayout() gives it its preferred width
 
   historyDock_ = new QDockWidget(tr("History"), this);
   historyDock_->setObjectName("dock_history");
@@ -124,17 +137,40 @@ void MainWindow::buildDocks() {
     sweepScroll->setWidget(sweepPanel_);
     sweepScroll->setWidgetResizable(true);
     sweepScroll->setFrameShape(QFrame::NoFrame);
-    sweepScroll->setMinimumWidth(480);  // the Fig. 14 bars it shares the column with stay legible
+    sweepScroll->setMinimumWidth(kSmallPanelWidth);
     sweepDock_->setWidget(sweepScroll);
   }
   metricsTable_ = new MetricsTable;
-  metricsTable_->setMinimumWidth(340);
+  metricsTable_->setMinimumWidth(160);  // narrower, it scrolls
   metricsDock_ = new QDockWidget(tr("Metrics (absolute)"), this);
   metricsDock_->setObjectName("dock_metrics");
   metricsDock_->setWidget(metricsTable_);
+
+  // A dock moved, floated or docked by the user ends the automatic default layout.
+  for (QDockWidget* d : findChildren<QDockWidget*>()) {
+    connect(d, &QDockWidget::topLevelChanged, this, [this] {
+      if (!applyingLayout_) layoutCustomised_ = true;
+    });
+    connect(d, &QDockWidget::dockLocationChanged, this, [this] {
+      if (!applyingLayout_) layoutCustomised_ = true;
+    });
+  }
+}
+
+void MainWindow::resizeEvent(QResizeEvent* event) {
+  QMainWindow::resizeEvent(event);
+  if (layoutClass_ < 0 || layoutCustomised_ || relayoutQueued_ ||
+      widthClass(width()) == layoutClass_)
+    return;
+  relayoutQueued_ = true;
+  QTimer::singleShot(0, this, [this] {
+    relayoutQueued_ = false;
+    if (!layoutCustomised_ && widthClass(width()) != layoutClass_) applyDefaultLayout();
+  });
 }
 
 void MainWindow::applyDefaultLayout() {
+  applyingLayout_ = true;
   for (QDockWidget* d : docks_) {
     removeDockWidget(d);
     d->setFloating(false);
@@ -162,16 +198,20 @@ void MainWindow::applyDefaultLayout() {
   const int w = width();
   addDockWidget(Qt::BottomDockWidgetArea, cmp);
   addDockWidget(Qt::RightDockWidgetArea, act);
-  const int panelW = std::clamp(paramsDock_->widget()->minimumWidth(), 300, 380);
-  if (w >= 1600) {
+  // The panel's preferred width (its rows unsqueezed), at most a quarter of a narrow window.
+  const int panelW =
+      std::clamp(panel_->sizeHint().width() + 16, 300, std::max(300, std::min(400, w / 4)));
+  const bool twoColumns = widthClass(w) == 1;
+  if (twoColumns) {
     // Two columns of plots right of the workspace.
     splitDockWidget(act, nyq, Qt::Horizontal);
     splitDockWidget(act, dist, Qt::Vertical);
     splitDockWidget(dist, pos, Qt::Vertical);
     splitDockWidget(nyq, loc, Qt::Vertical);
-    const int rest = w - panelW;
-    const int col = static_cast<int>(rest * 0.31);
-    resizeDocks({paramsDock_, act, nyq}, {panelW, col, col}, Qt::Horizontal);
+    // The columns take what the workspace leaves over the Fig. 14 bars and the metrics.
+    const int rest = std::max(2 * 300, w - panelW - kComparisonWidth - kMetricsWidth - 12);
+    resizeDocks({paramsDock_, act, nyq}, {panelW, rest * 45 / 100, rest * 55 / 100},
+                Qt::Horizontal);
     resizeDocks({act, dist, pos}, {1, 1, 1}, Qt::Vertical);
     resizeDocks({nyq, loc}, {1, 1}, Qt::Vertical);
   } else {
@@ -182,20 +222,28 @@ void MainWindow::applyDefaultLayout() {
     tabifyDockWidget(nyq, loc);
     act->raise();
     nyq->raise();
-    const int col = static_cast<int>((w - panelW) * 0.5);
+    const int col = static_cast<int>((w - panelW) * 0.45);
     resizeDocks({paramsDock_, act}, {panelW, col}, Qt::Horizontal);
   }
-  // The absolute metrics beside the normalized bars; the Sweep panel a tab of the same area.
+  // The absolute metrics beside the normalized bars (in one column: a tab of theirs); the Sweep
+  // panel a tab of the same area.
   for (QDockWidget* d : {sweepDock_, metricsDock_}) {
     removeDockWidget(d);
     d->setFloating(false);
     d->show();
   }
-  splitDockWidget(cmp, metricsDock_, Qt::Horizontal);
+  if (twoColumns)
+    splitDockWidget(cmp, metricsDock_, Qt::Horizontal);
+  else
+    tabifyDockWidget(cmp, metricsDock_);
   tabifyDockWidget(cmp, sweepDock_);
   cmp->raise();
-  resizeDocks({metricsDock_}, {std::max(metricsTable_->sizeHint().width(), 460)}, Qt::Horizontal);
+  if (twoColumns)
+    resizeDocks({cmp, metricsDock_}, {kComparisonWidth, kMetricsWidth}, Qt::Horizontal);
   resizeDocks({cmp}, {static_cast<int>(height() * 0.30)}, Qt::Vertical);
+  layoutClass_ = widthClass(w);
+  layoutCustomised_ = false;
+  applyingLayout_ = false;
 }
 
 void MainWindow::showSweepPanel() {

@@ -83,7 +83,7 @@ PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
   plot_->setNoAntialiasingOnDrag(true);
   plot_->setAntialiasedElements(QCP::aePlottables | QCP::aeItems | QCP::aeLegendItems);
   plot_->setPlottingHint(QCP::phCacheLabels, true);
-  plot_->setMinimumSize(220, 160);
+  plot_->setMinimumSize(220, 120);
   // The plot paints every pixel itself: no background to paint beneath it at each replot.
   plot_->setAttribute(Qt::WA_OpaquePaintEvent);
   box->addWidget(plot_, 1);

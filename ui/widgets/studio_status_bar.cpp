@@ -36,6 +36,7 @@ StudioStatusBar::StudioStatusBar(QStatusBar* bar, const RealtimeRunner* runner)
     l->setToolTip(tip);
     l->setFrameShape(QFrame::StyledPanel);
     l->setContentsMargins(4, 0, 4, 0);
+    l->setMinimumWidth(40);  // a narrow window cuts the texts, it is not widened by them
     bar->addPermanentWidget(l);
     return l;
   };
