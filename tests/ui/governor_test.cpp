@@ -131,13 +131,12 @@ TEST(Governor, PositionsShowSdotAndTheGovernedReference) {
   for (int rect = 0; rect < 2; ++rect) {
     QCPGraph* ref = graphNamed(pos, "reference (governed)", rect);
     ASSERT_NE(ref, nullptr);
-    // The plots hold the runs decimated to the pixel grid (ui/plots/pixel_decimation): every
-    // point drawn is a row of the trace, the first and the last row among them.
+    // The plots hold the runs decimated to the pixel grid of the time axis in view
+    // (ui/plots/pixel_decimation): every point drawn is a row of the trace, the first among them.
     ASSERT_GE(static_cast<size_t>(ref->data()->size()), 2u);
     ASSERT_LE(static_cast<size_t>(ref->data()->size()), tr.size());
     const int col = rect == 0 ? kXref : kYref;
     EXPECT_EQ(ref->data()->constBegin()->key, tr.rows.front()[kT]);
-    EXPECT_EQ((ref->data()->constEnd() - 1)->key, tr.rows.back()[kT]);
     double lag = 0;  // the largest distance to the nominal reference at the same time
     for (auto it = ref->data()->constBegin(); it != ref->data()->constEnd(); ++it) {
       const size_t i = rowAt(tr, it->key);
@@ -174,13 +173,22 @@ TEST(Governor, OnlineDrawsEveryLanesOwnGovernedReference) {
   for (size_t l = 0; l < study->runs.size(); ++l) {
     if (static_cast<int>(l) == focus) continue;
     const QString label = pos->scene().lanes[l].label;
-    QCPGraph* g = graphNamed(pos, label + " reference", 0);
-    if (!g) g = graphNamed(pos, label + " (diverged) reference", 0);
+    // "AWCS reference", or with the legend's divergence reason: "saturated (diverged: …)
+    // reference".
+    QCPGraph* g = nullptr;
+    for (QCPGraph* c : graphsIn(pos, 0))
+      if (c->name().startsWith(label) && c->name().endsWith(" reference")) g = c;
     ASSERT_NE(g, nullptr) << label.toStdString();
     const Trace& tr = *study->runs[l].trace;
-    ASSERT_LE(static_cast<size_t>(g->data()->size()), tr.size());  // decimated to the pixels
-    EXPECT_EQ((g->data()->constEnd() - 1)->key, tr.rows.back()[kT]);
-    EXPECT_EQ((g->data()->constEnd() - 1)->value, tr.rows.back()[kXref]);
+    // Decimated to the pixel grid of the view: every point drawn is a row of the lane's trace,
+    // its own governed x_ref.
+    ASSERT_GE(static_cast<size_t>(g->data()->size()), 2u);
+    ASSERT_LE(static_cast<size_t>(g->data()->size()), tr.size());
+    for (auto it = g->data()->constBegin(); it != g->data()->constEnd(); ++it) {
+      const size_t i = rowAt(tr, it->key);
+      ASSERT_LT(i, tr.size()) << label.toStdString() << ": t = " << it->key;
+      ASSERT_EQ(it->value, tr.rows[i][kXref]) << label.toStdString();
+    }
     ++others;
   }
   EXPECT_GE(others, 1);
