@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <optional>
 
+#include "core/common/utf8.hpp"
 #include "core/io/param_files.hpp"
 #include "core/io/read_file.hpp"
 #include "core/lesson/lesson.hpp"
@@ -258,7 +259,8 @@ bool resolveLesson(const QString& nameOrFile, const QString& stepText,
     if (!ok || k < 1 || k > n) {
       std::fprintf(stderr,
                    "fivebar-studio: --step: expected a step in [1, %d] of lesson %s, got \"%s\"\n",
-                   n, lessonOut->id.c_str(), qPrintable(stepText));
+                   n, toPrintableText(lessonOut->id).c_str(),
+                   toPrintableText(stepText.toStdString()).c_str());
       return false;
     }
     stepOut = k - 1;

@@ -187,15 +187,26 @@ class Reader {
   std::size_t i_ = 0;
 };
 
+/// A metric on the right compares with the left one only in the same unit (d_max against
+/// cycle_time is refused: metres are not seconds).
+void sameUnitOrRefuse(const Reader& r, const ParsedCheck& c) {
+  const std::string lu = checkMetricUnit(c.lhs.metric), ru = checkMetricUnit(c.rhs->metric);
+  if (lu != ru)
+    throw ParamError(r.field(), "a metric in " + lu + " on the right of " + c.lhs.metric,
+                     c.rhs->metric + " (in " + ru + ") in \"" + shortText(r.text()) + "\"");
+}
+
 void parseCompareRhs(Reader& r, ParsedCheck& c) {
   if (!r.peekNumber()) {
     c.number = 1;
     c.rhs = r.metricRef();
+    sameUnitOrRefuse(r, c);
     return;
   }
   c.number = r.number();
   if (r.accept('*')) {
     c.rhs = r.metricRef();
+    sameUnitOrRefuse(r, c);
     return;
   }
   c.unit = r.rest();

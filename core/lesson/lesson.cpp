@@ -769,6 +769,9 @@ std::vector<CheckResult> evaluateChecks(const ParamSet& base, const Lesson& less
         claim = v->applicable && v->limit_cycle;
         r.reason = "hb." + name(c.mode) + "." + c.view + ": ";
         if (!v->applicable) {
+          // No LTI loop around the saturation (clamping): harmonic balance says nothing, so
+          // neither the claim nor its `not` holds.
+          decided = false;
           r.reason += "not applicable (no LTI loop around the saturation)";
         } else if (const analysis::Intersection* x = boundingCycle(*v); v->limit_cycle && x) {
           r.reason += "limit cycle at w = " + valueText(x->w, "rad/s") +
@@ -792,8 +795,8 @@ std::vector<CheckResult> evaluateChecks(const ParamSet& base, const Lesson& less
             if (c.quantity == "uhat_rel" && x) value = x->uhat_rel;
             if (c.quantity == "w" && x) value = x->w;
             if (c.quantity == "re" && x) value = x->point.real();
-            if (c.quantity == "margin") value = v->margin;
-            if (c.quantity == "min_re") value = v->min_re;
+            if (c.quantity == "margin" && v->applicable) value = v->margin;
+            if (c.quantity == "min_re" && v->applicable) value = v->min_re;
           }
         } else if (c.kind == ParsedCheck::Kind::Norm) {
           what = "norms." + c.quantity;

@@ -286,6 +286,22 @@ TEST(Lesson, ChecksPassAndFailWithTheValuesFound) {
   for (const CheckResult& c : r) EXPECT_FALSE(c.cancelled);
 }
 
+TEST(Lesson, AVerdictThatDoesNotApplyDecidesNothingNotEvenItsNegation) {
+  // Clamping has no LTI loop around the saturation: harmonic balance says nothing of it, so
+  // "not hb.clamping.full.limit_cycle" must not pass for that reason (nor its margin compare).
+  json j = smallLesson();
+  j["steps"][0]["checks"] = {"not hb.clamping.full.limit_cycle", "hb.clamping.full.limit_cycle",
+                             "hb.clamping.velocity.margin > 0", "not hb.awca.full.limit_cycle"};
+  const Lesson l = parseLesson(j.dump(), "my.json");
+  const std::vector<CheckResult> r = evaluateChecks(lessonBaseSet(), l, 0);
+  ASSERT_EQ(r.size(), 4u);
+  EXPECT_FALSE(r[0].passed) << r[0].reason;
+  EXPECT_NE(r[0].reason.find("not applicable"), std::string::npos) << r[0].reason;
+  EXPECT_FALSE(r[1].passed) << r[1].reason;
+  EXPECT_FALSE(r[2].passed) << r[2].reason;
+  EXPECT_TRUE(r[3].passed) << r[3].reason;  // an applicable verdict still decides
+}
+
 TEST(Lesson, CancelledChecksAreNotPassed) {
   const Lesson l = parseLesson(smallLesson().dump(), "my.json");
   const std::vector<CheckResult> r = evaluateChecks(lessonBaseSet(), l, 0, [] { return true; });

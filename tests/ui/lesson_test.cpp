@@ -7,12 +7,14 @@
 #include <qcustomplot.h>
 #include <QApplication>
 #include <QDockWidget>
+#include <QFile>
 #include <QGroupBox>
 #include <QLabel>
 #include <QLineEdit>
 #include <QListWidget>
 #include <QPushButton>
 #include <QRadioButton>
+#include <QTemporaryDir>
 #include <QTest>
 #include <QTextBrowser>
 #include <QToolButton>
@@ -561,6 +563,51 @@ TEST(Presentation, EnteringAndLeavingKeepTheStepsViews) {
   QTest::keyClick(w.window.get(), Qt::Key_Escape);
   QCoreApplication::processEvents();
   expectStep(w, l, 1);
+}
+
+TEST(Lesson, ALessonsPlainStringsAreShownAsPlainTextNeverRichText) {
+  // A title, a step title or a choice with <img src="/dev/zero"> (the parser refuses such
+  // markup in the rich-text fields, not in the plain ones): shown literally, so that Qt never
+  // loads the file (reading /dev/zero would hang the studio).
+  const QString img = QStringLiteral("<img src=\"/dev/zero\">");
+  nlohmann::json j = {{"title", (img + "Rich <b>title</b>").toStdString()},
+                      {"steps",
+                       {{{"title", (img + "step").toStdString()},
+                         {"text", "plain"},
+                         {"exercise",
+                          {{"question", "which?"},
+                           {"kind", "choice"},
+                           {"choices", {(img + "a").toStdString(), "b"}},
+                           {"answer", 1},
+                           {"explanation", "b"}}}}}}};
+  QTemporaryDir dir;
+  ASSERT_TRUE(dir.isValid());
+  const QString path = dir.filePath("rich.json");
+  {
+    QFile f(path);
+    ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+    f.write(QByteArray::fromStdString(j.dump()));
+  }
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  QString err;
+  ASSERT_TRUE(w->lesson()->openNameOrFile(path, 0, &err)) << err.toStdString();
+  auto* pane = w->findChild<LessonPane*>("lesson_pane");
+  ASSERT_NE(pane, nullptr);
+  auto* title = pane->findChild<QLabel*>("lesson_title");
+  ASSERT_NE(title, nullptr);
+  EXPECT_EQ(title->textFormat(), Qt::PlainText);
+  EXPECT_TRUE(title->text().contains(img));
+  int choiceLabels = 0;
+  for (QLabel* l : pane->findChildren<QLabel*>())
+    if (l->text().startsWith(img)) {
+      EXPECT_EQ(l->textFormat(), Qt::PlainText) << l->text().toStdString();
+      ++choiceLabels;
+    }
+  EXPECT_GE(choiceLabels, 1);
+  // The presentation caption escapes them inside its rich text.
+  EXPECT_TRUE(w->lesson()->caption().contains("&lt;img")) << w->lesson()->caption().toStdString();
+  EXPECT_FALSE(w->lesson()->caption().contains(img));
 }
 
 }  // namespace

@@ -110,7 +110,9 @@ void ExerciseCover::setExercise(const lesson::Exercise& e, double scale, bool co
     number_->setMaximumWidth(14 * em);
     nr->addStretch(1);
     nr->addWidget(number_);
-    nr->addWidget(new QLabel(q(e.unit)));
+    auto* unit = new QLabel(q(e.unit));
+    unit->setTextFormat(Qt::PlainText);
+    nr->addWidget(unit);
     nr->addStretch(1);
     box->addLayout(nr);
     connect(number_, &QLineEdit::returnPressed, check_, &QPushButton::click);

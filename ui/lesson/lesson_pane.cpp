@@ -46,6 +46,7 @@ QWidget* makeChoiceRow(const QString& text, int index, QButtonGroup* group,
   rb->setObjectName(objectName);
   rb->setAccessibleName(text);
   auto* label = new QLabel(text, row);
+  label->setTextFormat(Qt::PlainText);  // a lesson file's string: never rich text (no <img>)
   label->setWordWrap(true);
   label->setBuddy(rb);
   new ChoiceTextClick(label, rb);
@@ -97,6 +98,7 @@ LessonPane::LessonPane(QWidget* parent) : QWidget(parent) {
   number_->setObjectName("lesson_number");
   number_->setPlaceholderText(tr("your estimate"));
   unit_ = new QLabel;
+  unit_->setTextFormat(Qt::PlainText);
   nr->addWidget(number_, 1);
   nr->addWidget(unit_);
   ex->addWidget(numberRow_);
@@ -147,6 +149,7 @@ LessonPane::LessonPane(QWidget* parent) : QWidget(parent) {
 
 void LessonPane::showStep(const lesson::Lesson& l, int index) {
   const lesson::Step& s = l.steps.at(static_cast<size_t>(index));
+  title_->setTextFormat(Qt::PlainText);  // the lesson's title: a plain string of the file
   title_->setText(q(l.title));
   stepLabel_->setText(tr("Step %1 of %2: <b>%3</b>")
                           .arg(index + 1)

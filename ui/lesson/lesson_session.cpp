@@ -276,10 +276,10 @@ void LessonSession::syncPresentation() {
 QString LessonSession::caption() const {
   const lesson::Step& s = lesson_->steps[static_cast<size_t>(step_)];
   const QString c = tr("%1 — step %2 of %3: %4")
-                        .arg(q(lesson_->title))
+                        .arg(q(lesson_->title).toHtmlEscaped())
                         .arg(step_ + 1)
                         .arg(stepCount())
-                        .arg(q(s.title));
+                        .arg(q(s.title).toHtmlEscaped());
   if (verdict_.isEmpty()) return c;
   // Answered in presentation mode: the verdict under the title (the pane is hidden).
   const double pt = QApplication::font().pointSizeF() * w_->presentation()->scale();

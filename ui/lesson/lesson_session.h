@@ -86,6 +86,9 @@ class LessonSession : public QObject {
   /// The plots drawn with x and y equally scaled: a view's two ranges are both kept in sight.
   static bool equalAxes(const QString& plotId);
 
+  /// The presentation caption of the current step (rich text; the file's strings escaped).
+  QString caption() const;
+
  signals:
   void stepChanged(int step);
   void checksFinished();
@@ -98,7 +101,6 @@ class LessonSession : public QObject {
   void arrangePlots(const lesson::Step& s);
   void applyViews();
   bool applyView(PlotPanel* p);
-  QString caption() const;
   void updateShortcuts();
   void clearAnnotations();
   void addAnnotations(const lesson::Step& s);

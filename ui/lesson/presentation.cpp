@@ -250,6 +250,9 @@ void PresentationMode::enter() {
   captionLabel_ = new QLabel(caption_);
   captionLabel_->setObjectName("presentation_caption");
   captionLabel_->setWordWrap(true);
+  // Rich text always: the lesson session escapes the file's strings in it (an <img> in a
+  // title must not load a file), and adds the verdict's markup.
+  captionLabel_->setTextFormat(Qt::RichText);
   captionLabel_->setVisible(!caption_.isEmpty());
   box->addWidget(captionLabel_);
   splitter_ = new QSplitter;

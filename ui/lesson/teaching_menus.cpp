@@ -14,12 +14,23 @@
 #include "ui/main_window.h"
 
 namespace fivebar::ui {
+namespace {
+
+/// A refusal quotes the lesson file's text: shown as plain text, never as rich text (an
+/// `<img src=...>` in a bad value must not make Qt load a file).
+void plainWarning(QWidget* parent, const QString& title, const QString& text) {
+  QMessageBox box(QMessageBox::Warning, title, text, QMessageBox::Ok, parent);
+  box.setTextFormat(Qt::PlainText);
+  box.exec();
+}
+
+}  // namespace
 
 void MainWindow::addTeachingMenus(QMenu* file, QMenu* view, QMenu* help) {
   lesson_ = new LessonSession(this);
   presentation_ = new PresentationMode(this);
 
-  auto* openLesson = new QAction(tr("Open &Lesson…"), this);
+  auto* openLesson = new QAction(tr("Open &lesson…"), this);
   openLesson->setObjectName("open_lesson");
   openLesson->setToolTip(tr("Open a lesson file (docs/lessons.md)"));
   connect(openLesson, &QAction::triggered, this, [this] {
@@ -28,7 +39,7 @@ void MainWindow::addTeachingMenus(QMenu* file, QMenu* view, QMenu* help) {
     if (path.isEmpty()) return;
     QString err;
     if (!lesson_->openNameOrFile(path, 0, &err))
-      QMessageBox::warning(this, tr("Cannot open %1").arg(QFileInfo(path).fileName()), err);
+      plainWarning(this, tr("Cannot open %1").arg(QFileInfo(path).fileName()), err);
   });
   file->insertAction(quitAct_, openLesson);
   file->insertSeparator(quitAct_);
@@ -82,7 +93,7 @@ void MainWindow::addTeachingMenus(QMenu* file, QMenu* view, QMenu* help) {
       connect(a, &QAction::triggered, this, [this, id] {
         QString err;
         if (!lesson_->openNameOrFile(id, 0, &err))
-          QMessageBox::warning(this, tr("Cannot open the lesson %1").arg(id), err);
+          plainWarning(this, tr("Cannot open the lesson %1").arg(id), err);
       });
     }
   } catch (const std::exception& e) {  // a built-in lesson that does not parse: said, not hidden
