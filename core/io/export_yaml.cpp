@@ -297,6 +297,11 @@ void emitMap(const json& obj, int indent, const std::string& path, std::ostrings
 constexpr size_t kMaxDepth = 64;
 /// Longest scalar (key or value): the longest the export writes is a mass's name.
 constexpr size_t kMaxScalar = 4096;
+/// A key is a parameter's name (the longest is under 40 bytes), and a parameter's path a few of
+/// them: longer ones are refused before they are carried into a refusal's field name (a fuzzed
+/// 2 000-byte key made an unbounded message).
+constexpr size_t kMaxKey = 128;
+constexpr size_t kMaxPath = 512;
 
 /// Flow collections ([...] and {...}) are refused deeper than kMaxDepth before yaml-cpp sees
 /// the text: its scanner tokenizes a whole flow collection before the first event reaches the
@@ -551,10 +556,14 @@ class TreeBuilder final : public YAML::EventHandler {
   void readKey(const YAML::Mark& m, const std::string& key) {
     Frame& f = stack_.back();
     const std::string path = f.path.empty() ? key : f.path + "." + key;
-    if (key.size() > kMaxScalar)
-      throw ParamError(level() < 3 ? lineField(m.line + 1) : f.path + ".(a key)",
-                       "a key of at most " + std::to_string(kMaxScalar) + " bytes",
+    if (key.size() > kMaxKey)
+      throw ParamError(level() < 3 ? lineField(m.line + 1) : shortText(f.path) + ".(a key)",
+                       "a key of at most " + std::to_string(kMaxKey) + " bytes",
                        std::to_string(key.size()) + " bytes, starting " + shown(key), lineOf(m));
+    if (path.size() > kMaxPath)
+      throw ParamError(shortText(path),
+                       "a parameter path of at most " + std::to_string(kMaxPath) + " bytes",
+                       std::to_string(path.size()) + " bytes", lineOf(m));
     if (level() == 1 && !f.value.empty())
       throw ParamError(lineField(m.line + 1),
                        "nothing after the node's ros__parameters (one node per file)",

@@ -307,6 +307,13 @@ TEST(YamlImport, AHugeValueIsNotEchoed) {
   const ParamError k = importError(file("    anti_windup:\n      " + big + ": 1\n"));
   EXPECT_LT(std::string(k.what()).size(), 300u);
   EXPECT_LT(k.field().size(), 100u);
+  // A long quoted key (yaml-cpp's limit is for implicit ones), as the fuzzer wrote one: refused
+  // as a key, not carried into the field name of a later refusal (a 2 000-byte message).
+  for (const std::string& key : {std::string(200, 'k'), std::string(1000, 'k')}) {
+    const ParamError q = importError(file("    anti_windup:\n      \"" + key + "\":\n"));
+    EXPECT_TRUE(contains(q.bound(), "a key of at most 128 bytes")) << q.bound();
+    EXPECT_LT(std::string(q.what()).size(), 300u) << q.what();
+  }
 }
 
 // A type or bound error found after parsing names the line the field is written on, also for
