@@ -34,6 +34,11 @@ foreach(area model params control analysis sim io link)
 endforeach()
 if(NOT FIVEBAR_CORE_ONLY)
   fivebar_area_test(ui fivebar_ui Qt6::Test)
+  # The screenshot test runs the built studio as a user would (--screenshot --size).
+  if(TARGET test_ui AND TARGET fivebar-studio)
+    target_compile_definitions(test_ui PRIVATE FIVEBAR_STUDIO="$<TARGET_FILE:fivebar-studio>")
+    add_dependencies(test_ui fivebar-studio)
+  endif()
 endif()
 # The studio's link panel against real fivebar-controller processes (QProcess, loopback).
 if(NOT FIVEBAR_CORE_ONLY AND TARGET fivebar-controller AND TARGET fivebar-studio AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/studio_link)

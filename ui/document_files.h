@@ -5,6 +5,7 @@
 // kept in QSettings.
 
 #include <QObject>
+#include <QSize>
 #include <QString>
 #include <QStringList>
 #include <functional>
@@ -38,6 +39,9 @@ struct StudioOptions {
   bool offerRestore = true;  ///< offer the autosaves of instances that died
   bool confirmClose = true;  ///< ask before discarding unsaved changes
   QString autosaveDir;       ///< empty: QStandardPaths::AppDataLocation
+  /// The window's size before it is first shown (empty: 1600x960). The default layout is built
+  /// for its width, so that the window is shown at exactly this size (`--size`).
+  QSize initialSize;
   /// Decides about the orphaned autosaves (empty: the restore dialog).
   RestoreChooser chooseRestore;
   /// Tells the user about an autosave that could not be read and was kept aside (empty: a

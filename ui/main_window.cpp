@@ -94,7 +94,9 @@ MainWindow::MainWindow(StudioOptions options, QWidget* parent)
                 panel_->showRunError(fields[i], tr("the controller: %1").arg(messages.value(i)));
           });
 
-  resize(1600, 960);
+  // The default layout is built once, for the width the window is shown at: a layout built for
+  // a wider window would keep its least width (1336 px for two columns) as the window's.
+  resize(options_.initialSize.isValid() ? options_.initialSize : QSize(1600, 960));
   if (options_.useSettings)
     restoreSettings();
   else

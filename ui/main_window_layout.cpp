@@ -56,7 +56,8 @@ int widthClass(int w) {
 // minimums are for legibility only, so that a 1024 px window still fits.
 constexpr int kComparisonWidth = 480;
 constexpr int kMetricsWidth = 340;
-constexpr int kSmallPanelWidth = 220;  // the least width of the panels (they scroll)
+constexpr int kComparisonHeight = 330;  // the Fig. 14 dock's preferred height
+constexpr int kSmallPanelWidth = 220;   // the least width of the panels (they scroll)
 
 }  // namespace
 
@@ -179,9 +180,13 @@ void MainWindow::resizeEvent(QResizeEvent* event) {
 
 void MainWindow::applyDefaultLayout() {
   applyingLayout_ = true;
+  // Docked first: a dock removed from the layout cannot be docked again (QDockWidget keeps
+  // floating when it has no dock area), which left a floated dock floating.
+  for (QDockWidget* d : docks_) d->setFloating(false);
+  for (QDockWidget* d : {paramsDock_, historyDock_, linkDock_, sweepDock_, metricsDock_})
+    d->setFloating(false);
   for (QDockWidget* d : docks_) {
     removeDockWidget(d);
-    d->setFloating(false);
     d->show();
   }
   removeDockWidget(paramsDock_);
@@ -206,9 +211,10 @@ void MainWindow::applyDefaultLayout() {
   const int w = width();
   addDockWidget(Qt::BottomDockWidgetArea, cmp);
   addDockWidget(Qt::RightDockWidgetArea, act);
-  // The panel's preferred width (its rows unsqueezed), at most a quarter of a narrow window.
+  // The panel's preferred width (its rows unsqueezed), at most 30 % of a narrow window (a
+  // quarter clipped its combo boxes at 1280 px).
   const int panelW =
-      std::clamp(panel_->sizeHint().width() + 16, 300, std::max(300, std::min(400, w / 4)));
+      std::clamp(panel_->sizeHint().width() + 16, 300, std::max(300, std::min(400, w * 3 / 10)));
   const bool twoColumns = widthClass(w) == 1;
   if (twoColumns) {
     // Two columns of plots right of the workspace.
@@ -237,7 +243,6 @@ void MainWindow::applyDefaultLayout() {
   // panel a tab of the same area.
   for (QDockWidget* d : {sweepDock_, metricsDock_}) {
     removeDockWidget(d);
-    d->setFloating(false);
     d->show();
   }
   if (twoColumns)
@@ -248,7 +253,11 @@ void MainWindow::applyDefaultLayout() {
   cmp->raise();
   if (twoColumns)
     resizeDocks({cmp, metricsDock_}, {kComparisonWidth, kMetricsWidth}, Qt::Horizontal);
-  resizeDocks({cmp}, {static_cast<int>(height() * 0.30)}, Qt::Vertical);
+  // The bars need about kComparisonHeight (their legend, rotated labels and caption): a low
+  // window gives them up to 42 % of its height (at 800 px 30 % left 40 px for the bars).
+  const int h = height();
+  resizeDocks({cmp}, {std::max(h * 30 / 100, std::min(h * 42 / 100, kComparisonHeight))},
+              Qt::Vertical);
   layoutClass_ = widthClass(w);
   layoutCustomised_ = false;
   applyingLayout_ = false;

@@ -1,5 +1,9 @@
 #include "ui/studio_app.h"
 
+#if __has_include(<malloc.h>)
+#include <malloc.h>
+#endif
+
 #include <QApplication>
 #include <QBuffer>
 #include <QCommandLineParser>
@@ -59,6 +63,16 @@ bool savePng(const QPixmap& pm, const QString& path, QString* error) {
 }  // namespace
 
 void initStudioApplication() {
+#ifdef M_MMAP_THRESHOLD  // glibc
+  // Each study allocates its traces anew (4 modes x ~3 MB for the paper's scenario) on the
+  // worker threads and frees the previous ones: by glibc's defaults, blocks that large are
+  // mapped and unmapped (or trimmed off the heap) each time, and every page is faulted in
+  // again at the next study (~12 % of a run's CPU). Kept in the heap instead, up to sizes no
+  // study reaches; what the studio holds stays bounded by its largest study (the long runs are
+  // decimated as they run, ui/model/trace_decimator.h).
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   initStudioResources();
   QCoreApplication::setOrganizationName("FIVEBAR");
   QCoreApplication::setOrganizationDomain("fivebar.example");
@@ -421,9 +435,8 @@ int runStudio(int argc, char** argv) {
     o.autosave = false;
     o.offerRestore = false;
     o.confirmClose = false;
+    o.initialSize = sz;  // the default layout built for this width
     MainWindow w(o);
-    w.resize(sz);
-    w.applyDefaultLayout();
     if (!files.isEmpty()) {
       QString err;
       if (!w.openFile(files.front(), &err)) {
@@ -434,7 +447,10 @@ int runStudio(int argc, char** argv) {
     w.show();
     QString err;
     if (!startTeaching(w)) return finish(w, 2);
-    w.resize(sz);  // the lesson pane must not have widened the window
+    w.resize(sz);        // the lesson pane must not have widened the window
+    if (w.size() != sz)  // e.g. the layout's least size won: said, not hidden
+      std::fprintf(stderr, "fivebar-studio: --size %dx%d: the window is %dx%d\n", sz.width(),
+                   sz.height(), w.width(), w.height());
     if (!connectLink(w)) return finish(w, 2);
     if (cli.isSet(controllerRun)) {
       if (!cli.isSet(connectTo)) {
@@ -459,14 +475,14 @@ int runStudio(int argc, char** argv) {
         return finish(w, 1);
       }
       std::printf("wrote %s (%dx%d, real time at t = %g s)\n", qPrintable(cli.value(shot)),
-                  sz.width(), sz.height(), t);
+                  w.width(), w.height(), t);
       return 0;
     }
     if (!renderScreenshot(w, cli.value(shot), 60000, &err)) {
       std::fprintf(stderr, "fivebar-studio: screenshot failed: %s\n", qPrintable(err));
       return finish(w, 1);
     }
-    std::printf("wrote %s (%dx%d)\n", qPrintable(cli.value(shot)), sz.width(), sz.height());
+    std::printf("wrote %s (%dx%d)\n", qPrintable(cli.value(shot)), w.width(), w.height());
     return finish(w, 0);
   }
 

@@ -154,7 +154,8 @@ if [ "$has_studio" = ON ]; then
   check "fivebar-studio --screenshot s.png --size 800x600" \
     run_in "$tmp/shot.log" "$bin/fivebar-studio" --screenshot "$tmp/cwd/s.png" --size 800x600
   # The window is rendered at least at its minimum size, which can exceed the asked 800x600 (the
-  # studio's docks need 2249x734 today): a PNG of any size is accepted, and its size shown.
+  # one-column layout needs 957 px today; the studio says so on stderr): a PNG of any size is
+  # accepted, and its size shown.
   size=$(od -An -tu4 --endian=big -j16 -N8 "$tmp/cwd/s.png" 2>/dev/null | tr -s ' ' | sed 's/^ //')
   check "the screenshot is a non-empty PNG (${size/ /x})" \
     is_png "$tmp/cwd/s.png" "${size%% *}" "${size##* }"

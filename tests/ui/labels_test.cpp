@@ -40,6 +40,52 @@ TEST(Labels, ComparisonTicksHaveNoExponentForQCustomPlotToSplit) {
   }
 }
 
+TEST(Labels, TheValuesAboveTheFigure14BarsAreNotClipped) {
+  // 1.34 (AWCA's end-point overshoot) above the tallest bar was cut by the axis rect's top: the
+  // head room was 30 % of the range, too little on a low plot.
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  QCustomPlot* p = w->comparisonPlot()->plot();
+  for (const int height : {330, 240}) {
+    p->resize(460, height);
+    p->replot();
+    p->replot();  // the second fits to the laid-out axis rect
+    const QRect r = p->axisRect()->rect();
+    int values = 0;
+    for (int i = 0; i < p->itemCount(); ++i) {
+      auto* t = qobject_cast<QCPItemText*>(p->item(i));
+      if (!t || t->rotation() != -90) continue;
+      ++values;
+      const double top = t->position->pixelPosition().y() - t->padding().left() -
+                         QFontMetrics(t->font()).horizontalAdvance(t->text());
+      EXPECT_GE(top, r.top() - 1) << height << ": " << t->text().toStdString();
+    }
+    EXPECT_GT(values, 10);
+  }
+}
+
+TEST(Labels, TheActuationValueLabelsFitTheirRects) {
+  // "u_x, v_x [m/s²]" written upwards ran into the lower rect's "u_y, v_y [m/s²]" at 1920x1080
+  // (two rects of about 70 px): a low rect gets "x [m/s²]".
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  QCustomPlot* p = w->plot("actuation")->plot();
+  for (const int height : {300, 700}) {
+    p->resize(320, height);
+    p->replot();
+    p->replot();  // the second sees the laid-out rects
+    for (QCPAxisRect* r : p->axisRects()) {
+      QCPAxis* a = r->axis(QCPAxis::atLeft);
+      EXPECT_LE(QFontMetrics(a->labelFont()).horizontalAdvance(a->label()), r->height())
+          << height << ": " << a->label().toStdString();
+      EXPECT_TRUE(a->label().endsWith("[m/s²]")) << "the unit stays for the cursor";
+      if (height == 700) {
+        EXPECT_TRUE(a->label().startsWith("u_")) << "room for the full one";
+      }
+    }
+  }
+}
+
 TEST(Labels, NyquistCaptionWrapsAndTheReachedLabelStaysInside) {
   TestWindow w;
   ASSERT_TRUE(w.waitCurrent());
@@ -74,6 +120,34 @@ TEST(Labels, NyquistCaptionWrapsAndTheReachedLabelStaysInside) {
       EXPECT_LE(left + tw, r.right() + 1) << width << ": " << t->text().toStdString();
     }
   }
+}
+
+TEST(Labels, TheVerdictsNameEachModeOnce) {
+  // The studio's analysis appended its modes to the core's default ones: linear, AWCS and AWCA
+  // were analyzed twice, and listed twice in the caption and the status bar.
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  const analysis::AnalysisResult* a = w->nyquistPlot()->analysis();
+  ASSERT_NE(a, nullptr);
+  size_t continuous = 0;
+  for (const auto& v : a->verdicts) continuous += v.sampled ? 0 : 1;
+  EXPECT_EQ(continuous, 2 * w->selectedModes().size()) << "one per mode and view";
+  QCPTextElement* caption = nullptr;
+  QCustomPlot* p = w->nyquistPlot()->plot();
+  for (int i = 0; i < p->plotLayout()->elementCount(); ++i)
+    if (auto* t = qobject_cast<QCPTextElement*>(p->plotLayout()->elementAt(i)))
+      if (t->text().startsWith("Harmonic balance")) caption = t;
+  ASSERT_NE(caption, nullptr);
+  // "velocity: no limit cycle (linear, AWCS, ...)": no name twice within the parentheses.
+  const QString text = QString(caption->text()).replace(QRegularExpression("\\n +"), " ");
+  for (const QString& line : text.split('\n')) {
+    const auto m = QRegularExpression(R"(\(([^()]*)\)$)").match(line);
+    if (!m.hasMatch()) continue;
+    const QStringList names = m.captured(1).split(", ");
+    EXPECT_EQ(QSet<QString>(names.begin(), names.end()).size(), names.size()) << line.toStdString();
+  }
+  // "HB AWCA: no limit cycle (margin 0.25 / 0.25)": one margin per view.
+  EXPECT_LE(w->statusVerdict().count(" / "), 1) << w->statusVerdict().toStdString();
 }
 
 TEST(Labels, AutoFitIncludesADivergedLane) {

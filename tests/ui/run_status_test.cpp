@@ -108,5 +108,31 @@ TEST(Divergence, StatusBarAndLegendsSayWhyEveryModeStopped) {
   }
 }
 
+TEST(RunStatus, AMessageTooLongForTheStatusBarEndsWithAnEllipsis) {
+  // The paper's set: "saturated diverged at t = … — error grew: the loop is unstable (…)",
+  // cut mid-word at 1280 px before.
+  TestWindow w;
+  ASSERT_TRUE(w.waitCurrent());
+  auto* label = w->findChild<QLabel*>("status_message");
+  ASSERT_NE(label, nullptr);
+  for (const int width : {1920, 1024}) {
+    for (int i = 0; i < 2; ++i) {  // the first stops at the two columns' least width
+      w->resize(width, 700);
+      waitFor([] { return false; }, 100);
+    }
+    const QString shown = label->text();
+    EXPECT_LE(label->fontMetrics().horizontalAdvance(shown), label->contentsRect().width())
+        << width << ": " << shown.toStdString();
+    if (label->fontMetrics().horizontalAdvance(w->runMessage()) > label->contentsRect().width())
+      EXPECT_TRUE(shown.endsWith(QChar(0x2026))) << width << ": " << shown.toStdString();
+    else
+      EXPECT_EQ(shown, w->runMessage()) << width;
+    EXPECT_TRUE(label->toolTip().startsWith(w->runMessage())) << "the whole message";
+  }
+  EXPECT_TRUE(label->text().endsWith(QChar(0x2026)))
+      << "1024 px is too narrow for it: " << label->text().toStdString() << " in "
+      << label->contentsRect().width() << " of " << w->width();
+}
+
 }  // namespace
 }  // namespace fivebar::ui::test

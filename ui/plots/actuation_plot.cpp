@@ -10,6 +10,7 @@ namespace fivebar::ui {
 ActuationPlot::ActuationPlot(QWidget* parent)
     : TimeSeriesPlot("actuation", tr("Actuating variables u, v (Fig. 11)"),
                      {tr("u_x, v_x [m/s²]"), tr("u_y, v_y [m/s²]")}, parent) {
+  setShortValueLabels({tr("x [m/s²]"), tr("y [m/s²]")});
   signals_ = new QComboBox(this);
   signals_->addItem(tr("v of all, u of focus mode"), static_cast<int>(Signals::FocusU));
   signals_->addItem(tr("v (out of the saturation)"), static_cast<int>(Signals::AllV));

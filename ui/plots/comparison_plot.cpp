@@ -53,6 +53,7 @@ namespace {
 // which the names are slanted.
 constexpr double kValuesWidth = 66;
 constexpr double kSlantWidth = 58;
+constexpr int kValuePt = 7;  // the values on the bars
 
 // Display value and unit of a metric (metrics are SI; the tables use the units of metricUnit:
 // mm for the distances, d_max, d_lat_max and overshoot, and mm² for the area).
@@ -89,6 +90,11 @@ ComparisonPlot::ComparisonPlot(QWidget* parent)
     rebuild();
     fitAll();
     redraw();
+  });
+  // The room for the values above the bars is in pixels: fitted again before each replot
+  // (with the axis rect of the last one) until the user zooms or pans.
+  connect(p, &QCustomPlot::beforeReplot, this, [this] {
+    if (autoFitting()) fitAll();
   });
 }
 
@@ -178,7 +184,7 @@ void ComparisonPlot::rebuild() {
 
   const int drawn = static_cast<int>(nl);
   width_ = drawn > 0 ? 0.8 / drawn : 0.8;
-  const QFont valueFont(font().family(), 7);
+  const QFont valueFont(font().family(), kValuePt);
   for (size_t l = 0; l < nl; ++l) {
     const PlotLane& pl = scene_.lanes[l];
     auto* bars = new QCPBars(p->xAxis, p->yAxis);
@@ -288,7 +294,13 @@ void ComparisonPlot::fitAll() {
     for (double v : lane)
       if (std::isfinite(v)) top = std::max(top, std::min(v, kCap));
   p->xAxis->setRange(-0.6, static_cast<double>(metricNames().size()) - 0.4);
-  p->yAxis->setRange(0, top * 1.3);
+  // Room above the tallest bar for its value, written upwards (30 % of a low plot clipped it).
+  const double h = p->axisRect()->height();
+  const double label =
+      QFontMetrics(QFont(font().family(), kValuePt)).horizontalAdvance(QStringLiteral("0.000")) + 6;
+  double upper = top * 1.3;
+  if (h > 2 * label) upper = std::max(upper, top * h / (h - label));
+  p->yAxis->setRange(0, upper);
 }
 
 QString ComparisonPlot::cursorText(double x, double y) const {

@@ -12,6 +12,10 @@ namespace fivebar::ui {
 namespace {
 
 constexpr double kClip = 1e3;  // locus points farther out are not drawn
+// Point sizes at scale 1: the caption (the verdicts), the u^/u_max ticks on -1/N and the
+// label of the amplitude reached.
+constexpr int kCaptionPt = 8, kDfTickPt = 7, kReachedPt = 7;
+constexpr double kMaxGrow = 1.6;  // the most the texts grow
 
 QString modeName(AwMode m) {
   return modeLabel(m);
@@ -29,7 +33,7 @@ NyquistPlot::NyquistPlot(QWidget* parent)
   p->xAxis->setLabel(tr("Re [–]"));
   p->yAxis->setLabel(tr("Im [–]"));
   setEqualAxes(p->axisRect());
-  caption_ = new QCPTextElement(p, QString(), QFont(font().family(), 8));
+  caption_ = new QCPTextElement(p, QString(), QFont(font().family(), kCaptionPt));
   caption_->setTextFlags(Qt::AlignLeft | Qt::AlignVCenter);
   caption_->setTextColor(QColor(0x30, 0x30, 0x30));
   caption_->setMargins(QMargins(8, 2, 8, 2));
@@ -164,7 +168,8 @@ void NyquistPlot::rebuild() {
     auto* label = new QCPItemText(p);
     label->position->setCoords(x, -0.06);
     label->setPositionAlignment(Qt::AlignTop | Qt::AlignHCenter);
-    label->setFont(QFont(font().family(), 7));
+    label->setFont(QFont(font().family(), kDfTickPt));
+    label->setProperty("dfTick", true);  // layoutTexts() scales its font
     label->setColor(QColor(0x30, 0x30, 0x30));
     label->setText(QString::number(r));
     label->setClipToAxisRect(true);
@@ -284,7 +289,7 @@ void NyquistPlot::updateMarkers() {
       label->position->setCoords(x, 0.09);
       label->setPositionAlignment(Qt::AlignBottom | Qt::AlignHCenter);
       label->setProperty("x", x);  // layoutTexts() keeps it inside the axis rect
-      label->setFont(QFont(font().family(), 7, QFont::Bold));
+      label->setFont(QFont(font().family(), kReachedPt, QFont::Bold));
       label->setColor(scene_.lanes[l].color.darker(130));
       label->setText(a <= 1.0 ? tr("%1: not saturated").arg(scene_.lanes[l].label)
                               : tr("%1: û = %2 uₘₐₓ").arg(scene_.lanes[l].label).arg(a, 0, 'f', 2));
@@ -295,10 +300,13 @@ void NyquistPlot::updateMarkers() {
 
 void NyquistPlot::layoutTexts() {
   QCustomPlot* p = plot();
-  const double grow = std::clamp(p->height() / 420.0, 1.0, 1.8);
-  QFont cf = caption_->font();
-  cf.setPointSizeF(8 * grow);
-  caption_->setFont(cf);
+  // Every text grows with the plot (a floated, enlarged Nyquist), by its smaller side: a wide,
+  // low plot keeps its fonts.
+  const double grow = std::clamp(std::min(p->height() / 420.0, p->width() / 560.0), 1.0, kMaxGrow);
+  setFontScale(grow);
+  const auto scaled = [grow](const QFont& f, int pt) { return withPointSize(f, pt * grow); };
+  const QFont cf = scaled(caption_->font(), kCaptionPt);
+  if (cf != caption_->font()) caption_->setFont(cf);
   // Wrapped at spaces to the plot's width (continuation lines indented).
   const QFontMetrics fm(cf);
   const int maxW = std::max(120, p->width() - 24);
@@ -321,9 +329,9 @@ void NyquistPlot::layoutTexts() {
   const QRect r = p->axisRect()->rect();
   for (int i = 0; i < p->itemCount(); ++i) {
     auto* t = qobject_cast<QCPItemText*>(p->item(i));
+    if (t && t->property("dfTick").toBool()) t->setFont(scaled(t->font(), kDfTickPt));
     if (!t || !t->property("reached").toBool() || !t->property("x").isValid()) continue;
-    QFont f = t->font();
-    f.setPointSizeF(7 * grow);
+    const QFont f = scaled(t->font(), kReachedPt);
     t->setFont(f);
     const double x = t->property("x").toDouble();
     const double px = p->xAxis->coordToPixel(x);

@@ -49,8 +49,9 @@ class NyquistPlot : public PlotPanel {
  private:
   void rebuild();
   void updateMarkers();
-  /// Before each replot: the caption wrapped to the plot's width, the fonts grown with the
-  /// plot (a floated, enlarged Nyquist), the reached-amplitude label kept inside the axis rect.
+  /// Before each replot: every font grown with the plot (a floated, enlarged Nyquist: tick
+  /// labels, axis labels, legend, the -1/N ticks, the caption; up to 1.6 times), the caption
+  /// wrapped to the plot's width, the reached-amplitude label kept inside the axis rect.
   void layoutTexts();
   QString captionRaw_;  // the caption before wrapping
 

@@ -15,6 +15,7 @@
 #include <QToolButton>
 #include <QVBoxLayout>
 #include <algorithm>
+#include <functional>
 
 #include "ui/atomic_save.h"
 #include "ui/lesson/theory.h"
@@ -34,6 +35,19 @@ QString formatValue(double v) {
   if (a != 0 && (a < 1e-3 || a >= 1e5)) return QString::number(v, 'e', 3);
   return QString::number(v, 'f', a < 1 ? 4 : (a < 100 ? 3 : 1));
 }
+
+/// The plot widget, telling when a paint has put its buffers on the screen.
+class PaintedPlot : public QCustomPlot {
+ public:
+  using QCustomPlot::QCustomPlot;
+  std::function<void()> painted;
+
+ protected:
+  void paintEvent(QPaintEvent* event) override {
+    QCustomPlot::paintEvent(event);
+    if (painted) painted();
+  }
+};
 
 }  // namespace
 
@@ -89,12 +103,23 @@ PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
   header_->addWidget(theory);
   box->addLayout(header_);
 
-  plot_ = new QCustomPlot(this);
+  auto* painted = new PaintedPlot(this);
+  painted->painted = [this] {
+    if (!awaitingPaint_) return;
+    awaitingPaint_ = false;
+    ++drawn_;
+    emit drawnOnScreen();
+  };
+  plot_ = painted;
   plot_->setObjectName("customplot_" + id_);
   plot_->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom | QCP::iSelectLegend);
   plot_->setNoAntialiasingOnDrag(true);
   plot_->setAntialiasedElements(QCP::aePlottables | QCP::aeItems | QCP::aeLegendItems);
   plot_->setPlottingHint(QCP::phCacheLabels, true);
+  // A replot schedules the widget's paint (update) instead of painting at once (QCustomPlot's
+  // default): the plots replotted in one pass of the event loop reach the screen in one paint
+  // and one flush of the window, not one each.
+  plot_->setPlottingHint(QCP::phImmediateRefresh, false);
   plot_->setMinimumSize(220, 120);
   // The plot paints every pixel itself: no background to paint beneath it at each replot.
   plot_->setAttribute(Qt::WA_OpaquePaintEvent);
@@ -102,7 +127,7 @@ PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
 
   styleAxisRect(plot_->axisRect());
   plot_->legend->setVisible(true);
-  plot_->legend->setFont(QFont(font().family(), 8));
+  plot_->legend->setFont(QFont(font().family(), kLegendPt));
   plot_->legend->setBrush(QColor(255, 255, 255, 225));
   plot_->legend->setBorderPen(QPen(QColor(190, 190, 190)));
   plot_->legend->setRowSpacing(0);
@@ -117,6 +142,7 @@ PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
     fitAll();
     redraw();
   });
+  connect(plot_, &QCustomPlot::beforeReplot, this, [this] { awaitingPaint_ = true; });
   connect(plot_, &QCustomPlot::afterReplot, this, [this] { ++replots_; });
   connect(plot_, &QCustomPlot::afterLayout, this, [this] {
     if (!equalRect_) return;
@@ -141,8 +167,8 @@ PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
 PlotPanel::~PlotPanel() = default;
 
 void PlotPanel::styleAxisRect(QCPAxisRect* rect) const {
-  const QFont tickFont(font().family(), 8);
-  const QFont labelFont(font().family(), 9);
+  const QFont tickFont(font().family(), kTickLabelPt);
+  const QFont labelFont(font().family(), kAxisLabelPt);
   for (QCPAxis* a : rect->axes()) {
     a->setTickLabelFont(tickFont);
     a->setLabelFont(labelFont);
@@ -157,6 +183,20 @@ void PlotPanel::styleAxisRect(QCPAxisRect* rect) const {
   }
   rect->setRangeDrag(Qt::Horizontal | Qt::Vertical);
   rect->setRangeZoom(Qt::Horizontal | Qt::Vertical);
+}
+
+bool PlotPanel::setFontScale(double scale) {
+  const auto scaled = [scale](const QFont& f, int pt) { return withPointSize(f, pt * scale); };
+  if (std::abs(plot_->legend->font().pointSizeF() - kLegendPt * scale) < 0.01) return false;
+  for (QCPAxisRect* rect : plot_->axisRects())
+    for (QCPAxis* a : rect->axes()) {
+      a->setTickLabelFont(scaled(a->tickLabelFont(), kTickLabelPt));
+      a->setLabelFont(scaled(a->labelFont(), kAxisLabelPt));
+    }
+  plot_->legend->setFont(scaled(plot_->legend->font(), kLegendPt));  // and its entries'
+  legendDirty_ = true;
+  updateLegendWrap();
+  return true;
 }
 
 QPen PlotPanel::lanePen(int lane, double width) const {

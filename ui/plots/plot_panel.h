@@ -5,6 +5,7 @@
 // Plots only draw what they are given (PlotScene, trace rows); they compute nothing of the
 // control problem. qcustomplot.h is included only by the .cpp files.
 
+#include <QFont>
 #include <QString>
 #include <QWidget>
 #include <cmath>
@@ -64,6 +65,9 @@ class PlotPanel : public QWidget {
   virtual void redrawFrame() { redraw(); }
   /// Number of replots done so far.
   long replotCount() const { return replots_; }
+  /// Number of replots that reached the screen: the widget painted after the replot drew its
+  /// layers (what the user sees; the redraw benchmarks count these).
+  long drawnCount() const { return drawn_; }
 
   /// Writes the plot to `path`; the format follows the suffix (png, pdf, svg). `size` empty:
   /// the plot's current size. The exported picture carries the plot's title.
@@ -77,6 +81,8 @@ class PlotPanel : public QWidget {
   bool viewHeld() const { return !autoFit_; }
 
  signals:
+  /// A replot reached the screen (drawnCount() counted it): emitted after the paint.
+  void drawnOnScreen();
   /// The mouse is over time t of a time axis (NaN when it left).
   void timeHovered(double t);
 
@@ -94,7 +100,18 @@ class PlotPanel : public QWidget {
   QString axisUnit(QCPAxis* axis) const;
 
   // ---- drawing helpers ----
+  /// The point sizes of the axes' tick labels, their labels and the legend at scale 1.
+  static constexpr int kTickLabelPt = 8, kAxisLabelPt = 9, kLegendPt = 8;
   void styleAxisRect(QCPAxisRect* rect) const;
+  /// Scales the fonts of every axis (tick labels, labels) and of the legend to `scale` times
+  /// their sizes above (a plot enlarged in a floating dock); the legend is wrapped again.
+  /// False when they already had that scale.
+  bool setFontScale(double scale);
+  /// `f` at `pt` points.
+  static QFont withPointSize(QFont f, double pt) {
+    f.setPointSizeF(pt);
+    return f;
+  }
   QCPGraph* addLaneGraph(QCPAxis* key, QCPAxis* value, int lane, const QString& name,
                          Qt::PenStyle style, double width, bool legend = true);
   QPen lanePen(int lane, double width) const;
@@ -143,6 +160,8 @@ class PlotPanel : public QWidget {
   QCPItemText* pointText_ = nullptr;
   std::vector<QCPAbstractItem*> keptItems_;
   long replots_ = 0;
+  long drawn_ = 0;
+  bool awaitingPaint_ = false;  ///< a replot drew the layers; its paint is still to come
   bool legendOnTop_ = false;
   bool legendDirty_ = true;
   int legendWidth_ = -1, legendItems_ = -1;

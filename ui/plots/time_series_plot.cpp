@@ -20,6 +20,18 @@ TimeSeriesPlot::TimeSeriesPlot(QString id, QString title, QStringList valueLabel
   connect(plot(), &QCustomPlot::afterLayout, this, [this] {
     for (const auto& s : series_) s->update();
   });
+  // Before each replot: the short value label where the full one is longer than its rect is
+  // high (with the last layout's heights).
+  connect(plot(), &QCustomPlot::beforeReplot, this, [this] {
+    for (size_t i = 0; i < rects_.size() && static_cast<int>(i) < shortLabels_.size(); ++i) {
+      QCPAxis* a = rects_[i]->axis(QCPAxis::atLeft);
+      const QString& full = valueLabels_[static_cast<int>(i)];
+      const bool fits =
+          QFontMetrics(a->labelFont()).horizontalAdvance(full) <= rects_[i]->height() - 4;
+      const QString& label = fits ? full : shortLabels_[static_cast<int>(i)];
+      if (a->label() != label) a->setLabel(label);
+    }
+  });
 }
 
 TimeSeriesPlot::~TimeSeriesPlot() = default;

@@ -69,6 +69,9 @@ class TimeSeriesPlot : public PlotPanel {
   bool rectShown(int rect) const;
   /// The height of rect `rect` relative to the others (1 by default).
   void setRectStretch(int rect, double factor);
+  /// Value labels for rects too low for the full ones (written upwards, they ran into the next
+  /// rect's): one per rect, with the unit in brackets as the full ones (the cursor reads it).
+  void setShortValueLabels(QStringList labels) { shortLabels_ = std::move(labels); }
 
  private:
   struct RefSignal {
@@ -82,6 +85,7 @@ class TimeSeriesPlot : public PlotPanel {
   int focus() const;
 
   QStringList valueLabels_;
+  QStringList shortLabels_;
   std::vector<Channel> channels_;
   std::vector<RefSignal> refs_;
   std::vector<QCPAxisRect*> rects_;

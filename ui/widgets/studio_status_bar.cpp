@@ -1,5 +1,6 @@
 #include "ui/widgets/studio_status_bar.h"
 
+#include <QEvent>
 #include <QLabel>
 #include <QStatusBar>
 #include <QStringList>
@@ -28,8 +29,12 @@ StudioStatusBar::StudioStatusBar(QStatusBar* bar, const RealtimeRunner* runner)
   messageLabel_ = new QLabel(bar);
   messageLabel_->setObjectName("status_message");
   messageLabel_->setMinimumWidth(200);
+  // It takes the bar's free width whatever its text: a new message repaints the label, it does
+  // not lay out the bar again (which would repaint all of it at every study).
+  messageLabel_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
   messageLabel_->setTextFormat(Qt::PlainText);
   bar->addWidget(messageLabel_, 1);
+  messageLabel_->installEventFilter(this);
   const auto add = [bar](const QString& name, const QString& tip) {
     auto* l = new QLabel(bar);
     l->setObjectName(name);
@@ -53,17 +58,33 @@ StudioStatusBar::StudioStatusBar(QStatusBar* bar, const RealtimeRunner* runner)
 void StudioStatusBar::setRunMessage(const QString& text, bool error) {
   runMessage_ = text;
   runMessageError_ = error;
-  messageLabel_->setText(text);
+  messageText_ = text;
+  showMessageText();
   messageLabel_->setToolTip(text);
-  messageLabel_->setStyleSheet(error ? QStringLiteral("color: #b00000;") : QString());
+  // A style sheet set again polishes the label again: only when the colour changes.
+  const QString sheet = error ? QStringLiteral("color: #b00000;") : QString();
+  if (messageLabel_->styleSheet() != sheet) messageLabel_->setStyleSheet(sheet);
 }
 
 void StudioStatusBar::setRunDetails(const QString& text) {
-  messageLabel_->setToolTip(text);
+  messageLabel_->setToolTip(runMessage_ + QStringLiteral("\n\n") + text);
+}
+
+void StudioStatusBar::showMessageText() {
+  const int room = messageLabel_->contentsRect().width();
+  messageLabel_->setText(
+      room > 0 ? messageLabel_->fontMetrics().elidedText(messageText_, Qt::ElideRight, room)
+               : messageText_);
+}
+
+bool StudioStatusBar::eventFilter(QObject* watched, QEvent* event) {
+  if (watched == messageLabel_ && event->type() == QEvent::Resize) showMessageText();
+  return QObject::eventFilter(watched, event);
 }
 
 void StudioStatusBar::showProgress(const QString& text) {
-  messageLabel_->setText(text);
+  messageText_ = text;
+  showMessageText();
 }
 
 void StudioStatusBar::showVerdict(const analysis::AnalysisResult* a, const QString& error,

@@ -60,11 +60,19 @@ class StudioStatusBar : public QObject {
   /// The real-time run ended: when it ended, or which lanes diverged.
   void showRealtimeFinished();
 
+ protected:
+  /// The message label resized: its text elided again.
+  bool eventFilter(QObject* watched, QEvent* event) override;
+
  private:
   void showClock();
+  /// The message (messageText_) in its label, ended by "…" where it is too long for it (a
+  /// narrow window cut it mid-word).
+  void showMessageText();
   const RealtimeRunner* runner_;
   QElapsedTimer clock_;  // real time: when the labels were last updated
   QString runMessage_;
+  QString messageText_;  // the run message or a progress note, whole
   bool runMessageError_ = false;
   QLabel* modeLabel_ = nullptr;
   QLabel* rtfLabel_ = nullptr;
