@@ -1,11 +1,12 @@
 // fivebar-bench-ui: how the studio keeps up.
 //   StudioParamChangeToRedraw  a parameter change (through the panel's spin box) until every
-//                              plot has been replotted with the new run: 4 modes, the paper's
+//                              visible plot has been replotted with the new run and painted on
+//                              the screen (PlotPanel::drawnCount): 4 modes, the paper's
 //                              scenario, the model plant (goal: median <= 16 ms).
 //   StudioRedrawParts          the GUI thread's part of it, plot by plot: scene and replot.
 //   StudioSliderDrag/N         a slider dragged by 120 steps, an event every N ms (0: as fast as
-//                              the event loop takes them): studies drawn per second of drag
-//                              (goal: >= 30).
+//                              the event loop takes them): studies drawn (on the screen) per
+//                              second of drag (goal: >= 30).
 //   StudioRealtimeCpu          CPU time of the process per wall-clock time while the real-time
 //                              run plays at 1x with the model plant and the plots redraw at
 //                              60 Hz, measured with getrusage over 5 s (goal: <= 0.5 of a core).
@@ -84,7 +85,7 @@ void StudioParamChangeToRedraw(benchmark::State& state) {
   int k = 0;
   for (auto _ : state) {
     std::vector<long> before;
-    for (auto* p : w->plots()) before.push_back(p->replotCount());
+    for (auto* p : w->plots()) before.push_back(p->drawnCount());
     QElapsedTimer clock;
     clock.start();
     spin->setValue((k++ % 2) ? 0.700 : 0.720);
@@ -92,7 +93,7 @@ void StudioParamChangeToRedraw(benchmark::State& state) {
         [&] {
           if (!current(*w)) return false;
           for (size_t i = 0; i < w->plots().size(); ++i)
-            if (w->plots()[i]->isVisible() && w->plots()[i]->replotCount() == before[i])
+            if (w->plots()[i]->isVisible() && w->plots()[i]->drawnCount() == before[i])
               return false;
           return true;
         },
@@ -183,15 +184,15 @@ void StudioSliderDrag(benchmark::State& state) {
     bool waiting = false;
     auto shown = QObject::connect(w.get(), &MainWindow::studyShown, [&] {
       atShown.clear();
-      for (auto* p : w->plots()) atShown.push_back(p->replotCount());
+      for (auto* p : w->plots()) atShown.push_back(p->drawnCount());
       waiting = true;
     });
     std::vector<QMetaObject::Connection> replotted;
     for (auto* p : w->plots())
-      replotted.push_back(QObject::connect(p->plot(), &QCustomPlot::afterReplot, [&] {
+      replotted.push_back(QObject::connect(p, &fivebar::ui::PlotPanel::drawnOnScreen, [&] {
         if (!waiting) return;
         for (size_t i = 0; i < w->plots().size(); ++i)
-          if (w->plots()[i]->isVisible() && w->plots()[i]->replotCount() <= atShown[i]) return;
+          if (w->plots()[i]->isVisible() && w->plots()[i]->drawnCount() <= atShown[i]) return;
         waiting = false;
         ++updates;
       }));

@@ -59,6 +59,8 @@ struct SegmentSpec {
   double duration = 0;         ///< s (for motions: if 0, derived from peak_accel)
   double peak_accel = 0;       ///< m/s^2: peak |xddot_ref| of the dominant axis, if duration = 0
   ProfileKind profile = ProfileKind::Quintic;
+
+  bool operator==(const SegmentSpec&) const = default;
 };
 
 struct ScenarioParams {
@@ -69,6 +71,9 @@ struct ScenarioParams {
   /// Multiplies every motion's peak acceleration (the overload) by this factor: durations
   /// scale by 1/sqrt(speed_factor).
   double speed_factor = 1.0;
+
+  /// Field by field (a NaN is equal to nothing): the same reference trajectory when equal.
+  bool operator==(const ScenarioParams&) const = default;
 };
 
 /// Plant differences from the controller's model (the controller keeps the nominal model).

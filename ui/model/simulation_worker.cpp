@@ -160,8 +160,7 @@ void SimulationWorker::runGeometry(const std::shared_ptr<Job>& job) {
   if (!outdated(*job)) {
     r.boundary = workspaceBoundary(r.params.robot);
     if (r.error.empty()) try {
-        r.trajectory =
-            std::make_shared<const Trajectory>(Trajectory::fromScenario(r.params.scenario));
+        r.trajectory = trajectoryOf(r.params.scenario);
       } catch (const ParamError& e) {
         r.error = e.what();
         r.errorField = e.field();
@@ -172,6 +171,18 @@ void SimulationWorker::runGeometry(const std::shared_ptr<Job>& job) {
   taskDone(job);
 }
 
+std::shared_ptr<const Trajectory> SimulationWorker::trajectoryOf(const ScenarioParams& s) {
+  {
+    const std::lock_guard<std::mutex> lock(geometryMutex_);
+    if (geometryScenario_ && *geometryScenario_ == s) return geometryTrajectory_;
+  }
+  auto traj = std::make_shared<const Trajectory>(Trajectory::fromScenario(s));
+  const std::lock_guard<std::mutex> lock(geometryMutex_);
+  geometryScenario_ = s;
+  geometryTrajectory_ = traj;
+  return traj;
+}
+
 void SimulationWorker::runAnalysis(const std::shared_ptr<Job>& job) {
   StudyResult& r = *job->result;
   if (!outdated(*job)) {
@@ -179,6 +190,7 @@ void SimulationWorker::runAnalysis(const std::shared_ptr<Job>& job) {
     clock.start();
     try {
       analysis::AnalysisOptions o;
+      o.modes.clear();  // the modes asked for, not after the defaults (each was analyzed twice)
       for (const std::string& m : job->options.analysisModes)
         o.modes.push_back(parseEnum<AwMode>(m, "mode"));
       o.sampled = job->options.sampledLoci;

@@ -13,6 +13,8 @@
 #include <QThreadPool>
 #include <atomic>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -67,6 +69,9 @@ class SimulationWorker : public QObject {
  private:
   struct Job;
   void runGeometry(const std::shared_ptr<Job>& job);
+  /// The trajectory of `s`: the last one when `s` is the same scenario (it throws ParamError as
+  /// Trajectory::fromScenario does).
+  std::shared_ptr<const Trajectory> trajectoryOf(const ScenarioParams& s);
   void runAnalysis(const std::shared_ptr<Job>& job);
   void runMode(const std::shared_ptr<Job>& job, size_t i);
   void taskDone(const std::shared_ptr<Job>& job);
@@ -86,6 +91,12 @@ class SimulationWorker : public QObject {
   QElapsedTimer inFlightClock_;
   double lastStudyMs_ = 0;
   std::unique_ptr<Pending> pending_;
+
+  // The reference trajectory of the last scenario (any thread, under the mutex): a study of
+  // the same scenario shares it instead of building it again.
+  std::mutex geometryMutex_;
+  std::optional<ScenarioParams> geometryScenario_;
+  std::shared_ptr<const Trajectory> geometryTrajectory_;
 
   QThreadPool pool_;
   std::atomic<unsigned long long> gen_{0};

@@ -17,6 +17,15 @@ class MetricsTable : public QTableWidget {
   void setStudy(const StudyResult& r);
   /// The header of metric column i ("d_max [mm]").
   QString columnTitle(int column) const;
+
+ private:
+  /// Sets a cell's text, colour (invalid: the default) and tool tip where they differ.
+  void setCell(int row, int column, const QString& text, const QColor& color,
+               const QString& tip = {});
+  /// Widens each column to its widest text; `shrink`: narrows it too.
+  void fitColumns(bool shrink);
+
+  QStringList modes_;  ///< the modes of the rows shown
 };
 
 }  // namespace fivebar::ui

@@ -57,6 +57,12 @@ QString NumberSpinBox::refusal(const QString& text) const {
 }
 
 void NumberSpinBox::showValue(double display) {
+  // Already shown: nothing to do (QAbstractSpinBox repaints at every setValue, and the panel
+  // shows every field again after each change).
+  const QString text = textFromValue(display);
+  if (!refusedShown_ && text == textFromValue(value()) && lineEdit()->text() == text &&
+      display >= minimum() && display <= maximum())
+    return;
   setValue(display);
   refusedShown_ = false;
   if (lineEdit()->text() != textFromValue(value())) lineEdit()->setText(textFromValue(value()));
