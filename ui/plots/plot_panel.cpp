@@ -36,17 +36,131 @@ QString formatValue(double v) {
   return QString::number(v, 'f', a < 1 ? 4 : (a < 100 ? 3 : 1));
 }
 
-/// The plot widget, telling when a paint has put its buffers on the screen.
+/// A paint buffer that knows what it holds. QCustomPlot's own clears every buffer to
+/// transparent at each replot and, at each paint, fills the widget with the background and
+/// blends every buffer over it: with the cursor's layer buffered on top (and the workspace's
+/// moving parts), that is two or three full-size fills and blends per plot and replot. This one
+/// fills the lowest buffer with the plot's background and copies it at the paint, and neither
+/// clears nor draws a buffer whose layers hold nothing visible (the cursor's, at rest).
+class StudioPaintBuffer final : public QCPPaintBufferPixmap {
+ public:
+  /// `background` valid: the lowest buffer, filled with it (opaque). `holdsSomething`: whether
+  /// the buffer's layers will draw anything (asked at each clear).
+  StudioPaintBuffer(const QSize& size, double dpr, QColor background,
+                    std::function<bool()> holdsSomething)
+      : QCPPaintBufferPixmap(size, dpr),
+        background_(background),
+        holdsSomething_(std::move(holdsSomething)) {}
+
+  bool opaque() const { return background_.isValid(); }
+  QColor background() const { return background_; }
+  bool empty() const { return empty_; }
+
+  void clear(const QColor& color) override {
+    empty_ = !opaque() && holdsSomething_ && !holdsSomething_();
+    if (!empty_) mBuffer.fill(opaque() ? background_ : color);
+  }
+  void draw(QCPPainter* painter) const override {
+    if (empty_ || !painter || !painter->isActive()) return;
+    if (!opaque()) {
+      painter->drawPixmap(0, 0, mBuffer);
+      return;
+    }
+    painter->save();
+    painter->setCompositionMode(QPainter::CompositionMode_Source);  // a copy, not a blend
+    painter->drawPixmap(0, 0, mBuffer);
+    painter->restore();
+  }
+
+ private:
+  QColor background_;
+  std::function<bool()> holdsSomething_;
+  bool empty_ = false;
+};
+
+/// The plot widget, with StudioPaintBuffer buffers, telling when a paint has put its buffers
+/// on the screen.
 class PaintedPlot : public QCustomPlot {
  public:
-  using QCustomPlot::QCustomPlot;
+  explicit PaintedPlot(QWidget* parent) : QCustomPlot(parent) {
+    // Before setupPaintBuffers (in replot, after this signal), which then lays the layers
+    // onto these buffers; a buffer QCustomPlot adds is replaced at the next replot.
+    connect(this, &QCustomPlot::beforeReplot, this, [this] { useStudioBuffers(); });
+  }
   std::function<void()> painted;
+  /// Buffers drawn by the last paint (tests).
+  int buffersDrawn() const { return buffersDrawn_; }
 
  protected:
   void paintEvent(QPaintEvent* event) override {
-    QCustomPlot::paintEvent(event);
+    const auto* first = mPaintBuffers.isEmpty()
+                            ? nullptr
+                            : dynamic_cast<const StudioPaintBuffer*>(mPaintBuffers.first().data());
+    buffersDrawn_ = 0;
+    for (const auto& b : mPaintBuffers) {
+      const auto* s = dynamic_cast<const StudioPaintBuffer*>(b.data());
+      buffersDrawn_ += s && s->empty() ? 0 : 1;
+    }
+    if (first && first->opaque() && mBackgroundPixmap.isNull() &&
+        qFuzzyCompare(mBufferDevicePixelRatio, devicePixelRatioF())) {
+      // As QCustomPlot::paintEvent, without the background beneath the opaque lowest buffer.
+      QCPPainter painter(this);
+      if (painter.isActive())
+        for (const auto& b : mPaintBuffers) b->draw(&painter);
+    } else {
+      QCustomPlot::paintEvent(event);  // also when the device pixel ratio changed
+    }
     if (painted) painted();
   }
+
+ private:
+  /// The buffer each layer draws into, as QCustomPlot::setupPaintBuffers assigns them: the
+  /// logical layers share the buffer below them, a buffered layer has its own.
+  std::vector<int> bufferOfLayers() const {
+    std::vector<int> of;
+    int b = 0;
+    for (int i = 0; i < layerCount(); ++i) {
+      QCPLayer* l = layer(i);
+      if (l->mode() == QCPLayer::lmBuffered) {
+        of.push_back(++b);
+        if (i + 1 < layerCount() && layer(i + 1)->mode() == QCPLayer::lmLogical) ++b;
+      } else {
+        of.push_back(b);
+      }
+    }
+    return of;
+  }
+
+  bool bufferHoldsSomething(int buffer) const {
+    const std::vector<int> of = bufferOfLayers();
+    for (int i = 0; i < layerCount(); ++i) {
+      if (of[static_cast<size_t>(i)] != buffer || !layer(i)->visible()) continue;
+      for (QCPLayerable* child : layer(i)->children()) {
+        // The selection rectangle (on the top layer) draws only while it is dragged.
+        if (const auto* sr = qobject_cast<const QCPSelectionRect*>(child); sr && !sr->isActive())
+          continue;
+        if (child->realVisibility()) return true;
+      }
+    }
+    return false;
+  }
+
+  void useStudioBuffers() {
+    const QColor bg = mBackgroundBrush.style() == Qt::SolidPattern &&
+                              mBackgroundBrush.color().alpha() == 255 && mBackgroundPixmap.isNull()
+                          ? mBackgroundBrush.color()
+                          : QColor();
+    for (int i = 0; i < mPaintBuffers.size(); ++i) {
+      const auto* s = dynamic_cast<const StudioPaintBuffer*>(mPaintBuffers[i].data());
+      if (s && s->background() == (i == 0 ? bg : QColor())) continue;
+      const QSize size = mPaintBuffers[i]->size();
+      const double dpr = mPaintBuffers[i]->devicePixelRatio();
+      mPaintBuffers[i] = QSharedPointer<QCPAbstractPaintBuffer>(new StudioPaintBuffer(
+          size, dpr, i == 0 ? bg : QColor(), [this, i] { return bufferHoldsSomething(i); }));
+    }
+  }
+
+  int buffersDrawn_ = 0;
 };
 
 }  // namespace
@@ -165,6 +279,10 @@ PlotPanel::PlotPanel(QString id, QString title, QWidget* parent)
 }
 
 PlotPanel::~PlotPanel() = default;
+
+int PlotPanel::buffersDrawn() const {
+  return static_cast<const PaintedPlot*>(plot_)->buffersDrawn();
+}
 
 void PlotPanel::styleAxisRect(QCPAxisRect* rect) const {
   const QFont tickFont(font().family(), kTickLabelPt);

@@ -68,6 +68,9 @@ class PlotPanel : public QWidget {
   /// Number of replots that reached the screen: the widget painted after the replot drew its
   /// layers (what the user sees; the redraw benchmarks count these).
   long drawnCount() const { return drawn_; }
+  /// Paint buffers the widget's last paint drew (tests: a buffer whose layers hold nothing
+  /// visible, the cursor's at rest, is neither cleared nor drawn).
+  int buffersDrawn() const;
 
   /// Writes the plot to `path`; the format follows the suffix (png, pdf, svg). `size` empty:
   /// the plot's current size. The exported picture carries the plot's title.
