@@ -41,8 +41,38 @@ class ShadeItem : public QCPItemPixmap {
   }
 };
 
-QCPCurve* makeCurve(QCustomPlot* p, const QPen& pen, const QString& name, bool legend) {
-  auto* c = new QCPCurve(p->xAxis, p->yAxis);
+// The mechanism's rods: on the screen, each rod a line of its own with flat ends, which
+// QPainter's raster engine draws with its line rasterizer; a thick polyline with round joins
+// goes through its general path stroker (~10 times slower). Every rod ends under a marker
+// (motor, elbow, end effector), which hides the joins. Exports (vector or scaled) draw the
+// polyline with its round joins.
+class RodsCurve final : public QCPCurve {
+ public:
+  using QCPCurve::QCPCurve;
+
+ protected:
+  void drawCurveLine(QCPPainter* painter, const QVector<QPointF>& lines) const override {
+    if (painter->modes().testFlag(QCPPainter::pmVectorized) ||
+        painter->modes().testFlag(QCPPainter::pmNoCaching) ||
+        painter->pen().style() != Qt::SolidLine) {
+      QCPCurve::drawCurveLine(painter, lines);
+      return;
+    }
+    QVector<QLineF> rods;
+    for (int i = 1; i < lines.size(); ++i)
+      if (std::isfinite(lines[i - 1].x()) && std::isfinite(lines[i - 1].y()) &&
+          std::isfinite(lines[i].x()) && std::isfinite(lines[i].y()))
+        rods.append(QLineF(lines[i - 1], lines[i]));
+    QPen pen = painter->pen();
+    pen.setCapStyle(Qt::FlatCap);
+    painter->setPen(pen);
+    painter->drawLines(rods);
+  }
+};
+
+QCPCurve* makeCurve(QCustomPlot* p, const QPen& pen, const QString& name, bool legend,
+                    bool rods = false) {
+  auto* c = rods ? new RodsCurve(p->xAxis, p->yAxis) : new QCPCurve(p->xAxis, p->yAxis);
   c->setPen(pen);
   c->setName(name);
   if (!legend) c->removeFromLegend();
@@ -156,13 +186,16 @@ void WorkspacePlot::setScene(const PlotScene& scene) {
     }
     ref->setData(t, x, y, true);
   }
-  // The mechanism beneath the paths (its rods would hide them).
+  // The mechanism beneath the paths (its rods would hide them). Opaque: the grey that the
+  // translucent rods drawn before (0x404040 at alpha 150) had over the workspace's shade.
+  // QPainter's raster engine blends a translucent antialiased thick line ~25 times slower
+  // than it draws an opaque one (0.55 of the workspace's 1.6 ms replot).
   const int ml = mechanismLane();
-  links_ = makeCurve(
-      p, QPen(QColor(0x40, 0x40, 0x40, 150), 3.0, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin),
-      ml >= 0 ? tr("mechanism (%1)").arg(scene.lanes[static_cast<size_t>(ml)].label)
-              : tr("mechanism"),
-      true);
+  links_ =
+      makeCurve(p, QPen(QColor(0x86, 0x89, 0x8d), 3.0, Qt::SolidLine, Qt::RoundCap, Qt::RoundJoin),
+                ml >= 0 ? tr("mechanism (%1)").arg(scene.lanes[static_cast<size_t>(ml)].label)
+                        : tr("mechanism"),
+                true, true);
   links_->setLayer(kLiveLayer);
   joints_ = makeCurve(p, QPen(Qt::NoPen), {}, false);
   joints_->setLayer(kLiveLayer);
@@ -214,13 +247,16 @@ void WorkspacePlot::appendRows(int lane, size_t from, size_t to) {
   if (from == 0 && tr->rows.size() == to && !scene_.live) {
     // A whole run: the path simplified to 10 um (the distortion is of the order of 1 mm).
     std::vector<Vec2> pts;
-    std::vector<double> ts;
+    pts.reserve(to);
     for (size_t i = 0; i < to; ++i) {
       const Vec2 pnt(tr->rows[i][kX], tr->rows[i][kY]);
       if (!std::isfinite(pnt.x()) || !std::isfinite(pnt.y())) continue;
       pts.push_back(pnt);
     }
     pts = simplified(pts, 1e-5);
+    t.reserve(static_cast<int>(pts.size()));
+    x.reserve(static_cast<int>(pts.size()));
+    y.reserve(static_cast<int>(pts.size()));
     for (size_t i = 0; i < pts.size(); ++i) {
       t << static_cast<double>(i);
       x << pts[i].x();
@@ -271,7 +307,7 @@ double WorkspacePlot::defaultTime() const {
   double vmax = -1;
   for (size_t i = 0; i < tr->rows.size(); ++i) {
     const Trace::Row& r = tr->rows[i];
-    const double v = std::hypot(r[kVxRef], r[kVyRef]);
+    const double v = r[kVxRef] * r[kVxRef] + r[kVyRef] * r[kVyRef];  // |xdot_ref|^2
     if (static_cast<int>(r[kPart]) == lastPart && v > vmax) {
       vmax = v;
       best = i;
