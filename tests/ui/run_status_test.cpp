@@ -134,5 +134,31 @@ TEST(RunStatus, AMessageTooLongForTheStatusBarEndsWithAnEllipsis) {
       << label->contentsRect().width() << " of " << w->width();
 }
 
+TEST(RunStatus, ThePermanentLabelsShowTheirWholeTexts) {
+  // Each label of the bar sits in a host without a layout (a new text repaints the label, not
+  // the whole bar): a text set before the bar was shown, or a longer one after, must still get
+  // its width.
+  TestWindow w;
+  w->resize(1920, 1080);
+  ASSERT_TRUE(w.waitCurrent());
+  const auto check = [&](const char* when) {
+    waitFor([] { return false; }, 100);  // the layouts posted
+    for (const char* name :
+         {"status_mode", "status_rtf", "status_time", "status_saturation", "status_verdict"}) {
+      auto* l = w->findChild<QLabel*>(name);
+      ASSERT_NE(l, nullptr) << name;
+      EXPECT_GE(l->width(), l->sizeHint().width())
+          << when << ": " << name << " shows \"" << l->text().toStdString() << "\" in "
+          << l->width() << " px of " << l->sizeHint().width();
+    }
+  };
+  check("at the start");
+  w->setRunMode(MainWindow::RunMode::Realtime);  // longer texts while shown
+  check("in real time");
+  w->setRunMode(MainWindow::RunMode::Instant);
+  ASSERT_TRUE(w.waitCurrent());
+  check("instant again");
+}
+
 }  // namespace
 }  // namespace fivebar::ui::test

@@ -4,7 +4,9 @@
 #include <QLabel>
 #include <QStatusBar>
 #include <QStringList>
+#include <QWidget>
 #include <cmath>
+#include <utility>
 
 #include "core/sim/metrics.hpp"
 #include "ui/model/divergence.h"
@@ -22,6 +24,61 @@ QString formatTime(double t) {
   return QString::number(t, 'f', 3);
 }
 
+/// Holds one label of the bar, without a layout of its own. A label in QStatusBar's layout
+/// asks the bar for a new layout at each new text, and QStatusBar answers every such request by
+/// repainting all of itself (each label, the size grip and the window beneath it): twice per
+/// study. Here a new text repaints the label; the bar is asked for a new layout only when the
+/// label's size hints changed.
+class LabelHost final : public QWidget {
+ public:
+  LabelHost(QLabel* label, QWidget* parent) : QWidget(parent), label_(label) {
+    label->setParent(this);
+    setSizePolicy(label->sizePolicy());
+    hints_ = hints();
+  }
+  QSize sizeHint() const override { return label_->sizeHint().expandedTo(label_->minimumSize()); }
+  QSize minimumSizeHint() const override {
+    return label_->minimumSizeHint().expandedTo(label_->minimumSize());
+  }
+
+ protected:
+  bool event(QEvent* e) override {
+    if (e->type() == QEvent::LayoutRequest) {  // the label's updateGeometry (a new text)
+      if (hints() != hints_) {
+        hints_ = hints();
+        updateGeometry();
+      }
+      return true;
+    }
+    return QWidget::event(e);
+  }
+  void resizeEvent(QResizeEvent*) override { label_->setGeometry(rect()); }
+  /// A hidden label does not ask for a layout when its text changes: the texts set before the
+  /// bar was shown are laid out when it is.
+  void showEvent(QShowEvent* e) override {
+    QWidget::showEvent(e);
+    hints_ = hints();
+    updateGeometry();
+  }
+
+ private:
+  /// The hints the bar's layout reads (none of a direction the size policy ignores).
+  std::pair<QSize, QSize> hints() const {
+    QSize h = sizeHint(), m = minimumSizeHint();
+    if (sizePolicy().horizontalPolicy() & QSizePolicy::IgnoreFlag) {
+      h.setWidth(0);
+      m.setWidth(label_->minimumWidth());
+    }
+    if (sizePolicy().verticalPolicy() & QSizePolicy::IgnoreFlag) {
+      h.setHeight(0);
+      m.setHeight(label_->minimumHeight());
+    }
+    return {h, m};
+  }
+  QLabel* label_;
+  std::pair<QSize, QSize> hints_;
+};
+
 }  // namespace
 
 StudioStatusBar::StudioStatusBar(QStatusBar* bar, const RealtimeRunner* runner)
@@ -30,10 +87,10 @@ StudioStatusBar::StudioStatusBar(QStatusBar* bar, const RealtimeRunner* runner)
   messageLabel_->setObjectName("status_message");
   messageLabel_->setMinimumWidth(200);
   // It takes the bar's free width whatever its text: a new message repaints the label, it does
-  // not lay out the bar again (which would repaint all of it at every study).
+  // not lay out the bar again (which would repaint all of it at every study; LabelHost).
   messageLabel_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
   messageLabel_->setTextFormat(Qt::PlainText);
-  bar->addWidget(messageLabel_, 1);
+  bar->addWidget(new LabelHost(messageLabel_, bar), 1);
   messageLabel_->installEventFilter(this);
   const auto add = [bar](const QString& name, const QString& tip) {
     auto* l = new QLabel(bar);
@@ -42,7 +99,7 @@ StudioStatusBar::StudioStatusBar(QStatusBar* bar, const RealtimeRunner* runner)
     l->setFrameShape(QFrame::StyledPanel);
     l->setContentsMargins(4, 0, 4, 0);
     l->setMinimumWidth(40);  // a narrow window cuts the texts, it is not widened by them
-    bar->addPermanentWidget(l);
+    bar->addPermanentWidget(new LabelHost(l, bar));
     return l;
   };
   modeLabel_ = add("status_mode", tr("Run mode"));
