@@ -75,6 +75,11 @@ std::optional<std::vector<int>> pixelDecimation(const std::vector<double>& keys,
 
 DecimatedSeries::DecimatedSeries(QCPGraph* graph, std::vector<double> keys,
                                  std::vector<double> values)
+    : DecimatedSeries(graph, std::make_shared<const std::vector<double>>(std::move(keys)),
+                      std::move(values)) {}
+
+DecimatedSeries::DecimatedSeries(QCPGraph* graph, std::shared_ptr<const std::vector<double>> keys,
+                                 std::vector<double> values)
     : graph_(graph), keys_(std::move(keys)), values_(std::move(values)) {}
 
 void DecimatedSeries::update() {
@@ -88,17 +93,17 @@ void DecimatedSeries::update() {
                                  static_cast<double>(ax->scaleType())};
   if (grid == grid_ && shown_ >= 0) return;
   grid_ = grid;
-  const auto kept =
-      graph_->adaptiveSampling() ? pixelDecimation(keys_, values_, *ax) : std::nullopt;
+  const std::vector<double>& keys = *keys_;
+  const auto kept = graph_->adaptiveSampling() ? pixelDecimation(keys, values_, *ax) : std::nullopt;
   QVector<QCPGraphData> data;
   if (kept) {
     data.reserve(static_cast<int>(kept->size()));
     for (const int i : *kept)
-      data.append(QCPGraphData(keys_[static_cast<size_t>(i)], values_[static_cast<size_t>(i)]));
+      data.append(QCPGraphData(keys[static_cast<size_t>(i)], values_[static_cast<size_t>(i)]));
   } else {
-    data.reserve(static_cast<int>(keys_.size()));
-    for (size_t i = 0; i < keys_.size() && i < values_.size(); ++i)
-      data.append(QCPGraphData(keys_[i], values_[i]));
+    data.reserve(static_cast<int>(keys.size()));
+    for (size_t i = 0; i < keys.size() && i < values_.size(); ++i)
+      data.append(QCPGraphData(keys[i], values_[i]));
   }
   shown_ = static_cast<int>(data.size());
   graph_->data()->set(data, true);

@@ -8,6 +8,7 @@
 // ~900 instead of 5 000). The grid changes with the view (zoom, pan, resize, export size):
 // DecimatedSeries keeps the whole series and decimates again after each layout that moved it.
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -28,6 +29,9 @@ std::optional<std::vector<int>> pixelDecimation(const std::vector<double>& keys,
 class DecimatedSeries {
  public:
   DecimatedSeries(QCPGraph* graph, std::vector<double> keys, std::vector<double> values);
+  /// The keys shared by the series of one run (its times).
+  DecimatedSeries(QCPGraph* graph, std::shared_ptr<const std::vector<double>> keys,
+                  std::vector<double> values);
   /// After a layout: decimates again if the key axis's range or pixel span changed.
   void update();
   QCPGraph* graph() const { return graph_; }
@@ -36,7 +40,8 @@ class DecimatedSeries {
 
  private:
   QCPGraph* graph_;
-  std::vector<double> keys_, values_;
+  std::shared_ptr<const std::vector<double>> keys_;
+  std::vector<double> values_;
   std::vector<double> grid_;  // lower, upper, their pixels, orientation: the last decimation's
   int shown_ = -1;
 };

@@ -207,6 +207,39 @@ void TimeSeriesPlot::appendRows(int lane, size_t from, size_t to) {
   to = std::min(to, tr->rows.size());
   // A whole run of a finished scene: kept whole here, drawn decimated to the pixel grid.
   const bool whole = !scene_.live && from == 0 && to == tr->rows.size();
+  if (whole) {
+    // Row by row, every channel at once: a run's rows are 240 bytes apart, so a pass per
+    // channel read every row's cache line again (26 passes over 1.2 MB per study).
+    std::vector<size_t> cs;
+    for (size_t c = 0; c < channels_.size(); ++c)
+      if (graphs_[c][static_cast<size_t>(lane)]) cs.push_back(c);
+    auto keys = std::make_shared<std::vector<double>>(to);  // the times, shared by the series
+    std::vector<std::vector<double>> values(cs.size(), std::vector<double>(to));
+    for (size_t i = 0; i < to; ++i) {
+      const Trace::Row& row = tr->rows[i];
+      (*keys)[i] = row[kT];
+      for (size_t j = 0; j < cs.size(); ++j) values[j][i] = channels_[cs[j]].value(row);
+    }
+    for (size_t j = 0; j < cs.size(); ++j) {
+      const size_t c = cs[j];
+      QCPGraph* g = graphs_[c][static_cast<size_t>(lane)];
+      if (channels_[c].extent) {
+        // In registers (through the reference, each sample was a load and a store).
+        auto& s = seen_[static_cast<size_t>(channels_[c].rect)][static_cast<size_t>(lane)];
+        double lo = s.first, hi = s.second;
+        for (const double val : values[j])
+          if (std::isfinite(val)) {
+            lo = std::min(lo, val);
+            hi = std::max(hi, val);
+          }
+        s = {lo, hi};
+      }
+      g->data()->clear();
+      series_.push_back(std::make_unique<DecimatedSeries>(g, keys, std::move(values[j])));
+      series_.back()->update();  // at the current grid; again after a layout that moves it
+    }
+    return;
+  }
   QVector<double> k, v;
   k.reserve(static_cast<int>(to - from));
   v.reserve(static_cast<int>(to - from));
@@ -217,23 +250,6 @@ void TimeSeriesPlot::appendRows(int lane, size_t from, size_t to) {
     v.clear();
     auto& s = seen_[static_cast<size_t>(channels_[c].rect)][static_cast<size_t>(lane)];
     const bool extent = channels_[c].extent;
-    if (whole) {
-      std::vector<double> keys(to), values(to);
-      for (size_t i = 0; i < to; ++i) {
-        const Trace::Row& row = tr->rows[i];
-        const double val = channels_[c].value(row);
-        keys[i] = row[kT];
-        values[i] = val;
-        if (extent && std::isfinite(val)) {
-          s.first = std::min(s.first, val);
-          s.second = std::max(s.second, val);
-        }
-      }
-      g->data()->clear();
-      series_.push_back(std::make_unique<DecimatedSeries>(g, std::move(keys), std::move(values)));
-      series_.back()->update();  // at the current grid; again after a layout that moves it
-      continue;
-    }
     for (size_t i = from; i < to; ++i) {
       const Trace::Row& row = tr->rows[i];
       const double val = channels_[c].value(row);
