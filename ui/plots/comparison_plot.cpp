@@ -119,10 +119,19 @@ double ComparisonPlot::barValue(int lane, int metric) const {
 
 void ComparisonPlot::setScene(const PlotScene& scene) {
   QString previous = norm_->count() ? normalizeTo() : QStringLiteral("saturated");
+  // The choices again only when the lanes changed (not at every parameter change).
+  bool same = norm_->count() == static_cast<int>(scene.lanes.size());
+  for (int k = 0; same && k < norm_->count(); ++k) {
+    const PlotLane& l = scene.lanes[static_cast<size_t>(k)];
+    same = norm_->itemData(k).toString() == QString::fromStdString(l.mode) &&
+           norm_->itemText(k) == l.label;
+  }
   norm_->blockSignals(true);
-  norm_->clear();
-  for (const auto& l : scene.lanes)
-    norm_->addItem(modeIcon(l.mode), l.label, QString::fromStdString(l.mode));
+  if (!same) {
+    norm_->clear();
+    for (const auto& l : scene.lanes)
+      norm_->addItem(modeIcon(l.mode), l.label, QString::fromStdString(l.mode));
+  }
   int i = norm_->findData(previous);
   if (i < 0) i = norm_->findData(QStringLiteral("saturated"));
   norm_->setCurrentIndex(std::max(0, i));

@@ -110,14 +110,23 @@ void NyquistPlot::appendRows(int lane, size_t from, size_t to) {
     if (std::isfinite(u)) m = std::max(m, u);
   }
   if (to > from) reached_[static_cast<size_t>(lane)] = m;
+  // A finished lane's whole run (a study): its marker drawn once its lanes are finished
+  // (laneFinished), not once per lane.
+  if (scene_.lanes[static_cast<size_t>(lane)].finished) {
+    markersStale_ = true;
+    return;
+  }
   // Redraw the markers when the amplitude moved visibly (0.5 %).
   const double shown =
       lane < static_cast<int>(drawn_.size()) ? drawn_[static_cast<size_t>(lane)] : nan();
   if (!std::isfinite(shown) || std::abs(m - shown) > 5e-3 * std::max(1e-9, shown)) updateMarkers();
 }
 
-void NyquistPlot::laneFinished(int) {
-  updateMarkers();
+void NyquistPlot::laneFinished(int lane) {
+  // A lane that finished while shown (real time), or the first of a study's finished lanes.
+  const bool finishedBefore = lane >= 0 && lane < static_cast<int>(scene_.lanes.size()) &&
+                              scene_.lanes[static_cast<size_t>(lane)].finished && !scene_.live;
+  if (!finishedBefore || markersStale_ || drawn_ != reached_) updateMarkers();
 }
 
 void NyquistPlot::rebuild() {
@@ -260,6 +269,7 @@ void NyquistPlot::rebuild() {
 
 void NyquistPlot::updateMarkers() {
   drawn_ = reached_;
+  markersStale_ = false;
   rebuilt_ = true;
   if (!analysis_) return;
   QCustomPlot* p = plot();

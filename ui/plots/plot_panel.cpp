@@ -489,12 +489,25 @@ std::vector<Vec2> PlotPanel::simplified(const std::vector<Vec2>& line, double to
     const double len = d.norm();
     double worst = -1;
     size_t at = a;
-    for (size_t i = a + 1; i < b; ++i) {
-      const Vec2 r = line[i] - line[a];
-      const double dist = len > 0 ? std::abs(d.x() * r.y() - d.y() * r.x()) / len : r.norm();
-      if (dist > worst) {
-        worst = dist;
-        at = i;
+    if (len > 0) {
+      // The farthest from the chord: the largest cross product (divided by the chord's length
+      // once, not at every point).
+      for (size_t i = a + 1; i < b; ++i) {
+        const Vec2 r = line[i] - line[a];
+        const double cross = std::abs(d.x() * r.y() - d.y() * r.x());
+        if (cross > worst) {
+          worst = cross;
+          at = i;
+        }
+      }
+      if (at != a) worst /= len;
+    } else {
+      for (size_t i = a + 1; i < b; ++i) {
+        const double dist = (line[i] - line[a]).norm();
+        if (dist > worst) {
+          worst = dist;
+          at = i;
+        }
       }
     }
     if (worst > tolerance) {

@@ -47,10 +47,14 @@ bool VelocityLocusPlot::inPart(const Trace::Row& r) const {
 void VelocityLocusPlot::setScene(const PlotScene& scene) {
   const int previous = part_->count() ? part_->currentData().toInt() : -2;
   part_->blockSignals(true);
-  part_->clear();
   const int parts = scene.trajectory ? scene.trajectory->parts() : 0;
-  for (int i = 0; i < parts; ++i) part_->addItem(tr("Part %1").arg(i + 1), i);
-  part_->addItem(tr("Whole run"), -1);
+  // The choices again only when the number of parts changed (a new combo box content
+  // repaints the plot's whole header at every parameter change).
+  if (part_->count() != parts + 1) {
+    part_->clear();
+    for (int i = 0; i < parts; ++i) part_->addItem(tr("Part %1").arg(i + 1), i);
+    part_->addItem(tr("Whole run"), -1);
+  }
   // The paper shows the second part (the overloaded diagonal); keep the user's choice.
   int idx = part_->findData(previous);
   if (idx < 0 || previous == -2) idx = std::max(0, parts - 1);
