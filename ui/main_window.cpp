@@ -380,8 +380,14 @@ void MainWindow::updateStatusSaturation() {
 void MainWindow::updateRunActions() {
   const bool rt = runMode_ == RunMode::Realtime;
   const bool playing = runner_->playing();
-  playAct_->setIcon(style()->standardIcon(playing ? QStyle::SP_MediaPause : QStyle::SP_MediaPlay));
-  playAct_->setText(playing ? tr("&Pause") : tr("&Play"));
+  // Only when it changes: the style draws the icon anew at each call (0.16 ms a study), and a
+  // changed action updates every menu and tool button showing it.
+  if (playAct_->property("playing") != QVariant(playing)) {
+    playAct_->setIcon(
+        style()->standardIcon(playing ? QStyle::SP_MediaPause : QStyle::SP_MediaPlay));
+    playAct_->setText(playing ? tr("&Pause") : tr("&Play"));
+    playAct_->setProperty("playing", playing);
+  }
   stepAct_->setEnabled(!playing);
   resetAct_->setEnabled(rt);
   status_->showRunState(rt, study_ && study_->trajectory ? study_->trajectory->duration() : 0.0);

@@ -86,12 +86,27 @@ TEST(CachedLegend, MeasuresTheTextOnlyWhenItChanged) {
   LegendPlot cached(true), plain(false);
   auto* c = qobject_cast<QCPPlottableLegendItem*>(cached.plot.legend->item(0));
   ASSERT_TRUE(isCachedLegendItem(c));
+  // A name no other test measured (the measured sizes are shared by the process's entries).
+  for (QCustomPlot* pl : {&cached.plot, &plain.plot})
+    pl->graph(0)->setName(QStringLiteral("MeasuresTheTextOnlyWhenItChanged"));
   cached.plot.replot();
   const int once = cachedLegendMeasurements(c);
-  EXPECT_GE(once, 1);
+  EXPECT_EQ(once, 1);
+  EXPECT_EQ(sizeHint(c),
+            sizeHint(qobject_cast<QCPPlottableLegendItem*>(plain.plot.legend->item(0))));
   cached.plot.replot();
   cached.plot.replot();
   EXPECT_EQ(cachedLegendMeasurements(c), once);
+  // Another entry of the same name and font (a new scene's): measured already.
+  {
+    LegendPlot again(true);
+    again.plot.graph(0)->setName(QStringLiteral("MeasuresTheTextOnlyWhenItChanged"));
+    again.plot.replot();
+    auto* a = qobject_cast<QCPPlottableLegendItem*>(again.plot.legend->item(0));
+    ASSERT_TRUE(isCachedLegendItem(a));
+    EXPECT_EQ(cachedLegendMeasurements(a), 0);
+    EXPECT_EQ(sizeHint(a), sizeHint(c));
+  }
   // A new name, a new font, a new icon height: measured again, as QCustomPlot would.
   auto* p = qobject_cast<QCPPlottableLegendItem*>(plain.plot.legend->item(0));
   for (QCustomPlot* pl : {&cached.plot, &plain.plot})

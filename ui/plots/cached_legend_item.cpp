@@ -59,8 +59,19 @@ QSize CachedLegendItem::minimumOuterSizeHint() const {
     name_ = mPlottable->name();
     font_ = font;
     iconHeight_ = iconSize.height();
-    textRect_ = QFontMetrics(font).boundingRect(0, 0, 0, iconHeight_, Qt::TextDontClip, name_);
-    ++measurements_;
+    // Shared by every entry (a new scene makes new entries with the same names), by font,
+    // icon height and text; the GUI thread's only, bounded.
+    static QHash<QString, QRect> rects;
+    const QString key = font.key() + QLatin1Char('\x1f') + QString::number(iconHeight_) +
+                        QLatin1Char('\x1f') + name_;
+    if (const auto it = rects.constFind(key); it != rects.constEnd()) {
+      textRect_ = *it;
+    } else {
+      textRect_ = QFontMetrics(font).boundingRect(0, 0, 0, iconHeight_, Qt::TextDontClip, name_);
+      ++measurements_;
+      if (rects.size() > 1024) rects.clear();
+      rects.insert(key, textRect_);
+    }
   }
   // As QCPPlottableLegendItem::minimumOuterSizeHint.
   QSize result(iconSize.width() + mParentLegend->iconTextPadding() + textRect_.width(),

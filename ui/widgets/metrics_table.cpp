@@ -70,8 +70,18 @@ void MetricsTable::fitColumns(bool shrink) {
   // and forth with the digits of its values.
   const QFontMetrics fm(font());
   const int pad = 2 * style()->pixelMetric(QStyle::PM_FocusFrameHMargin, nullptr, this) + 10;
+  // The headers' hints once per font and style (the header asks the style for each: 0.1 ms
+  // a study); the header texts are set once, in the constructor.
+  if (headerHints_.size() != static_cast<size_t>(columnCount()) || headerFont_ != font() ||
+      headerStyle_ != style()) {
+    headerHints_.clear();
+    for (int c = 0; c < columnCount(); ++c)
+      headerHints_.push_back(horizontalHeader()->sectionSizeHint(c));
+    headerFont_ = font();
+    headerStyle_ = style();
+  }
   for (int c = 0; c + 1 < columnCount(); ++c) {
-    int w = horizontalHeader()->sectionSizeHint(c);
+    int w = headerHints_[static_cast<size_t>(c)];
     for (int row = 0; row < rowCount(); ++row)
       if (const QTableWidgetItem* it = item(row, c))
         w = std::max(w, fm.horizontalAdvance(it->text()) + pad);

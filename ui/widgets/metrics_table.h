@@ -3,7 +3,9 @@
 // Fig. 14 bars): one row per mode, one column per metric of Section V with its unit (d_max in
 // mm, Delta_A in mm^2, ...), as `fivebar run --metrics` gives them; diverged runs say so.
 
+#include <QFont>
 #include <QTableWidget>
+#include <vector>
 
 #include "ui/model/study.h"
 
@@ -26,6 +28,10 @@ class MetricsTable : public QTableWidget {
   void fitColumns(bool shrink);
 
   QStringList modes_;  ///< the modes of the rows shown
+  // The header sections' size hints, for this font and style.
+  std::vector<int> headerHints_;
+  QFont headerFont_;
+  const QStyle* headerStyle_ = nullptr;
 };
 
 }  // namespace fivebar::ui
