@@ -2,7 +2,8 @@
 //   StudioParamChangeToRedraw  a parameter change (through the panel's spin box) until every
 //                              visible plot has been replotted with the new run and painted on
 //                              the screen (PlotPanel::drawnCount): 4 modes, the paper's
-//                              scenario, the model plant (goal: median <= 16 ms).
+//                              scenario, the model plant (goal: median <= 16 ms); also the
+//                              GUI thread's CPU time per change (gui_cpu_ms).
 //   StudioRedrawParts          the GUI thread's part of it, plot by plot: scene and replot.
 //   StudioSliderDrag/N         a slider dragged by 120 steps, an event every N ms (0: as fast as
 //                              the event loop takes them): studies drawn (on the screen) per
@@ -81,11 +82,12 @@ double cpuSeconds() {
 void StudioParamChangeToRedraw(benchmark::State& state) {
   auto w = makeWindow();
   QDoubleSpinBox* spin = w->paramPanel()->numberEditor("controller.D")->spinBox();
-  std::vector<double> ms;
+  std::vector<double> ms, guiCpu;
   int k = 0;
   for (auto _ : state) {
     std::vector<long> before;
     for (auto* p : w->plots()) before.push_back(p->drawnCount());
+    const double cpu0 = threadCpuSeconds();
     QElapsedTimer clock;
     clock.start();
     spin->setValue((k++ % 2) ? 0.700 : 0.720);
@@ -99,13 +101,18 @@ void StudioParamChangeToRedraw(benchmark::State& state) {
         },
         30000);
     ms.push_back(static_cast<double>(clock.nsecsElapsed()) * 1e-6);
+    guiCpu.push_back((threadCpuSeconds() - cpu0) * 1e3);
     if (!ok) state.SkipWithError("no redraw within 30 s");
   }
   std::sort(ms.begin(), ms.end());
+  std::sort(guiCpu.begin(), guiCpu.end());
   if (!ms.empty()) {
     state.counters["median_ms"] = ms[ms.size() / 2];
     state.counters["p90_ms"] = ms[ms.size() * 9 / 10];
     state.counters["min_ms"] = ms.front();
+    // The GUI thread's CPU per change (the parameter panel, the scenes, the replots, the
+    // paint), median: what the machine's load moves least.
+    state.counters["gui_cpu_ms"] = guiCpu[guiCpu.size() / 2];
   }
   state.counters["sim_ms"] = w->currentStudy()->elapsedMs;
   // Where the GUI thread's part goes: each plot's replot, averaged by QCustomPlot.
