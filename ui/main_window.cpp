@@ -44,6 +44,12 @@ MainWindow::MainWindow(StudioOptions options, QWidget* parent)
   doc_ = new StudioDocument(this);
   worker_ = new SimulationWorker(this);
   runner_ = new RealtimeRunner(this);
+  // Connected before the panels connect theirs: a change starts its study (on the worker's
+  // threads) before the panels show it. (Until the status bar exists, no change is acted on,
+  // as when this connection was made just after it.)
+  connect(doc_, &StudioDocument::paramsChanged, this, [this](const QString& field) {
+    if (status_) onParamsChanged(field);
+  });
 
   buildDocks();
   files_ = new DocumentFiles(this, doc_, options_, plots_, [this] {
@@ -65,7 +71,6 @@ MainWindow::MainWindow(StudioOptions options, QWidget* parent)
   buildToolbars();
   status_ = new StudioStatusBar(statusBar(), runner_);
 
-  connect(doc_, &StudioDocument::paramsChanged, this, &MainWindow::onParamsChanged);
   connect(doc_, &StudioDocument::modifiedChanged, this, &MainWindow::updateTitle);
   connect(doc_, &StudioDocument::filePathChanged, this, &MainWindow::updateTitle);
   connect(files_, &DocumentFiles::wrote, status_,

@@ -375,8 +375,9 @@ void SweepPanel::onFinished(const SweepRunPtr& run) {
 }
 
 void SweepPanel::onDocumentChanged() {
-  // Back on a set that was swept (undo, reopened): its newest sweep again.
-  const std::string h = paramsHash(doc_->params());
+  // Back on a set that was swept (undo, reopened): its newest sweep again. (No hash of the
+  // set while nothing was swept: it is computed at every parameter change.)
+  const std::string h = kept_.empty() ? std::string() : paramsHash(doc_->params());
   for (size_t i = kept_.size(); i-- > 0;)
     if (kept_[i]->baseHash == h) {
       if (plot_->run() != kept_[i]) {
