@@ -140,6 +140,7 @@ class MainWindow : public QMainWindow {
   void closeEvent(QCloseEvent* event) override;
   /// Re-applies the default layout when the width class changes, until the user moves a dock.
   void resizeEvent(QResizeEvent* event) override;
+  void showEvent(QShowEvent* event) override;
 
  private:
   // main_window_layout.cpp
@@ -209,6 +210,7 @@ class MainWindow : public QMainWindow {
   // user changed it since, and the guards of its re-application.
   int layoutClass_ = -1;
   bool layoutCustomised_ = false;
+  bool shownOnce_ = false;  ///< the default layout applied again at the first show
   bool applyingLayout_ = false;
   bool relayoutQueued_ = false;
 

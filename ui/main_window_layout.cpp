@@ -58,6 +58,7 @@ constexpr int kComparisonWidth = 480;
 constexpr int kMetricsWidth = 340;
 constexpr int kComparisonHeight = 330;  // the Fig. 14 dock's preferred height
 constexpr int kSmallPanelWidth = 220;   // the least width of the panels (they scroll)
+constexpr int kLegibleDockWidth = 200;  // a dock beside another is at least this wide
 
 }  // namespace
 
@@ -178,6 +179,22 @@ void MainWindow::resizeEvent(QResizeEvent* event) {
   });
 }
 
+void MainWindow::showEvent(QShowEvent* event) {
+  QMainWindow::showEvent(event);
+  if (shownOnce_) return;
+  shownOnce_ = true;
+  // The default layout built in the constructor, before the window was ever laid out: there
+  // QMainWindow does not honour every resizeDocks (at 1600x960 the parameters came out at
+  // their least width, 242 px of their 388, their fields cut). Built again now that it is laid
+  // out, before its first paint, unless the user's arrangement was restored or a lesson or
+  // presentation mode arranges the docks.
+  // (Only the two columns' layout: the one-column layout, below 1600 px, fits as built, and
+  // built again it would widen a 1024 px window by the tab bar under the workspace.)
+  if (layoutClass_ == 1 && widthClass(width()) == 1 && !layoutCustomised_ &&
+      !(presentation_ && presentation_->active()) && !(lesson_ && lesson_->active()))
+    applyDefaultLayout();
+}
+
 void MainWindow::applyDefaultLayout() {
   applyingLayout_ = true;
   // Docked first: a dock removed from the layout cannot be docked again (QDockWidget keeps
@@ -245,13 +262,19 @@ void MainWindow::applyDefaultLayout() {
     removeDockWidget(d);
     d->show();
   }
-  if (twoColumns)
+  // Beside them only where the room under the workspace (what the parameters and the two
+  // columns' least widths leave) holds the bars and a legible table: at 1600 px it does not,
+  // and the table squeezed the parameters to their least width.
+  const int room =
+      w - panelW - act->minimumSizeHint().width() - nyq->minimumSizeHint().width() - 16;
+  const bool metricsBeside = twoColumns && room >= kComparisonWidth + kLegibleDockWidth;
+  if (metricsBeside)
     splitDockWidget(cmp, metricsDock_, Qt::Horizontal);
   else
     tabifyDockWidget(cmp, metricsDock_);
   tabifyDockWidget(cmp, sweepDock_);
   cmp->raise();
-  if (twoColumns)
+  if (metricsBeside)
     resizeDocks({cmp, metricsDock_}, {kComparisonWidth, kMetricsWidth}, Qt::Horizontal);
   // The bars need about kComparisonHeight (their legend, rotated labels and caption): a low
   // window gives them up to 42 % of its height (at 800 px 30 % left 40 px for the bars).

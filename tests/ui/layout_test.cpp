@@ -88,6 +88,36 @@ TEST(Layout, AWindowBuiltForASizeIsShownAtExactlyThatSize) {
   }
 }
 
+TEST(Layout, TheDefaultWindowShowsTheParametersWhole) {
+  // The studio as started without a size (1600x960, no settings), and that window made wider:
+  // the default layout built before the first show had left the parameters at their least
+  // width (242 px; their value fields cut, the panel scrolling sideways).
+  StudioOptions o;
+  o.useSettings = false;
+  o.autosave = false;
+  o.offerRestore = false;
+  o.confirmClose = false;
+  MainWindow w(o);
+  w.show();
+  ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
+  QTest::qWait(300);
+  auto* dock = w.findChild<QDockWidget*>("dock_params");
+  auto* scroll = qobject_cast<QScrollArea*>(dock->widget());
+  ASSERT_NE(scroll, nullptr);
+  for (const int width : {1600, 1920}) {
+    if (w.width() != width) {
+      w.resize(width, 1050);
+      QTest::qWait(300);
+    }
+    EXPECT_EQ(w.width(), width);
+    EXPECT_FALSE(scroll->horizontalScrollBar()->isVisible())
+        << width << ": " << scroll->widget()->minimumSizeHint().width() << " in "
+        << scroll->viewport()->width();
+    EXPECT_GE(dock->width(), 300) << width;
+    expectLegibleDocks(w, w.size());
+  }
+}
+
 TEST(Layout, TwoColumnsAt1920KeepTheFigure14BarsWide) {
   auto w = windowOfSize({1920, 1080});
   EXPECT_EQ(w->width(), 1920);
