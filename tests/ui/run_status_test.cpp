@@ -106,6 +106,19 @@ TEST(Divergence, StatusBarAndLegendsSayWhyEveryModeStopped) {
         ++named;
     EXPECT_GE(named, diverged) << id;
   }
+  // The cursor's readout: one line per curve, the lane's name and its value (the legend's
+  // second line, the cause, had split a diverged lane's row in two).
+  PlotPanel* dist = w->plot("distortion");
+  dist->setCursorTime(0.3);
+  QStringList rows;
+  for (int i = 0; i < dist->plot()->itemCount(); ++i)
+    if (auto* t = qobject_cast<QCPItemText*>(dist->plot()->item(i));
+        t && t->visible() && t->text().startsWith("t = "))
+      rows = t->text().split('\n').mid(1);
+  EXPECT_EQ(rows.size(), static_cast<int>(study->runs.size()));
+  for (const QString& row : rows)
+    EXPECT_TRUE(row.contains(QRegularExpression(R"(^[A-Za-z][^(]*\s[-+0-9.e]+ mm$)"))) << row.toStdString();
+  dist->setCursorTime(std::nan(""));
 }
 
 TEST(RunStatus, AMessageTooLongForTheStatusBarEndsWithAnEllipsis) {

@@ -673,8 +673,10 @@ void PlotPanel::showTimeCursor(double t) {
       tr->setBrush(Qt::white);
       tr->setClipAxisRect(rect);
       tr->setVisible(true);
+      // One line per curve: the first line of its name (a diverged lane's legend name says
+      // why on a second line, which split the readout's columns).
       lines << QStringLiteral("%1 %2 %3")
-                   .arg(graph->name().left(18), -18)
+                   .arg(graph->name().section(QLatin1Char('\n'), 0, 0).left(18), -18)
                    .arg(formatValue(it->value), 9)
                    .arg(axisUnit(graph->valueAxis()));
     }
