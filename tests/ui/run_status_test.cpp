@@ -117,7 +117,8 @@ TEST(Divergence, StatusBarAndLegendsSayWhyEveryModeStopped) {
       rows = t->text().split('\n').mid(1);
   EXPECT_EQ(rows.size(), static_cast<int>(study->runs.size()));
   for (const QString& row : rows)
-    EXPECT_TRUE(row.contains(QRegularExpression(R"(^[A-Za-z][^(]*\s[-+0-9.e]+ mm$)"))) << row.toStdString();
+    EXPECT_TRUE(row.contains(QRegularExpression(R"(^[A-Za-z][^(]*\s[-+0-9.e]+ mm$)")))
+        << row.toStdString();
   dist->setCursorTime(std::nan(""));
 }
 
