@@ -140,9 +140,13 @@ class MainWindow : public QMainWindow {
   void closeEvent(QCloseEvent* event) override;
   /// Re-applies the default layout when the width class changes, until the user moves a dock.
   void resizeEvent(QResizeEvent* event) override;
+  /// At the first show, the two columns' default layout built again (see the .cpp).
   void showEvent(QShowEvent* event) override;
 
  private:
+  /// A lesson step or presentation mode arranges the docks itself (and restores the layout it
+  /// found when it ends): the default layout waits for it.
+  bool docksArrangedElsewhere() const;
   // main_window_layout.cpp
   void buildDocks();
   QDockWidget* addPlotDock(PlotPanel* plot, const QString& title);

@@ -163,18 +163,13 @@ void MainWindow::buildDocks() {
 
 void MainWindow::resizeEvent(QResizeEvent* event) {
   QMainWindow::resizeEvent(event);
-  // A lesson step and presentation mode arrange the docks themselves (and restore the layout
-  // they found when they end): the width's default layout waits for them.
-  const auto arrangedElsewhere = [this] {
-    return (presentation_ && presentation_->active()) || (lesson_ && lesson_->active());
-  };
-  if (layoutClass_ < 0 || layoutCustomised_ || relayoutQueued_ || arrangedElsewhere() ||
+  if (layoutClass_ < 0 || layoutCustomised_ || relayoutQueued_ || docksArrangedElsewhere() ||
       widthClass(width()) == layoutClass_)
     return;
   relayoutQueued_ = true;
-  QTimer::singleShot(0, this, [this, arrangedElsewhere] {
+  QTimer::singleShot(0, this, [this] {
     relayoutQueued_ = false;
-    if (!layoutCustomised_ && !arrangedElsewhere() && widthClass(width()) != layoutClass_)
+    if (!layoutCustomised_ && !docksArrangedElsewhere() && widthClass(width()) != layoutClass_)
       applyDefaultLayout();
   });
 }
@@ -191,8 +186,12 @@ void MainWindow::showEvent(QShowEvent* event) {
   // (Only the two columns' layout: the one-column layout, below 1600 px, fits as built, and
   // built again it would widen a 1024 px window by the tab bar under the workspace.)
   if (layoutClass_ == 1 && widthClass(width()) == 1 && !layoutCustomised_ &&
-      !(presentation_ && presentation_->active()) && !(lesson_ && lesson_->active()))
+      !docksArrangedElsewhere())
     applyDefaultLayout();
+}
+
+bool MainWindow::docksArrangedElsewhere() const {
+  return (presentation_ && presentation_->active()) || (lesson_ && lesson_->active());
 }
 
 void MainWindow::applyDefaultLayout() {

@@ -19,7 +19,7 @@ namespace {
 constexpr int kLegible = 200;  // the least width of a visible dock, px
 
 /// A window shown at `size`: built at 1600x960 (two columns) and resized, or (`builtForIt`)
-/// built for the size, as --screenshot --size builds it.
+/// built for the size, as --screenshot --size builds it; an empty size: as the studio starts.
 std::unique_ptr<MainWindow> windowOfSize(QSize size, bool builtForIt = false) {
   StudioOptions o;
   o.useSettings = false;
@@ -28,7 +28,7 @@ std::unique_ptr<MainWindow> windowOfSize(QSize size, bool builtForIt = false) {
   o.confirmClose = false;
   if (builtForIt) o.initialSize = size;
   auto w = std::make_unique<MainWindow>(o);
-  if (!builtForIt) w->resize(size);
+  if (!builtForIt && size.isValid()) w->resize(size);
   w->show();
   EXPECT_TRUE(QTest::qWaitForWindowExposed(w.get()));
   QTest::qWait(300);  // the queued re-layout
@@ -92,15 +92,8 @@ TEST(Layout, TheDefaultWindowShowsTheParametersWhole) {
   // The studio as started without a size (1600x960, no settings), and that window made wider:
   // the default layout built before the first show had left the parameters at their least
   // width (242 px; their value fields cut, the panel scrolling sideways).
-  StudioOptions o;
-  o.useSettings = false;
-  o.autosave = false;
-  o.offerRestore = false;
-  o.confirmClose = false;
-  MainWindow w(o);
-  w.show();
-  ASSERT_TRUE(QTest::qWaitForWindowExposed(&w));
-  QTest::qWait(300);
+  auto window = windowOfSize(QSize());
+  MainWindow& w = *window;
   auto* dock = w.findChild<QDockWidget*>("dock_params");
   auto* scroll = qobject_cast<QScrollArea*>(dock->widget());
   ASSERT_NE(scroll, nullptr);

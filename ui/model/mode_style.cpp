@@ -1,6 +1,5 @@
 #include "ui/model/mode_style.h"
 
-#include <QHash>
 #include <QPainter>
 #include <QPixmap>
 #include <map>
@@ -39,12 +38,10 @@ const ModeStyle& modeStyle(const std::string& mode) {
 }
 
 QIcon modeIcon(const std::string& mode) {
-  // Drawn once per mode and colour (the metrics table and the comparison plot ask at every
-  // study); the GUI thread's only.
-  static QHash<QString, QIcon> cache;
-  const QString key =
-      QString::fromStdString(mode) + QLatin1Char('#') + QString::number(modeColor(mode).rgba(), 16);
-  if (const auto it = cache.constFind(key); it != cache.constEnd()) return *it;
+  // Drawn once per mode (its colour is the mode's; the metrics table and the comparison plot
+  // ask at every study); the GUI thread's only.
+  static std::map<std::string, QIcon> cache;
+  if (const auto it = cache.find(mode); it != cache.end()) return it->second;
   QIcon icon;
   for (int size : {16, 24, 32, 48}) {
     QPixmap pm(size, size);
@@ -57,7 +54,7 @@ QIcon modeIcon(const std::string& mode) {
     p.drawRoundedRect(QRectF(m, m, size - 2 * m, size - 2 * m), size * 0.15, size * 0.15);
     icon.addPixmap(pm);
   }
-  cache.insert(key, icon);
+  cache.emplace(mode, icon);
   return icon;
 }
 

@@ -112,21 +112,20 @@ void NyquistPlot::appendRows(int lane, size_t from, size_t to) {
   if (to > from) reached_[static_cast<size_t>(lane)] = m;
   // A finished lane's whole run (a study): its marker drawn once its lanes are finished
   // (laneFinished), not once per lane.
-  if (scene_.lanes[static_cast<size_t>(lane)].finished) {
-    markersStale_ = true;
-    return;
-  }
+  if (scene_.lanes[static_cast<size_t>(lane)].finished) return;
   // Redraw the markers when the amplitude moved visibly (0.5 %).
   const double shown =
       lane < static_cast<int>(drawn_.size()) ? drawn_[static_cast<size_t>(lane)] : nan();
   if (!std::isfinite(shown) || std::abs(m - shown) > 5e-3 * std::max(1e-9, shown)) updateMarkers();
 }
 
-void NyquistPlot::laneFinished(int lane) {
-  // A lane that finished while shown (real time), or the first of a study's finished lanes.
-  const bool finishedBefore = lane >= 0 && lane < static_cast<int>(scene_.lanes.size()) &&
-                              scene_.lanes[static_cast<size_t>(lane)].finished && !scene_.live;
-  if (!finishedBefore || markersStale_ || drawn_ != reached_) updateMarkers();
+void NyquistPlot::laneFinished(int) {
+  // Real time: at every lane's end, as before; a study's lanes: once, when the markers do not
+  // show the amplitudes their runs reached (NaN, no run, as NaN).
+  const bool shown =
+      std::equal(drawn_.begin(), drawn_.end(), reached_.begin(), reached_.end(),
+                 [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); });
+  if (scene_.live || !shown) updateMarkers();
 }
 
 void NyquistPlot::rebuild() {
@@ -269,7 +268,6 @@ void NyquistPlot::rebuild() {
 
 void NyquistPlot::updateMarkers() {
   drawn_ = reached_;
-  markersStale_ = false;
   rebuilt_ = true;
   if (!analysis_) return;
   QCustomPlot* p = plot();

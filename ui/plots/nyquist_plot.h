@@ -53,8 +53,7 @@ class NyquistPlot : public PlotPanel {
   /// labels, axis labels, legend, the -1/N ticks, the caption; up to 1.6 times), the caption
   /// wrapped to the plot's width, the reached-amplitude label kept inside the axis rect.
   void layoutTexts();
-  bool markersStale_ = false;  ///< a finished lane's amplitude not drawn yet
-  QString captionRaw_;         // the caption before wrapping
+  QString captionRaw_;  // the caption before wrapping
 
   std::shared_ptr<const analysis::AnalysisResult> analysis_;
   QString error_;

@@ -114,33 +114,23 @@ class PaintedPlot : public QCustomPlot {
   }
 
  private:
-  /// The buffer each layer draws into, as QCustomPlot::setupPaintBuffers assigns them: the
-  /// logical layers share the buffer below them, a buffered layer has its own.
-  std::vector<int> bufferOfLayers() const {
-    std::vector<int> of;
-    int b = 0;
-    for (int i = 0; i < layerCount(); ++i) {
-      QCPLayer* l = layer(i);
-      if (l->mode() == QCPLayer::lmBuffered) {
-        of.push_back(++b);
-        if (i + 1 < layerCount() && layer(i + 1)->mode() == QCPLayer::lmLogical) ++b;
-      } else {
-        of.push_back(b);
-      }
-    }
-    return of;
-  }
-
+  /// Whether a layer drawing into buffer `buffer` holds something visible. The layers are laid
+  /// onto the buffers as QCustomPlot::setupPaintBuffers does: the logical layers share the
+  /// buffer below them, a buffered layer has its own.
   bool bufferHoldsSomething(int buffer) const {
-    const std::vector<int> of = bufferOfLayers();
-    for (int i = 0; i < layerCount(); ++i) {
-      if (of[static_cast<size_t>(i)] != buffer || !layer(i)->visible()) continue;
-      for (QCPLayerable* child : layer(i)->children()) {
-        // The selection rectangle (on the top layer) draws only while it is dragged.
-        if (const auto* sr = qobject_cast<const QCPSelectionRect*>(child); sr && !sr->isActive())
-          continue;
-        if (child->realVisibility()) return true;
-      }
+    int b = 0;  // the buffer of layer i
+    for (int i = 0; i < layerCount() && b <= buffer; ++i) {
+      const QCPLayer* l = layer(i);
+      const bool own = l->mode() == QCPLayer::lmBuffered;
+      if (own) ++b;
+      if (b == buffer && l->visible())
+        for (QCPLayerable* child : l->children()) {
+          // The selection rectangle (on the top layer) draws only while it is dragged.
+          if (const auto* sr = qobject_cast<const QCPSelectionRect*>(child); sr && !sr->isActive())
+            continue;
+          if (child->realVisibility()) return true;
+        }
+      if (own && i + 1 < layerCount() && layer(i + 1)->mode() == QCPLayer::lmLogical) ++b;
     }
     return false;
   }
